@@ -1,0 +1,174 @@
+"""The externally actuated swimmer (paper, Section 3): tail clamped to the cargo.
+
+Model, in the frame of the tail's reference axis ``e_phi`` (theta = phi):
+
+(ext1)   eps (u^y + phidot x + y_t) = -y_xxxx,  y(0)=y_x(0)=0, y_xx(1)=y_xxx(1)=0
+(ext2)   -(eta+gamma) u^x + gamma phidot int y - (gamma-1) int (u^y + x phidot) y_x = 0
+         [longitudinal balance; NOTES item 4: as typeset this is eq. (ext2)]
+(ext3)   -eps eta u^y + eps eta rho phidot - y_xxx(0) = 0        [transverse]
+(mbal)   -eps eta_rot phidot + eps eta rho (u^y - rho phidot) + y_xx(0) + eps tau~ = 0
+(qdot)   Qdot = u^x e_phi + (u^y - rho phidot) e_phi_perp
+
+Method of lines: Legendre-Galerkin in x (:mod:`swimoc.physics.tail`),
+``y = sum_k c_k(t) psi_k(x)``.  The tail equation tested with ``psi_k`` gives
+``c' = -(lam/eps) c - m u^y - n phidot``.  The cargo's shear and moment are the
+reactions of the weak form with the rigid test functions v = 1 and v = x
+(exact identities ``y_xxx(0) = -int y_xxxx`` and ``y_xx(0) = int x y_xxxx``):
+
+    y_xxx(0)/eps = u^y + phidot/2 + m.c'        y_xx(0)/eps = -(u^y/2 + phidot/3 + n.c')
+
+so (ext3) and (mbal) become, after dividing by eps,
+
+    (eta + 1) u^y + (1/2 - eta rho) phidot + m.c' = 0
+    tau~ = (eta_rot + eta rho^2 + 1/3) phidot + (1/2 - eta rho) u^y + n.c'
+
+and in (ext2) ``int y = m.c``, ``int (u^y + x phidot) y_x = u^y y(1) + phidot (y(1) - m.c)``.
+
+Two drives:
+
+``angle``   phi(t) prescribed: inputs u = (phi, phidot); the torque is an output.
+``torque``  tau~(t) prescribed (tau_ext = eps tau~): input u = (tau~,), phi a state,
+            phidot algebraic.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from swimoc.params import Params
+from swimoc.physics.dae import LinearCore, SwimmerDAE
+from swimoc.physics.tail import TailBasis, tail_basis
+
+__all__ = ["ExternalSwimmer", "DRIVES", "DEFAULT_MODES"]
+
+DRIVES = ("angle", "torque")
+#: Default number of tail modes (see tests/test_convergence_external.py and results/convergence).
+DEFAULT_MODES = 10
+
+
+def _rot(a: ca.SX) -> tuple[ca.SX, ca.SX]:
+    return ca.vertcat(ca.cos(a), ca.sin(a)), ca.vertcat(-ca.sin(a), ca.cos(a))
+
+
+def check_drive(drive: str) -> str:
+    """Return ``drive`` if it is 'angle' or 'torque', else raise ValueError."""
+    if drive not in DRIVES:
+        raise ValueError(f"drive must be one of {DRIVES}, got {drive!r}")
+    return drive
+
+
+class ExternalSwimmer:
+    """Externally actuated swimmer: parameters + drive + tail discretisation.
+
+    Parameters
+    ----------
+    params : Params
+        Non-dimensional numbers (eps, rho, gamma, eta, eta_rot).
+    drive : {'angle', 'torque'}
+        Prescribed angle phi(t) or prescribed torque tau~(t).
+    nodes : int
+        Number of tail modes N of the Legendre-Galerkin discretisation.
+
+    The symbolic DAE is :attr:`dae`; :meth:`inputs` turns a gait into the
+    drive inputs at given times.
+    """
+
+    kind = "external"
+
+    def __init__(self, params: Params, drive: str = "angle", nodes: int = DEFAULT_MODES) -> None:
+        if not isinstance(params, Params):
+            raise TypeError(f"params must be a swimoc.Params, got {type(params).__name__}")
+        self.params = params
+        self.drive = check_drive(drive)
+        self.basis: TailBasis = tail_basis(nodes)
+        self.nodes = self.basis.n_modes
+        self.dae = self._build()
+
+    # ------------------------------------------------------------------ model
+    def _build(self) -> SwimmerDAE:
+        p, b, N = self.params, self.basis, self.basis.n_modes
+        lam, m, n, end = (ca.DM(a) for a in (b.lam, b.m, b.n, b.end))
+        c = ca.SX.sym("c", N)
+        Q = ca.SX.sym("Q", 2)
+        ux, uy = ca.SX.sym("ux"), ca.SX.sym("uy")
+        if self.drive == "angle":
+            phi, phidot = ca.SX.sym("phi"), ca.SX.sym("phidot")
+            u = ca.vertcat(phi, phidot)
+            x = ca.vertcat(c, Q)
+            z = ca.vertcat(ux, uy)
+        else:
+            phi, phidot, tau = ca.SX.sym("phi"), ca.SX.sym("phidot"), ca.SX.sym("tau")
+            u = tau
+            x = ca.vertcat(c, phi, Q)
+            z = ca.vertcat(ux, uy, phidot)
+        cdot = -(lam / p.eps) * c - m * uy - n * phidot
+        mc, tip = ca.dot(m, c), ca.dot(end, c)
+        g_transverse = (p.eta + 1.0) * uy + (0.5 - p.eta * p.rho) * phidot + ca.dot(m, cdot)
+        g_long = (p.eta + p.gamma) * ux - (p.gamma * phidot * mc - (p.gamma - 1.0) * (uy * tip + phidot * (tip - mc)))
+        torque = (p.eta_rot + p.eta * p.rho**2 + 1.0 / 3.0) * phidot + (0.5 - p.eta * p.rho) * uy + ca.dot(n, cdot)
+        e_phi, e_perp = _rot(phi)
+        qdot = ux * e_phi + (uy - p.rho * phidot) * e_perp
+        outputs = {
+            "Qdot": qdot,
+            "torque": torque,  # tau~ = tau_ext / eps
+            "phi": phi,
+            "phidot": phidot,
+            "ux": ux,
+            "uy": uy,
+            "tip": tip,
+        }
+        c_names = tuple(f"c{k}" for k in range(N))
+        if self.drive == "angle":
+            ode = ca.vertcat(cdot, qdot)
+            alg = ca.vertcat(g_long, g_transverse)
+            x_names = c_names + ("Qx", "Qy")
+            z_names, u_names = ("ux", "uy"), ("phi", "phidot")
+            periodic = (True,) * N + (False, False)
+            core = self._core(cdot, [g_transverse], c, [uy], u)
+            core = LinearCore(tuple(range(N)), (1,), *core)
+        else:
+            ode = ca.vertcat(cdot, phidot, qdot)
+            alg = ca.vertcat(g_long, g_transverse, tau - torque)
+            x_names = c_names + ("phi", "Qx", "Qy")
+            z_names, u_names = ("ux", "uy", "phidot"), ("tau",)
+            periodic = (True,) * N + (True, False, False)
+            core = self._core(cdot, [g_transverse, tau - torque], c, [uy, phidot], u)
+            core = LinearCore(tuple(range(N)), (1, 2), *core)
+        return SwimmerDAE(
+            name=f"external-{self.drive}",
+            x=x, z=z, u=u, ode=ode, alg=alg,
+            x_names=x_names, z_names=z_names, u_names=u_names,
+            outputs=outputs, periodic=periodic, core=core,
+        )
+
+    @staticmethod
+    def _core(cdot, g_list, c, zc_list, u):
+        """Constant Jacobians of the linear tail/cargo subsystem (asserted linear)."""
+        zc = ca.vertcat(*zc_list)
+        g = ca.vertcat(*g_list)
+        allv = ca.vertcat(c, zc, u)
+        for e in (cdot, g):
+            if not ca.is_linear(e, allv):
+                raise RuntimeError("internal error: external swimmer core is not linear")
+        f = ca.Function("core", [c, zc, u], [ca.jacobian(cdot, c), ca.jacobian(cdot, zc), ca.jacobian(cdot, u),
+                                             ca.jacobian(g, c), ca.jacobian(g, zc), ca.jacobian(g, u)])
+        zero = [np.zeros(c.numel()), np.zeros(zc.numel()), np.zeros(u.numel())]
+        return [np.array(M, dtype=float) for M in f(*zero)]
+
+    # ------------------------------------------------------------------ inputs
+    def inputs(self, gait, t: np.ndarray) -> np.ndarray:
+        """Drive inputs at times ``t``: ``(phi, phidot)`` or ``(tau~,)``, shape (nu, nt)."""
+        t = np.asarray(t, dtype=float).ravel()
+        if self.drive == "angle":
+            u = np.vstack([gait(t), gait(t, 1)])
+        else:
+            u = np.atleast_2d(gait(t))
+        if not np.all(np.isfinite(u)):
+            raise ValueError("gait evaluates to NaN or inf")
+        return u
+
+    def describe(self) -> dict:
+        """JSON-ready description of the model and its discretisation."""
+        return {"swimmer": self.kind, "drive": self.drive, "nodes": self.nodes,
+                "discretisation": "Legendre-Galerkin (clamped-free modes)", "params": self.params.to_dict()}

@@ -1,0 +1,120 @@
+"""Collocation in time: the scheme, one-interval equations, and interpolation.
+
+Used by the time-stepper (:mod:`swimoc.solvers.timestep`), the periodic
+collocation orbit solver (:mod:`swimoc.solvers.orbit_collocation`) and the
+optimal-control transcription (:mod:`swimoc.ocp`).  On an interval
+``[t_k, t_k + h]`` the state is the polynomial through ``x_k`` (at tau = 0) and
+the stage values ``X_j`` at the collocation points ``tau_j`` (j = 1..d);
+the DAE is imposed at the stages.  Radau IIA (``scheme='radau'``, the default)
+is stiffly accurate and L-stable, which the tail needs: its method-of-lines
+eigenvalues reach ``lam_N / eps``.  Legendre (Gauss) points are offered for
+comparison; they are A-stable but not L-stable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["CollocationScheme", "collocation_residuals"]
+
+SCHEMES = ("radau", "legendre")
+
+
+@dataclass(frozen=True)
+class CollocationScheme:
+    """Lagrange collocation of degree ``d`` on the points of ``scheme``.
+
+    Attributes
+    ----------
+    tau : (d+1,) array
+        0 followed by the d collocation points in (0, 1].
+    C : (d+1, d+1) array
+        ``C[r, j]`` = derivative at ``tau_j`` of the r-th Lagrange basis polynomial.
+    D : (d+1,) array
+        Basis polynomials evaluated at tau = 1 (continuity).
+    B : (d+1,) array
+        Quadrature weights: ``int_0^1 l_r(tau) dtau``.
+    """
+
+    degree: int = 3
+    scheme: str = "radau"
+    tau: np.ndarray = field(init=False, repr=False)
+    C: np.ndarray = field(init=False, repr=False)
+    D: np.ndarray = field(init=False, repr=False)
+    B: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.degree, bool) or int(self.degree) != self.degree or not 1 <= self.degree <= 9:
+            raise ValueError(f"degree must be an integer in [1, 9], got {self.degree!r}")
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        d = int(self.degree)
+        tau = np.array([0.0] + list(ca.collocation_points(d, self.scheme)))
+        C = np.zeros((d + 1, d + 1))
+        D = np.zeros(d + 1)
+        B = np.zeros(d + 1)
+        for r in range(d + 1):
+            coeffs = np.poly1d([1.0])
+            for s in range(d + 1):
+                if s != r:
+                    coeffs *= np.poly1d([1.0, -tau[s]]) / (tau[r] - tau[s])
+            D[r] = coeffs(1.0)
+            dp = np.polyder(coeffs)
+            C[r] = dp(tau)
+            B[r] = np.polyint(coeffs)(1.0)
+        for name, val in (("tau", tau), ("C", C), ("D", D), ("B", B)):
+            val.setflags(write=False)
+            object.__setattr__(self, name, val)
+        object.__setattr__(self, "degree", d)
+
+    @property
+    def order(self) -> int:
+        """Classical order at the interval ends (2d-1 Radau, 2d Legendre)."""
+        return 2 * self.degree - 1 if self.scheme == "radau" else 2 * self.degree
+
+    def lagrange(self, tau: np.ndarray) -> np.ndarray:
+        """Values of the d+1 Lagrange basis polynomials at ``tau`` (shape (d+1, len(tau)))."""
+        tau = np.atleast_1d(np.asarray(tau, dtype=float))
+        L = np.ones((self.degree + 1, tau.size))
+        for r in range(self.degree + 1):
+            for s in range(self.degree + 1):
+                if s != r:
+                    L[r] *= (tau - self.tau[s]) / (self.tau[r] - self.tau[s])
+        return L
+
+
+def collocation_residuals(ode, alg, scheme: CollocationScheme, h, x0, X, Z, U):
+    """Collocation equations of one interval (symbolic or numeric).
+
+    Parameters
+    ----------
+    ode, alg : casadi.Function
+        ``ode(x, z, u)`` and ``alg(x, z, u)``.
+    scheme : CollocationScheme
+    h : step length
+    x0 : state at the start of the interval
+    X, Z, U : lists of length d: stage states, algebraics and inputs
+
+    Returns
+    -------
+    (residuals, x_end)
+        ``residuals`` a list of expressions that vanish on the solution,
+        ``x_end`` the state at the end of the interval (continuity).
+    """
+    d = scheme.degree
+    pts = [x0] + list(X)
+    res = []
+    for j in range(1, d + 1):
+        xp = scheme.C[0, j] * pts[0]
+        for r in range(1, d + 1):
+            xp = xp + scheme.C[r, j] * pts[r]
+        res.append(h * ode(X[j - 1], Z[j - 1], U[j - 1]) - xp)
+        if alg is not None:
+            res.append(alg(X[j - 1], Z[j - 1], U[j - 1]))
+    x_end = scheme.D[0] * pts[0]
+    for r in range(1, d + 1):
+        x_end = x_end + scheme.D[r] * pts[r]
+    return res, x_end

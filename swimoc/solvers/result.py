@@ -1,0 +1,157 @@
+"""Result objects of the simulation and periodic-orbit solvers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+__all__ = ["Trajectory", "OrbitResult", "SolverError"]
+
+
+class SolverError(RuntimeError):
+    """A solver did not converge; carries the solver's ``status`` and ``message``."""
+
+    def __init__(self, message: str, status: str = "failed", stats: Mapping[str, Any] | None = None) -> None:
+        super().__init__(f"{message} (status: {status})")
+        self.status = status
+        self.message = message
+        self.stats = dict(stats or {})
+
+
+def _rot(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Samples of a solution in time.
+
+    ``t`` (nt,), states ``x`` (nx, nt), algebraics ``z`` (nz, nt), inputs
+    ``u`` (nu, nt) and named ``outputs`` (each (nt,) or (dim, nt)).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    z: np.ndarray
+    u: np.ndarray
+    outputs: Mapping[str, np.ndarray]
+    x_names: tuple[str, ...]
+    z_names: tuple[str, ...]
+    u_names: tuple[str, ...]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """A state, algebraic, input or output by name."""
+        if name in self.outputs:
+            return self.outputs[name]
+        for names, arr in ((self.x_names, self.x), (self.z_names, self.z), (self.u_names, self.u)):
+            if name in names:
+                return arr[names.index(name)]
+        if name == "Q":
+            return self.x[[self.x_names.index("Qx"), self.x_names.index("Qy")]]
+        raise KeyError(f"no variable {name!r}; have outputs {sorted(self.outputs)}, states {self.x_names[-3:]}, ...")
+
+    def modal(self, n_modes: int) -> np.ndarray:
+        """Tail modal amplitudes ``c`` (n_modes, nt)."""
+        return self.x[:n_modes]
+
+
+@dataclass(frozen=True)
+class OrbitResult:
+    """The periodic regime of a swimmer under a periodic gait.
+
+    Attributes
+    ----------
+    dQ : (2,) array
+        Cargo displacement over one period.  External swimmer: lab frame.
+        Internal swimmer: frame in which phi = 0 at the start of the cycle.
+    dphi : float
+        Net rotation of the cargo per period (counter-clockwise positive).
+    trajectory : Trajectory
+        One period of the periodic regime, Q(0) = 0.
+    torque : (nt,) array
+        ``tau~`` over the cycle (the external torque / eps, or the joint torque / eps).
+    torque_max : float
+        max |tau~| over the cycle.
+    method, discretisation : str, dict
+        Solver and resolution (nodes, time samples or intervals/degree).
+    residual : float
+        Solver residual (max-norm of the discrete equations) and
+        ``convergence`` a dict of convergence indicators.
+    model : dict
+        Swimmer, drive and parameters.
+    """
+
+    dQ: np.ndarray
+    dphi: float
+    trajectory: Trajectory
+    torque: np.ndarray
+    torque_max: float
+    method: str
+    discretisation: Mapping[str, Any]
+    residual: float
+    convergence: Mapping[str, Any]
+    model: Mapping[str, Any]
+    basis: Any = field(repr=False, default=None)
+    wall_s: float = 0.0
+    success: bool = True
+    message: str = "converged"
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times on one period."""
+        return self.trajectory.t
+
+    def sample(self, name: str) -> np.ndarray:
+        """Any state/algebraic/input/output over the cycle by name (see :class:`Trajectory`)."""
+        return self.trajectory[name]
+
+    def tail_shape(self, x: np.ndarray, index: int | slice | None = None) -> np.ndarray:
+        """Tail deflection ``y(x, t_j)`` in the tail frame, shape (len(x), nt)."""
+        c = self.trajectory.modal(self.basis.n_modes)
+        if index is not None:
+            c = c[:, index]
+        return self.basis.shape(c, x)
+
+    def path(self, cycles: int) -> np.ndarray:
+        """Cycle-start points Q_n, n = 0..cycles (shape (cycles+1, 2)).
+
+        ``Delta_n Q = R(dphi)^n Delta_0 Q`` (eq. delta_n) so the points lie on a
+        circle when dphi != 0 and on a line otherwise.
+        """
+        if int(cycles) != cycles or cycles < 0:
+            raise ValueError(f"cycles must be a non-negative integer, got {cycles!r}")
+        pts = [np.zeros(2)]
+        for n in range(int(cycles)):
+            pts.append(pts[-1] + _rot(n * self.dphi) @ self.dQ)
+        return np.array(pts)
+
+    def circle(self) -> tuple[np.ndarray, float] | None:
+        """Centre and radius of the circle through the cycle-start points (None if dphi == 0).
+
+        Rotating Delta_0 Q by dphi each cycle, the points Q_n lie on a circle of
+        radius |dQ| / (2 |sin(dphi/2)|).
+        """
+        s = np.sin(self.dphi / 2.0)
+        if abs(s) < 1e-14:
+            return None
+        radius = float(np.linalg.norm(self.dQ) / (2.0 * abs(s)))
+        # centre: Q_0 + R(pi/2 - dphi/2) dQ / (2 sin(dphi/2))
+        centre = _rot(np.pi / 2.0 - self.dphi / 2.0) @ self.dQ / (2.0 * s)
+        return centre, radius
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary (floats and lists)."""
+        return {
+            "dQ": [float(v) for v in self.dQ],
+            "dphi": float(self.dphi),
+            "torque_max": float(self.torque_max),
+            "method": self.method,
+            "discretisation": dict(self.discretisation),
+            "residual": float(self.residual),
+            "convergence": {k: (float(v) if np.isscalar(v) else v) for k, v in self.convergence.items()},
+            "wall_s": float(self.wall_s),
+            "success": bool(self.success),
+        }

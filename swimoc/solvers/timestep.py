@@ -1,0 +1,152 @@
+"""Time integration of a swimmer from any initial tail shape (transients).
+
+Fixed-step Radau IIA collocation (degree d, classical order 2d-1, L-stable) on
+the semi-explicit DAE; each step's collocation equations are solved by
+Newton's method (CasADi ``rootfinder``; one iteration for a linear model) and
+all steps of a run are chained in one CasADi ``mapaccum`` call.  This is the
+solver for transients and the independent check of the periodic-orbit
+solvers: after a few periods its per-cycle displacement approaches the
+periodic orbit's (the paper: "n ~ 3 for most simulations").
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import casadi as ca
+import numpy as np
+
+from swimoc.solvers.collocation import CollocationScheme, collocation_residuals
+from swimoc.solvers.result import SolverError, Trajectory
+
+__all__ = ["simulate", "Simulation", "DEFAULT_STEPS"]
+
+#: Default time steps per period.
+DEFAULT_STEPS = 200
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """A time-integrated run over several periods.
+
+    ``trajectory`` holds the step-end samples (t = 0, h, ..., periods),
+    ``dQ_per_cycle`` (periods, 2) the cargo displacement over each period
+    (lab frame), ``dphi_per_cycle`` the rotation over each period.
+    """
+
+    trajectory: Trajectory
+    dQ_per_cycle: np.ndarray
+    dphi_per_cycle: np.ndarray
+    discretisation: Mapping[str, Any]
+    model: Mapping[str, Any]
+    wall_s: float
+
+
+def _stepper(dae, scheme: CollocationScheme):
+    d = scheme.degree
+    f = dae.functions()
+    nx, nz, nu = dae.nx, dae.nz, dae.nu
+    X = [ca.SX.sym(f"X{j}", nx) for j in range(d)]
+    Z = [ca.SX.sym(f"Z{j}", nz) for j in range(d)]
+    x0 = ca.SX.sym("x0", nx)
+    U = ca.SX.sym("U", nu, d)
+    h = ca.SX.sym("h")
+    res, x_end = collocation_residuals(f["ode"], f["alg"], scheme, h, x0, X, Z, [U[:, j] for j in range(d)])
+    V = ca.vertcat(*X, *Z)
+    P = ca.vertcat(x0, ca.vec(U), h)
+    G = ca.Function("G", [V, P], [ca.vertcat(*res)])
+    rf = ca.rootfinder("rf", "newton", G, {"abstol": 1e-11, "max_iter": 20, "error_on_fail": False})
+    x0m, Um, hm, zg = ca.MX.sym("x0", nx), ca.MX.sym("U", nu, d), ca.MX.sym("h"), ca.MX.sym("zg", nz)
+    guess = ca.vertcat(ca.repmat(x0m, d, 1), ca.repmat(zg, d, 1))
+    sol = rf(guess, ca.vertcat(x0m, ca.vec(Um), hm))
+    Zs = sol[nx * d :]
+    x_end_f = ca.Function("xe", [x0, V], [x_end])
+    xe = x_end_f(x0m, sol)
+    z_last = Zs[nz * (d - 1) :]
+    # residual check of the solved step
+    res_norm = ca.norm_inf(G(sol, ca.vertcat(x0m, ca.vec(Um), hm)))
+    step = ca.Function("step", [x0m, zg, Um, hm], [xe, z_last, res_norm], ["x0", "zg", "U", "h"], ["x1", "z1", "res"])
+    return step
+
+
+def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEPS, degree: int = 3,
+             c0: np.ndarray | None = None, phi0: float = 0.0) -> Simulation:
+    """Integrate ``model`` under ``gait`` for ``periods`` periods from a given tail shape.
+
+    Parameters
+    ----------
+    model : ExternalSwimmer or InternalSwimmer
+    gait : Gait
+        The drive's gait (angle or torque).
+    periods : int
+        Number of periods to integrate (>= 1).
+    steps_per_period : int
+        Fixed Radau steps per period.
+    degree : int
+        Radau IIA degree (stages).
+    c0 : array (nodes,), optional
+        Initial tail modal amplitudes (default: straight tail).  Use
+        ``model.basis`` to project a shape.
+    phi0 : float
+        Initial cargo angle when phi is a state (torque drive, internal swimmer).
+
+    Raises
+    ------
+    SolverError
+        If a Newton step fails (non-finite values or residual above 1e-6).
+    """
+    t_start = time.perf_counter()
+    for name, v in (("periods", periods), ("steps_per_period", steps_per_period)):
+        if isinstance(v, bool) or int(v) != v or v < 1:
+            raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    periods, steps_per_period = int(periods), int(steps_per_period)
+    scheme = CollocationScheme(degree, "radau")
+    dae = model.dae
+    cache = model.__dict__.setdefault("_timestep_cache", {})
+    n = periods * steps_per_period
+    key = (degree, n)
+    if key not in cache:
+        step = cache.get(("step", degree))
+        if step is None:
+            step = cache[("step", degree)] = _stepper(dae, scheme)
+        cache[key] = step.mapaccum("run", n, [0, 1], [0, 1])
+    run = cache[key]
+    h = 1.0 / steps_per_period
+    x0 = np.zeros(dae.nx)
+    if c0 is not None:
+        c0 = np.asarray(c0, dtype=float).ravel()
+        if c0.size != model.nodes or not np.all(np.isfinite(c0)):
+            raise ValueError(f"c0 must be {model.nodes} finite modal amplitudes")
+        x0[: model.nodes] = c0
+    if "phi" in dae.x_names:
+        x0[dae.x_names.index("phi")] = phi0
+    tk = np.arange(n) * h
+    t_stages = (tk[:, None] + h * scheme.tau[None, 1:]).ravel()
+    # column k*d + j is stage j of step k: the horizontal concatenation of the
+    # per-step (nu, d) input blocks that mapaccum expects
+    Ust = model.inputs(gait, t_stages)
+    z_init = np.zeros(dae.nz)
+    x1, z1, res = run(x0, z_init, Ust, h)
+    x1, z1, res = np.array(x1), np.array(z1), np.array(res).ravel()
+    if not np.all(np.isfinite(x1)) or np.max(res) > 1e-6:
+        bad = int(np.argmax(~np.isfinite(res) | (res > 1e-6)))
+        raise SolverError(f"Radau step {bad} failed (residual {res[bad]:.3g})", status="newton_failed")
+    t = np.concatenate([[0.0], tk + h])
+    z0 = dae.algebraic_solution()(x0[:, None], model.inputs(gait, np.array([0.0])))
+    x = np.hstack([x0[:, None], x1])
+    z = np.hstack([z0, z1])
+    u = model.inputs(gait, t)
+    outputs = dae.evaluate_outputs(x, z, u)
+    traj = Trajectory(t=t, x=x, z=z, u=u, outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
+                      u_names=dae.u_names)
+    iQ = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
+    Qn = x[iQ][:, ::steps_per_period].T
+    phin = outputs["phi"][::steps_per_period]
+    return Simulation(
+        trajectory=traj, dQ_per_cycle=np.diff(Qn, axis=0), dphi_per_cycle=np.diff(phin),
+        discretisation={"nodes": model.nodes, "steps_per_period": steps_per_period, "degree": degree,
+                        "scheme": "radau"},
+        model=model.describe(), wall_s=time.perf_counter() - t_start,
+    )
