@@ -36,29 +36,13 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from swimoc.params import Params
+from swimoc.physics.base import DEFAULT_MODES, DRIVES, SwimmerModel, unit_vectors
 from swimoc.physics.dae import LinearCore, SwimmerDAE
-from swimoc.physics.tail import TailBasis, tail_basis
 
 __all__ = ["ExternalSwimmer", "DRIVES", "DEFAULT_MODES"]
 
-DRIVES = ("angle", "torque")
-#: Default number of tail modes (see tests/test_convergence_external.py and results/convergence).
-DEFAULT_MODES = 10
 
-
-def _rot(a: ca.SX) -> tuple[ca.SX, ca.SX]:
-    return ca.vertcat(ca.cos(a), ca.sin(a)), ca.vertcat(-ca.sin(a), ca.cos(a))
-
-
-def check_drive(drive: str) -> str:
-    """Return ``drive`` if it is 'angle' or 'torque', else raise ValueError."""
-    if drive not in DRIVES:
-        raise ValueError(f"drive must be one of {DRIVES}, got {drive!r}")
-    return drive
-
-
-class ExternalSwimmer:
+class ExternalSwimmer(SwimmerModel):
     """Externally actuated swimmer: parameters + drive + tail discretisation.
 
     Parameters
@@ -71,19 +55,12 @@ class ExternalSwimmer:
         Number of tail modes N of the Legendre-Galerkin discretisation.
 
     The symbolic DAE is :attr:`dae`; :meth:`inputs` turns a gait into the
-    drive inputs at given times.
+    drive inputs at given times.  The tail/cargo subsystem is linear
+    (:attr:`SwimmerDAE.core`), which the spectral orbit solver exploits.
     """
 
     kind = "external"
-
-    def __init__(self, params: Params, drive: str = "angle", nodes: int = DEFAULT_MODES) -> None:
-        if not isinstance(params, Params):
-            raise TypeError(f"params must be a swimoc.Params, got {type(params).__name__}")
-        self.params = params
-        self.drive = check_drive(drive)
-        self.basis: TailBasis = tail_basis(nodes)
-        self.nodes = self.basis.n_modes
-        self.dae = self._build()
+    angle = "phi"
 
     # ------------------------------------------------------------------ model
     def _build(self) -> SwimmerDAE:
@@ -107,7 +84,7 @@ class ExternalSwimmer:
         g_transverse = (p.eta + 1.0) * uy + (0.5 - p.eta * p.rho) * phidot + ca.dot(m, cdot)
         g_long = (p.eta + p.gamma) * ux - (p.gamma * phidot * mc - (p.gamma - 1.0) * (uy * tip + phidot * (tip - mc)))
         torque = (p.eta_rot + p.eta * p.rho**2 + 1.0 / 3.0) * phidot + (0.5 - p.eta * p.rho) * uy + ca.dot(n, cdot)
-        e_phi, e_perp = _rot(phi)
+        e_phi, e_perp = unit_vectors(phi)
         qdot = ux * e_phi + (uy - p.rho * phidot) * e_perp
         outputs = {
             "Qdot": qdot,
@@ -155,20 +132,3 @@ class ExternalSwimmer:
                                              ca.jacobian(g, c), ca.jacobian(g, zc), ca.jacobian(g, u)])
         zero = [np.zeros(c.numel()), np.zeros(zc.numel()), np.zeros(u.numel())]
         return [np.array(M, dtype=float) for M in f(*zero)]
-
-    # ------------------------------------------------------------------ inputs
-    def inputs(self, gait, t: np.ndarray) -> np.ndarray:
-        """Drive inputs at times ``t``: ``(phi, phidot)`` or ``(tau~,)``, shape (nu, nt)."""
-        t = np.asarray(t, dtype=float).ravel()
-        if self.drive == "angle":
-            u = np.vstack([gait(t), gait(t, 1)])
-        else:
-            u = np.atleast_2d(gait(t))
-        if not np.all(np.isfinite(u)):
-            raise ValueError("gait evaluates to NaN or inf")
-        return u
-
-    def describe(self) -> dict:
-        """JSON-ready description of the model and its discretisation."""
-        return {"swimmer": self.kind, "drive": self.drive, "nodes": self.nodes,
-                "discretisation": "Legendre-Galerkin (clamped-free modes)", "params": self.params.to_dict()}

@@ -33,11 +33,14 @@ class Simulation:
 
     ``trajectory`` holds the step-end samples (t = 0, h, ..., periods),
     ``dQ_per_cycle`` (periods, 2) the cargo displacement over each period
-    (lab frame), ``dphi_per_cycle`` the rotation over each period.
+    (lab frame), ``dQ_cycle_frame`` the same expressed in the frame in which
+    phi = 0 at the start of that cycle (the internal swimmer's Delta_0 Q),
+    ``dphi_per_cycle`` the rotation over each period.
     """
 
     trajectory: Trajectory
     dQ_per_cycle: np.ndarray
+    dQ_cycle_frame: np.ndarray
     dphi_per_cycle: np.ndarray
     discretisation: Mapping[str, Any]
     model: Mapping[str, Any]
@@ -144,8 +147,11 @@ def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEP
     iQ = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
     Qn = x[iQ][:, ::steps_per_period].T
     phin = outputs["phi"][::steps_per_period]
+    dQn = np.diff(Qn, axis=0)
+    cs, sn = np.cos(phin[:-1]), np.sin(phin[:-1])
+    dQ_frame = np.column_stack([cs * dQn[:, 0] + sn * dQn[:, 1], -sn * dQn[:, 0] + cs * dQn[:, 1]])
     return Simulation(
-        trajectory=traj, dQ_per_cycle=np.diff(Qn, axis=0), dphi_per_cycle=np.diff(phin),
+        trajectory=traj, dQ_per_cycle=dQn, dQ_cycle_frame=dQ_frame, dphi_per_cycle=np.diff(phin),
         discretisation={"nodes": model.nodes, "steps_per_period": steps_per_period, "degree": degree,
                         "scheme": "radau"},
         model=model.describe(), wall_s=time.perf_counter() - t_start,

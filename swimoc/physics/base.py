@@ -1,0 +1,80 @@
+"""What the two swimmer models share: parameters, tail basis, drives, inputs."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from swimoc.params import Params
+from swimoc.physics.dae import SwimmerDAE
+from swimoc.physics.tail import TailBasis, tail_basis
+
+__all__ = ["SwimmerModel", "DRIVES", "DEFAULT_MODES", "unit_vectors", "check_drive"]
+
+DRIVES = ("angle", "torque")
+#: Default number of tail modes (see tests/test_convergence_external.py and results/convergence).
+DEFAULT_MODES = 10
+
+
+def unit_vectors(angle: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """``e_a = (cos a, sin a)`` and ``e_a_perp = (-sin a, cos a)``."""
+    return ca.vertcat(ca.cos(angle), ca.sin(angle)), ca.vertcat(-ca.sin(angle), ca.cos(angle))
+
+
+def check_drive(drive: str) -> str:
+    """Return ``drive`` if it is 'angle' or 'torque', else raise ValueError naming it."""
+    if drive not in DRIVES:
+        raise ValueError(f"drive must be one of {DRIVES}, got {drive!r}")
+    return drive
+
+
+class SwimmerModel:
+    """Base of :class:`ExternalSwimmer` and :class:`InternalSwimmer`.
+
+    Parameters
+    ----------
+    params : Params
+        Non-dimensional numbers (eps, rho, gamma, eta, eta_rot).
+    drive : {'angle', 'torque'}
+        Prescribed angle (phi or alpha) or prescribed torque tau~.
+    nodes : int
+        Number of tail modes N of the Legendre-Galerkin discretisation.
+    """
+
+    kind = "swimmer"
+    #: name of the actuated angle ('phi' or 'alpha')
+    angle = "phi"
+
+    def __init__(self, params: Params, drive: str = "angle", nodes: int = DEFAULT_MODES) -> None:
+        if not isinstance(params, Params):
+            raise TypeError(f"params must be a swimoc.Params, got {type(params).__name__}")
+        self.params = params
+        self.drive = check_drive(drive)
+        self.basis: TailBasis = tail_basis(nodes)
+        self.nodes = self.basis.n_modes
+        self.dae: SwimmerDAE = self._build()
+
+    def _build(self) -> SwimmerDAE:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def check_gait(self, gait) -> None:
+        """Reject gaits the model cannot take (overridden by the internal swimmer)."""
+
+    def inputs(self, gait, t: np.ndarray) -> np.ndarray:
+        """Drive inputs at times ``t``: ``(angle, angle rate)`` or ``(tau~,)``, shape (nu, nt)."""
+        t = np.asarray(t, dtype=float).ravel()
+        if self.drive == "angle":
+            u = np.vstack([gait(t), gait(t, 1)])
+        else:
+            u = np.atleast_2d(gait(t))
+        if not np.all(np.isfinite(u)):
+            raise ValueError("gait evaluates to NaN or inf")
+        return u
+
+    def describe(self) -> dict:
+        """JSON-ready description of the model and its discretisation."""
+        return {"swimmer": self.kind, "drive": self.drive, "nodes": self.nodes,
+                "discretisation": "Legendre-Galerkin (clamped-free modes)", "params": self.params.to_dict()}
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.params!r}, drive={self.drive!r}, nodes={self.nodes})"
