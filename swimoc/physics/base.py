@@ -60,6 +60,9 @@ class SwimmerModel:
     def check_gait(self, gait) -> None:
         """Reject gaits the model cannot take (overridden by the internal swimmer)."""
 
+    def check_orbit(self, orbit) -> None:
+        """Reject solutions outside the model's validity (overridden by the internal swimmer)."""
+
     def inputs(self, gait, t: np.ndarray) -> np.ndarray:
         """Drive inputs at times ``t``: ``(angle, angle rate)`` or ``(tau~,)``, shape (nu, nt)."""
         t = np.asarray(t, dtype=float).ravel()

@@ -123,6 +123,13 @@ class InternalSwimmer(SwimmerModel):
                 raise ValueError(f"alpha must stay in |alpha| < pi/2 for the internal swimmer; "
                                  f"the gait reaches |alpha| = {amax:.4g}")
 
+    def check_orbit(self, orbit) -> None:
+        """Torque drive: the realised alpha(t) must stay in |alpha| < pi/2."""
+        amax = float(np.max(np.abs(orbit.sample("alpha"))))
+        if amax >= ALPHA_LIMIT:
+            raise ValueError(f"alpha must stay in |alpha| < pi/2 for the internal swimmer; the torque "
+                             f"drives it to |alpha| = {amax:.4g}: lower the torque")
+
     def inputs(self, gait, t: np.ndarray) -> np.ndarray:
         """Drive inputs at times ``t`` (checks |alpha| < pi/2 for the angle drive)."""
         u = super().inputs(gait, t)

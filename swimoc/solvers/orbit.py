@@ -40,7 +40,11 @@ def periodic_orbit(model, gait, method: str = "auto", *, n_time: int = DEFAULT_T
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if method == "auto":
         method = "spectral" if model.dae.core is not None else "collocation"
+    model.check_gait(gait)
     if method == "spectral":
-        return spectral_orbit(model, gait, n_time=n_time, phi_mean=phi_mean)
-    return collocation_orbit(model, gait, intervals=intervals, degree=degree, phi_start=phi_start,
-                             phi_mean=phi_mean, guess=guess)
+        result = spectral_orbit(model, gait, n_time=n_time, phi_mean=phi_mean)
+    else:
+        result = collocation_orbit(model, gait, intervals=intervals, degree=degree, phi_start=phi_start,
+                                   phi_mean=phi_mean, guess=guess)
+    model.check_orbit(result)
+    return result

@@ -47,6 +47,18 @@ def _primitive(f: np.ndarray) -> tuple[np.ndarray, float]:
     return g - g[..., :1], mean
 
 
+def _peak(f: np.ndarray, upsample: int = 8) -> float:
+    """max |f| of the trigonometric interpolant of periodic samples (zero-padded FFT)."""
+    M = f.size
+    F = np.fft.rfft(f)
+    G = np.zeros(M * upsample // 2 + 1, dtype=complex)
+    G[: F.size] = F
+    if M % 2 == 0:
+        G[F.size - 1] *= 0.5  # split the Nyquist term
+    fine = np.fft.irfft(G, n=M * upsample) * upsample
+    return float(max(np.max(np.abs(fine)), np.max(np.abs(f))))
+
+
 def _plan(dae: SwimmerDAE, cache: dict, M: int) -> dict:
     """One mapped Function ``(x, u) -> (z, ode, alg, outputs...)`` for M samples and the
     quadrature states grouped in dependency levels (phi before Q), cached per M."""
@@ -155,7 +167,7 @@ def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: fl
                       u_names=dae.u_names)
     torque = outputs["torque"]
     return OrbitResult(
-        dQ=dQ, dphi=dphi, trajectory=traj, torque=torque, torque_max=float(np.max(np.abs(torque))),
+        dQ=dQ, dphi=dphi, trajectory=traj, torque=torque, torque_max=_peak(torque),
         method="spectral", discretisation={"nodes": model.nodes, "n_time": M},
         residual=res, convergence={"spectral_tail": tail}, model=model.describe(), basis=model.basis,
         wall_s=time.perf_counter() - t0,

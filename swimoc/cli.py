@@ -1,0 +1,213 @@
+"""Command-line interface: ``swimoc simulate | optimize | atlas``.
+
+``--json`` prints exactly one JSON object on stdout (a public interface: keys
+are stable); progress, logs and solver chatter go to stderr.  Bad input ends
+with a one-line error on stderr and exit status 2; a solver failure with
+exit status 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Sequence
+
+import numpy as np
+
+__all__ = ["main", "build_parser", "simulate_summary"]
+
+
+class CLIError(Exception):
+    """Bad command-line input (exit status 2)."""
+
+
+def _finite(name: str):
+    def conv(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+        if not np.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{name} must be finite, got {text!r}")
+        return v
+
+    return conv
+
+
+def _add_params_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--rho", type=_finite("rho"), required=True, help="cargo radius / tail length a/L (> 0)")
+    p.add_argument("--eps", type=_finite("eps"), required=True, help="Machin number xi_perp omega L^4 / B (> 0)")
+    p.add_argument("--rf-over-L", dest="rf_over_L", type=_finite("rf_over_L"), default=1e-3,
+                   help="tail slenderness r_f/L (default 1e-3, the paper's)")
+    p.add_argument("--lambda-par", type=_finite("lambda_par"), default=-0.5, help="Cox constant (default -0.5)")
+    p.add_argument("--lambda-perp", type=_finite("lambda_perp"), default=0.5, help="Cox constant (default 0.5)")
+
+
+def _add_simulate(sub) -> None:
+    p = sub.add_parser("simulate", help="periodic orbit of a swimmer under a periodic gait",
+                       description="Find the periodic regime directly and report the per-cycle displacement "
+                                   "and rotation, numerically and by the first-order (small eps) theory.")
+    p.add_argument("swimmer", choices=("external", "internal"))
+    _add_params_args(p)
+    p.add_argument("--drive", choices=("angle", "torque"), default="angle",
+                   help="prescribed angle (phi or alpha) or prescribed torque tau~ (default angle)")
+    p.add_argument("--gait", required=True,
+                   help="gait SPEC: sine:amplitude=A[,offset=O,phase=P] | expr:<f(t)> | "
+                        "fourier:a0=..,cos=c1;c2,sin=s1;s2 | file:<path.csv|.npz>; for --drive torque the "
+                        "SPEC is tau~(t)")
+    p.add_argument("--nodes", type=int, default=None, help="tail modes (default 10 external, 8 internal)")
+    p.add_argument("--method", choices=("auto", "spectral", "collocation"), default="auto",
+                   help="periodic-orbit solver (auto: spectral for external, collocation for internal)")
+    p.add_argument("--n-time", type=int, default=None, help="time samples per period (spectral)")
+    p.add_argument("--intervals", type=int, default=None, help="collocation intervals per period")
+    p.add_argument("--degree", type=int, default=3, help="Radau collocation degree (default 3)")
+    p.add_argument("--phi-mean", type=_finite("phi_mean"), default=0.0,
+                   help="external torque drive: cycle mean of phi (default 0)")
+    p.add_argument("--cycles", type=int, default=0,
+                   help="also report the cycle-start points of the path over N cycles (and its circle)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.set_defaults(func=_run_simulate)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``swimoc`` argument parser with all subcommands."""
+    parser = argparse.ArgumentParser(prog="swimoc", description="Optimal control of elastic flagellar microswimmers.")
+    from swimoc import __version__
+
+    parser.add_argument("--version", action="version", version=f"swimoc {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    _add_simulate(sub)
+    try:
+        from swimoc.ocp.cli import add_optimize_parser
+    except ImportError:  # pragma: no cover - optional layer missing
+        pass
+    else:
+        add_optimize_parser(sub)
+    try:
+        from swimoc.atlas.cli import add_atlas_parser
+    except ImportError:  # pragma: no cover
+        pass
+    else:
+        add_atlas_parser(sub)
+    return parser
+
+
+def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None = None, method: str = "auto",
+                     n_time: int | None = None, intervals: int | None = None, degree: int = 3,
+                     phi_mean: float = 0.0, cycles: int = 0) -> dict:
+    """Periodic orbit + first-order prediction as the JSON-ready dict printed by ``swimoc simulate``.
+
+    Keys: ``swimmer, drive, gait, params, nodes, method, discretisation, dQ, dphi,
+    dQ_first_order, dphi_first_order, torque_max, residual, wall_s`` and, with
+    ``cycles > 0``, ``path`` (cycle-start points) and ``circle``.
+    """
+    from swimoc.physics.external import ExternalSwimmer
+    from swimoc.physics.internal import InternalSwimmer
+    from swimoc.solvers.orbit import periodic_orbit
+
+    kw = {}
+    if n_time is not None:
+        kw["n_time"] = n_time
+    if intervals is not None:
+        kw["intervals"] = intervals
+    if swimmer == "external":
+        model = ExternalSwimmer(params, drive, nodes if nodes is not None else 10)
+        orbit = periodic_orbit(model, gait, method=method, degree=degree, phi_mean=phi_mean, **kw)
+        from swimoc.theory import external as th
+
+        dq_fo = th.dQ_first_order(params, gait, drive=drive, phi_mean=phi_mean) if drive == "torque" else \
+            th.dQ_first_order(params, gait, drive="angle")
+        dphi_fo = 0.0
+        fo_note = "torque drive: evaluated on phi0 = phi_in + T0^-1 int tau~" if drive == "torque" else "angle drive"
+    elif swimmer == "internal":
+        model = InternalSwimmer(params, drive, nodes if nodes is not None else 8)
+        orbit = periodic_orbit(model, gait, method=method, degree=degree, **kw)
+        from swimoc.theory.internal import InternalTheory
+
+        theory = InternalTheory(params)
+        if drive == "angle":
+            fo_gait, fo_note = gait, "angle drive"
+        else:
+            from swimoc.gaits import PeriodicSpline
+
+            fo_gait = PeriodicSpline(orbit.t, orbit.sample("alpha"), degree=3)
+            fo_note = "torque drive: evaluated on the realised alpha(t) of the periodic orbit"
+        dq_fo = theory.dQ_first_order(fo_gait)
+        dphi_fo = float(theory.dphi_first_order(fo_gait))
+    else:
+        raise CLIError(f"swimmer must be 'external' or 'internal', got {swimmer!r}")
+    out = {
+        "swimmer": swimmer,
+        "drive": drive,
+        "gait": gait.spec(),
+        "params": params.to_dict(),
+        "nodes": model.nodes,
+        "method": orbit.method,
+        "discretisation": dict(orbit.discretisation),
+        "dQ": [float(v) for v in orbit.dQ],
+        "dphi": float(orbit.dphi),
+        "dQ_first_order": [float(v) for v in np.asarray(dq_fo)],
+        "dphi_first_order": dphi_fo,
+        "first_order_note": fo_note,
+        "torque_max": float(orbit.torque_max),
+        "residual": float(orbit.residual),
+        "wall_s": float(orbit.wall_s),
+    }
+    if cycles:
+        out["path"] = orbit.path(cycles).tolist()
+        circ = orbit.circle()
+        out["circle"] = None if circ is None else {"centre": [float(v) for v in circ[0]], "radius": float(circ[1])}
+    return out
+
+
+def _params_from(args):
+    from swimoc.params import Params
+
+    return Params.from_slenderness(args.rho, args.eps, args.rf_over_L, args.lambda_par, args.lambda_perp)
+
+
+def _run_simulate(args) -> int:
+    from swimoc.gaits import parse_gait_spec
+
+    params = _params_from(args)
+    gait = parse_gait_spec(args.gait)
+    if args.cycles < 0:
+        raise CLIError(f"cycles must be >= 0, got {args.cycles}")
+    out = simulate_summary(args.swimmer, params, args.drive, gait, nodes=args.nodes, method=args.method,
+                           n_time=args.n_time, intervals=args.intervals, degree=args.degree,
+                           phi_mean=args.phi_mean, cycles=args.cycles)
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"{args.swimmer} swimmer, {args.drive} drive, gait {out['gait']}")
+        print(f"  rho={params.rho:g} eps={params.eps:g} gamma={params.gamma:.4f} eta={params.eta:.4f} "
+              f"eta_rot={params.eta_rot:.4g}; nodes={out['nodes']}, {out['method']} {out['discretisation']}")
+        print(f"  dQ   = ({out['dQ'][0]: .6e}, {out['dQ'][1]: .6e})   first order "
+              f"({out['dQ_first_order'][0]: .6e}, {out['dQ_first_order'][1]: .6e})")
+        print(f"  dphi = {out['dphi']: .6e}   first order {out['dphi_first_order']: .6e}")
+        print(f"  max |tau~| = {out['torque_max']:.6g}   residual {out['residual']:.2e}   {out['wall_s']*1e3:.1f} ms")
+        if args.cycles and out.get("circle"):
+            print(f"  path circle: centre ({out['circle']['centre'][0]:.4g}, {out['circle']['centre'][1]:.4g}), "
+                  f"radius {out['circle']['radius']:.4g}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``swimoc`` console script (and ``python -m swimoc``)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from swimoc.solvers.result import SolverError
+
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, CLIError, FileNotFoundError, OSError) as exc:
+        print(f"swimoc: error: {exc}", file=sys.stderr)
+        return 2
+    except SolverError as exc:
+        print(f"swimoc: solver failed: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
