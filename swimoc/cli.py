@@ -106,13 +106,14 @@ def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None =
     from swimoc.physics.internal import InternalSwimmer
     from swimoc.solvers.orbit import periodic_orbit
 
+    mkw = {} if nodes is None else {"nodes": nodes}
     kw = {}
     if n_time is not None:
         kw["n_time"] = n_time
     if intervals is not None:
         kw["intervals"] = intervals
     if swimmer == "external":
-        model = ExternalSwimmer(params, drive, nodes if nodes is not None else 10)
+        model = ExternalSwimmer(params, drive, **mkw)
         orbit = periodic_orbit(model, gait, method=method, degree=degree, phi_mean=phi_mean, **kw)
         from swimoc.theory import external as th
 
@@ -121,7 +122,7 @@ def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None =
         dphi_fo = 0.0
         fo_note = "torque drive: evaluated on phi0 = phi_in + T0^-1 int tau~" if drive == "torque" else "angle drive"
     elif swimmer == "internal":
-        model = InternalSwimmer(params, drive, nodes if nodes is not None else 8)
+        model = InternalSwimmer(params, drive, **mkw)
         orbit = periodic_orbit(model, gait, method=method, degree=degree, **kw)
         from swimoc.theory.internal import InternalTheory
 

@@ -57,7 +57,7 @@ def test_torque_drive_solvers_agree(torque_model):
 
 def test_tail_grid_convergence_is_spectral():
     gait = Sinusoid(3.0)
-    ref = spectral_orbit(ExternalSwimmer(P, "angle", 24), gait).dQ[0]
+    ref = spectral_orbit(ExternalSwimmer(P, "angle", 14), gait).dQ[0]
     errs = [abs(spectral_orbit(ExternalSwimmer(P, "angle", n), gait).dQ[0] - ref) for n in (2, 3, 4, 5)]
     assert errs[-1] < 1e-7 * abs(ref)
     assert all(b < 0.2 * a for a, b in zip(errs, errs[1:])), errs
@@ -69,7 +69,7 @@ def test_default_resolution_within_1e3_of_converged(A, eps):
     p = Params.paper(0.15, eps)
     gait = Sinusoid(A)
     default = periodic_orbit(ExternalSwimmer(p, "angle"), gait).dQ
-    fine = spectral_orbit(ExternalSwimmer(p, "angle", 24), gait, n_time=2048).dQ
+    fine = spectral_orbit(ExternalSwimmer(p, "angle", 14), gait, n_time=2048).dQ
     assert np.linalg.norm(default - fine) < 1e-3 * np.linalg.norm(fine)
 
 

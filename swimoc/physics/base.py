@@ -42,6 +42,8 @@ class SwimmerModel:
     """
 
     kind = "swimmer"
+    #: default collocation intervals per period (periodic collocation solver)
+    default_intervals = 64
     #: name of the actuated angle ('phi' or 'alpha')
     angle = "phi"
 

@@ -35,10 +35,13 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from swimoc.physics.base import DEFAULT_MODES, DRIVES, SwimmerModel, unit_vectors
+from swimoc.physics.base import DRIVES, SwimmerModel, unit_vectors
 from swimoc.physics.dae import SwimmerDAE
 
 __all__ = ["InternalSwimmer", "DRIVES", "DEFAULT_MODES", "ALPHA_LIMIT"]
+
+#: Default number of tail modes of the internal swimmer.
+DEFAULT_MODES = 8
 
 #: |alpha| must stay below this (the tail would fold back onto the cargo).
 ALPHA_LIMIT = np.pi / 2
@@ -63,6 +66,12 @@ class InternalSwimmer(SwimmerModel):
 
     kind = "internal"
     angle = "alpha"
+    #: default collocation intervals per period for the periodic orbit (see
+    #: tests/test_internal.py::test_default_resolution and results/convergence)
+    default_intervals = 32
+
+    def __init__(self, params, drive: str = "angle", nodes: int = DEFAULT_MODES) -> None:
+        super().__init__(params, drive, nodes)
 
     def _build(self) -> SwimmerDAE:
         p, b, N = self.params, self.basis, self.basis.n_modes

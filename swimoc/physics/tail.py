@@ -97,9 +97,10 @@ class TailBasis:
 def tail_basis(n_modes: int) -> TailBasis:
     """The Legendre-Galerkin tail basis with ``n_modes`` modes (cached).
 
-    ``n_modes`` must be an integer in [2, 60]; larger bases are
-    ill-conditioned in double precision and never needed (the error is
-    spectrally small well before).
+    ``n_modes`` must be an integer in [2, 60].  The discretisation error is
+    ~1e-11 by N = 8 for the swimmers' orbits, while round-off grows with the
+    stiffness ``lam_N ~ N**8`` (dQ loses ~1e-10 relative at N = 24): there is
+    no reason to go beyond ~16 modes.
     """
     if isinstance(n_modes, bool) or int(n_modes) != n_modes:
         raise ValueError(f"nodes (number of tail modes) must be an integer, got {n_modes!r}")

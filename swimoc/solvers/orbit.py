@@ -12,7 +12,7 @@ METHODS = ("auto", "spectral", "collocation")
 
 
 def periodic_orbit(model, gait, method: str = "auto", *, n_time: int = DEFAULT_TIME_SAMPLES,
-                   intervals: int = DEFAULT_INTERVALS, degree: int = 3, phi_mean: float = 0.0,
+                   intervals: int | None = None, degree: int = 3, phi_mean: float = 0.0,
                    phi_start: float = 0.0, guess: OrbitResult | None = None) -> OrbitResult:
     """The periodic regime of ``model`` under ``gait``, found directly (no transient).
 
@@ -28,7 +28,7 @@ def periodic_orbit(model, gait, method: str = "auto", *, n_time: int = DEFAULT_T
     n_time : int
         Time samples per period (spectral).
     intervals, degree : int
-        Collocation intervals and Radau degree (collocation).
+        Collocation intervals (default ``model.default_intervals``) and Radau degree.
     phi_mean : float
         External torque drive: cycle mean of phi (orientation anchor).
     phi_start : float
@@ -44,6 +44,8 @@ def periodic_orbit(model, gait, method: str = "auto", *, n_time: int = DEFAULT_T
     if method == "spectral":
         result = spectral_orbit(model, gait, n_time=n_time, phi_mean=phi_mean)
     else:
+        if intervals is None:
+            intervals = getattr(model, "default_intervals", DEFAULT_INTERVALS)
         result = collocation_orbit(model, gait, intervals=intervals, degree=degree, phi_start=phi_start,
                                    phi_mean=phi_mean, guess=guess)
     model.check_orbit(result)
