@@ -59,6 +59,27 @@ class SwimmerModel:
     def _build(self) -> SwimmerDAE:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def quasi_static(self) -> ca.Function:
+        """``(x, u) -> (c, z)``: the tail in quasi-static equilibrium (c' = 0) for given angles and input.
+
+        The leading-order (eps -> 0) state: the tail's modal amplitudes solve
+        ``c' = 0`` together with the cargo balances.  Used to start Newton
+        iterations of torque drives (cached).
+        """
+        cache = self.__dict__.setdefault("_qs_cache", {})
+        if "f" not in cache:
+            dae, N = self.dae, self.nodes
+            c, z = dae.x[:N], dae.z
+            w = ca.vertcat(c, z)
+            g = ca.vertcat(dae.ode[:N], dae.alg)
+            rest = ca.vertcat(dae.x[N:], dae.u)
+            G = ca.Function("G", [w, rest], [g])
+            rf = ca.rootfinder("qs", "newton", G, {"abstol": 1e-12, "error_on_fail": False})
+            xr, ur = ca.MX.sym("x", dae.nx), ca.MX.sym("u", dae.nu)
+            sol = rf(ca.DM.zeros(w.numel()), ca.vertcat(xr[N:], ur))
+            cache["f"] = ca.Function("quasi_static", [xr, ur], [sol[:N], sol[N:]], ["x", "u"], ["c", "z"])
+        return cache["f"]
+
     def check_gait(self, gait) -> None:
         """Reject gaits the model cannot take (overridden by the internal swimmer)."""
 

@@ -69,6 +69,8 @@ class InternalSwimmer(SwimmerModel):
     #: default collocation intervals per period for the periodic orbit (see
     #: tests/test_internal.py::test_default_resolution and results/convergence)
     default_intervals = 32
+    #: bound on |alpha| (the tail would fold onto the cargo)
+    angle_limit = ALPHA_LIMIT
 
     def __init__(self, params, drive: str = "angle", nodes: int = DEFAULT_MODES) -> None:
         super().__init__(params, drive, nodes)

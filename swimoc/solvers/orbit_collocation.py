@@ -124,6 +124,10 @@ def collocation_orbit(model, gait, intervals: int = DEFAULT_INTERVALS, degree: i
     w0 = np.zeros(nw)
     if guess is not None:
         w0 = _guess_from(guess, dae, scheme, K)
+    else:
+        rigid = _rigid_guess(model, gait, scheme, K, 0.0 if phi_anchor == "start" else phi_mean)
+        if rigid is not None:
+            w0 = rigid
     sol = np.array(rf(w0, p)).ravel()
     res = float(np.max(np.abs(np.array(G(sol, p)))))
     stats = rf.stats()
@@ -158,16 +162,90 @@ def collocation_orbit(model, gait, intervals: int = DEFAULT_INTERVALS, degree: i
     )
 
 
+def _named_rows(tr, names) -> np.ndarray | None:
+    """Rows of a trajectory by variable name (states, algebraics, inputs or outputs)."""
+    rows = []
+    for name in names:
+        try:
+            v = np.asarray(tr[name], dtype=float)
+        except KeyError:
+            return None
+        if v.ndim != 1:
+            return None
+        rows.append(v)
+    return np.vstack(rows)
+
+
 def _guess_from(orbit: OrbitResult, dae, scheme: CollocationScheme, K: int) -> np.ndarray:
-    """Interpolate a previous orbit's samples onto this collocation grid (periodic linear)."""
+    """Interpolate a previous orbit onto this collocation grid, matching variables by name.
+
+    Works across drives (e.g. an angle-drive orbit as the guess of a torque-drive
+    solve): a variable the previous orbit lacks is started at zero.
+    """
     tr = orbit.trajectory
     tk = np.arange(K) / K
     t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
 
-    def interp(arr, tt):
-        return np.vstack([np.interp(tt, tr.t, row) for row in arr])
+    def rows(names, tt):
+        out = np.zeros((len(names), tt.size))
+        for i, name in enumerate(names):
+            r = _named_rows(tr, [name])
+            if r is not None:
+                out[i] = np.interp(tt, tr.t, r[0], period=None)
+        return out
 
-    xs = interp(tr.x, tk)
-    Xst = interp(tr.x, t_st)
-    Zst = interp(tr.z, t_st)
+    xs = rows(dae.x_names, tk)
+    Xst = rows(dae.x_names, t_st)
+    Zst = rows(dae.z_names, t_st)
+    return np.concatenate([xs.T.ravel(), Xst.T.ravel(), Zst.T.ravel()])
+
+
+def _rigid_guess(model, gait, scheme: CollocationScheme, K: int, anchor: float) -> np.ndarray | None:
+    """Start for torque drives: the quasi-static (eps -> 0) angle, by RK4 on a fine grid.
+
+    With the tail in quasi-static equilibrium (:meth:`SwimmerModel.quasi_static`)
+    the balances give the angle rate as a function of the angle and the torque;
+    integrating it over one period (mean fixed by ``anchor``) gives the
+    leading-order angle the Newton iteration starts from.  Returns None when the
+    drive has no periodic angle state.
+    """
+    dae = model.dae
+    name = "alpha" if "alpha" in dae.x_names else ("phi" if "phi" in dae.x_names and
+                                                     dae.periodic[dae.x_names.index("phi")] else None)
+    if name is None or model.drive != "torque":
+        return None
+    ia, rate = dae.x_names.index(name), name + "dot"
+    iz = dae.z_names.index(rate)
+    qs = model.quasi_static()
+    n = 2 * K * scheme.degree
+    t = np.arange(n + 1) / n
+    h = 1.0 / n
+
+    def f(tt, a):
+        x = np.zeros(dae.nx)
+        x[ia] = a
+        return float(qs(x, model.inputs(gait, np.array([tt]))[:, 0])[1][iz])
+
+    a = np.zeros(n + 1)
+    for k in range(n):
+        k1 = f(t[k], a[k])
+        k2 = f(t[k] + h / 2, a[k] + h / 2 * k1)
+        k3 = f(t[k] + h / 2, a[k] + h / 2 * k2)
+        k4 = f(t[k] + h, a[k] + h * k3)
+        a[k + 1] = a[k] + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    a += anchor - np.mean(a[:-1])
+    limit = getattr(model, "angle_limit", None)
+    if limit is not None and np.max(np.abs(a)) >= limit:
+        raise ValueError(f"{name} must stay in |{name}| < {limit:.4g}; at leading order (quasi-static tail) this torque "
+                         f"drives it to |{name}| = {np.max(np.abs(a)):.4g}: lower the torque")
+    tk = np.arange(K) / K
+    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
+    xs = np.zeros((dae.nx, K))
+    Xst = np.zeros((dae.nx, K * scheme.degree))
+    xs[ia] = np.interp(tk, t, a)
+    Xst[ia] = np.interp(t_st, t, a)
+    U = model.inputs(gait, t_st)
+    C, Zst = (np.array(v, dtype=float) for v in qs.map(t_st.size)(Xst, U))
+    Xst[: model.nodes] = C
+    xs[: model.nodes] = np.array(qs.map(K)(xs, model.inputs(gait, tk))[0], dtype=float)
     return np.concatenate([xs.T.ravel(), Xst.T.ravel(), Zst.T.ravel()])
