@@ -84,7 +84,7 @@ def internal_study() -> dict:
         rows["default_dQ"].append(abs(np.linalg.norm(d.dQ) - np.linalg.norm(ref.dQ)) / np.linalg.norm(ref.dQ))
         rows["nodes_err"].append([np.linalg.norm(collocation_orbit(InternalSwimmer(p, "angle", n), g,
                                                                    intervals=128).dQ - ref.dQ)
-                                  / np.linalg.norm(ref.dQ) for n in NODES])
+                                  / np.linalg.norm(ref.dQ) for n in NODES[:-1]])
         ref8 = collocation_orbit(InternalSwimmer(p, "angle", 8), g, intervals=128)
         m8 = InternalSwimmer(p, "angle", 8)
         rows["K_err"].append([np.linalg.norm(collocation_orbit(m8, g, intervals=k).dQ - ref8.dQ)
@@ -111,7 +111,7 @@ def plot(out: Path) -> None:
     ks = np.array(KS, dtype=float)
     axes[2].loglog(ks, 0.5 * ext["K_err"][:, 0].max() * (ks / ks[0]) ** -5, "k--", label="K^-5")
     for i, lab in enumerate(inn["label"]):
-        axes[0].semilogy(NODES, np.maximum(inn["nodes_err"][i], floor), "s--", label=f"internal {lab}")
+        axes[0].semilogy(NODES[:-1], np.maximum(inn["nodes_err"][i], floor), "s--", label=f"internal {lab}")
         axes[3].loglog(KS, np.maximum(inn["K_err"][i], floor), "s-", label=f"internal {lab}")
     axes[3].loglog(ks, 0.5 * inn["K_err"][:, 0].max() * (ks / ks[0]) ** -5, "k--", label="K^-5")
     titles = ["tail modes N (external n_time=4096; internal K=128)", "external: time samples (spectral)",

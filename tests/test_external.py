@@ -196,3 +196,16 @@ def test_bad_inputs_are_rejected(angle_model):
         periodic_orbit(angle_model, NanGait())
     with pytest.raises(ValueError, match="periods"):
         simulate(angle_model, Sinusoid(1.0), periods=0)
+
+
+def test_orbit_sample_interpolates_and_stores(angle_model, tmp_path):
+    gait = velocity_modulated(1.0, 0.5)
+    orbit = periodic_orbit(angle_model, gait)
+    t = np.array([0.0, 0.1234, 1.5, 2.77])
+    assert np.allclose(orbit.sample("phi", t), gait(t), atol=1e-12)  # trigonometric interpolation
+    assert np.allclose(orbit.sample("Q", np.array([0.0, 1.0, 3.0])), np.outer(orbit.dQ, [0, 1, 3]), atol=1e-14)
+    from swimoc.io import load_arrays
+
+    arrays, meta = load_arrays(orbit.save(tmp_path / "orbit"))
+    assert np.array_equal(arrays["dQ"], orbit.dQ)
+    assert meta["summary"]["dQ"] == list(orbit.dQ) and meta["provenance"]["swimoc"]

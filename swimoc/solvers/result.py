@@ -104,9 +104,44 @@ class OrbitResult:
         """Sample times on one period."""
         return self.trajectory.t
 
-    def sample(self, name: str) -> np.ndarray:
-        """Any state/algebraic/input/output over the cycle by name (see :class:`Trajectory`)."""
-        return self.trajectory[name]
+    def sample(self, name: str, t: np.ndarray | None = None) -> np.ndarray:
+        """Any state/algebraic/input/output over the cycle by name (see :class:`Trajectory`).
+
+        Without ``t``: the values on the solver's own grid (:attr:`t`).  With
+        ``t``: interpolated at those times (modulo the period for periodic
+        variables; Q and a drifting phi continue by their per-cycle drift, which
+        for Q is exact only when dphi = 0 -- use :meth:`path` for curved paths):
+        trigonometric interpolation for the spectral solver, piecewise linear
+        otherwise.
+        """
+        v = np.asarray(self.trajectory[name], dtype=float)
+        if t is None:
+            return v
+        t = np.asarray(t, dtype=float)
+        n_cyc = np.floor(t)
+        tau = t - n_cyc
+        grid = self.trajectory.t
+        if grid[-1] >= 1.0 - 1e-14:  # closed grid (collocation): drop the duplicate end point
+            grid, v = grid[:-1], v[..., :-1]
+        drift = {"phi": self.dphi, "Qx": self.dQ[0], "Qy": self.dQ[1]}.get(name, 0.0)
+        if name == "Q":
+            drift = self.dQ[:, None]
+        ramp = drift * grid if np.ndim(drift) == 0 else drift * grid[None, :]
+        per = v - ramp
+        if self.method == "spectral":
+            F = np.fft.rfft(per, axis=-1)
+            k = np.arange(F.shape[-1])
+            w = np.where((k == 0) | ((per.shape[-1] % 2 == 0) & (k == F.shape[-1] - 1)), 1.0, 2.0)
+            E = np.exp(2j * np.pi * np.multiply.outer(tau.ravel(), k))
+            vals = (np.tensordot(F * w, E.T, axes=(-1, 0))).real / per.shape[-1]
+            vals = vals.reshape(per.shape[:-1] + t.shape)
+        else:
+            vals = np.interp(tau.ravel(), grid, per, period=1.0) if per.ndim == 1 else np.vstack(
+                [np.interp(tau.ravel(), grid, row, period=1.0) for row in per])
+            vals = vals.reshape(per.shape[:-1] + t.shape)
+        if np.ndim(drift) == 0:
+            return vals + drift * t
+        return vals + drift.reshape(-1, *([1] * t.ndim)) * t
 
     def tail_shape(self, x: np.ndarray, index: int | slice | None = None) -> np.ndarray:
         """Tail deflection ``y(x, t_j)`` in the tail frame, shape (len(x), nt)."""
@@ -141,6 +176,22 @@ class OrbitResult:
         # centre: Q_0 + R(pi/2 - dphi/2) dQ / (2 sin(dphi/2))
         centre = _rot(np.pi / 2.0 - self.dphi / 2.0) @ self.dQ / (2.0 * s)
         return centre, radius
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """Arrays for storage (:func:`swimoc.io.save_arrays`): samples of every variable."""
+        tr = self.trajectory
+        out = {"t": tr.t, "x": tr.x, "z": tr.z, "u": tr.u, "dQ": self.dQ, "dphi": np.array(self.dphi),
+               "torque": self.torque}
+        out.update({f"out_{k}": np.asarray(v) for k, v in tr.outputs.items()})
+        return out
+
+    def save(self, path) -> Any:
+        """Store as ``path.npz`` + ``path.json`` (summary, model, variable names, provenance)."""
+        from swimoc.io import save_arrays
+
+        meta = {"summary": self.summary(), "model": dict(self.model), "x_names": list(self.trajectory.x_names),
+                "z_names": list(self.trajectory.z_names), "u_names": list(self.trajectory.u_names)}
+        return save_arrays(path, self.to_arrays(), meta)
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary (floats and lists)."""
