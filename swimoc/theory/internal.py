@@ -507,10 +507,14 @@ class InternalTheory:
                 xk = np.cos(np.pi * (np.arange(n) + 0.5) / n)
                 c = np.atleast_2d(_vals_to_coef(func(scl * xk)))
                 big = float(np.max(np.abs(c)))
-                if float(np.max(np.abs(c[:, -(n // 4) :]))) <= 1e-16 * big:
+                noise = float(np.max(np.abs(c[:, -(n // 4) :])))
+                if noise <= 1e-13 * big:  # round-off plateau of the (analytic) integrand reached
                     break
+            else:  # pragma: no cover - the integrands are analytic on [-pi/2, pi/2]
+                warnings.warn("Chebyshev interpolant of Phi0/Pi not converged", RuntimeWarning, stacklevel=4)
+            c[np.abs(c) <= max(5e-16 * big, 2.0 * noise)] = 0.0  # drop the plateau
             ci = npcheb.chebint(c, m=1, lbnd=0.0, scl=scl, axis=-1)
-            keep = np.nonzero(np.any(np.abs(ci) > 1e-17 * float(np.max(np.abs(ci))), axis=0))[0]
+            keep = np.nonzero(np.any(ci != 0.0, axis=0))[0]
             return ci[:, : keep[-1] + 1]
 
         phi_c = build(lambda a: np.asarray(self._core(a, need_first_order=False)["U"][2]))
@@ -606,8 +610,10 @@ class InternalTheory:
         check_alpha(out[0], name="alpha")
         return out
 
-    def _check_gait(self, gait: Gait, period: float) -> tuple[float, float]:
-        """Validate period, periodicity and ``|alpha| < pi/2``; return ``(alpha(0), scale)``."""
+    def _check_gait(self, gait: Gait, period: float, rtol: float = 1e-12) -> float:
+        """Validate period, tolerance, periodicity and ``|alpha| < pi/2``; return ``alpha(0)``."""
+        if not (isinstance(rtol, (int, float, np.floating)) and 0.0 < rtol < 1.0):
+            raise ValueError(f"rtol must be a number in (0, 1), got {rtol!r}")
         if not (isinstance(period, (int, float, np.floating)) and math.isfinite(period) and period > 0):
             raise ValueError(f"period must be a finite number > 0, got {period!r}")
         t = np.linspace(0.0, period, 4097)
@@ -618,7 +624,7 @@ class InternalTheory:
                 raise ValueError(
                     f"gait must be periodic with the given period: {name}(period) - {name}(0) = {v[-1] - v[0]:.3g}"
                 )
-        return float(al[0]), float(np.max(np.abs(ad)))
+        return float(al[0])
 
     def phidot_leading(self, gait: Gait, t: Any) -> np.ndarray:
         """Leading-order rotation rate ``phidot0 = varphi0(alpha) alphadot`` at times ``t``.
@@ -684,7 +690,7 @@ class InternalTheory:
             ``eps Delta phi1``; positive is counter-clockwise.
         """
         _check_method(method)
-        self._check_gait(gait, period)
+        self._check_gait(gait, period, rtol)
         if method == "area":
             return self.p.eps * float(self._area(gait, period, lambda a: self.W(a)[None], samples)[0])
 
@@ -697,12 +703,19 @@ class InternalTheory:
 
         return self.p.eps * float(self._line_adaptive(integrand, period, rtol)[0])
 
-    def qdot_first(self, gait: Gait, t: Any, period: float = 1.0) -> np.ndarray:
+    def qdot_first(self, gait: Gait, t: Any) -> np.ndarray:
         """First-order cargo velocity ``Qdot1(t)`` (Section 4.2, terms I-IV), shape ``(2,) + t.shape``.
 
         Frame: ``phi(0) = 0``, i.e. ``phi0 = Phi0(alpha) - Phi0(alpha(0))`` and
         ``phi1(t) = int_0^t phidot1``.  ``phi1`` is computed spectrally on
         ``[0, max(t)]`` (``t`` must be >= 0); intended for plotting and checks.
+
+        Parameters
+        ----------
+        gait : callable
+            ``gait(t, derivative=k)``; ``|alpha| < pi/2``.
+        t : array_like
+            Times ``>= 0``.
         """
         tt = np.asarray(t, dtype=float)
         if tt.size and (not np.all(np.isfinite(tt)) or tt.min() < 0.0):
@@ -710,7 +723,7 @@ class InternalTheory:
         tmax = float(tt.max()) if tt.size else 0.0
         a0 = float(self._gait_eval(gait, np.zeros(1), 0)[0][0])
         if tmax > 0.0:
-            n = 1024
+            n = 1024 * max(1, math.ceil(tmax))
             tn = _cheb_nodes01(n, tmax)
             f = self.phidot_first(gait, tn)
             ci = npcheb.chebint(_vals_to_coef(f), m=1, lbnd=-1, scl=0.5 * tmax)
@@ -774,7 +787,7 @@ class InternalTheory:
         which is the ``Pi(alpha0) int W`` term of the ``'area'`` formula.
         """
         _check_method(method)
-        a0, _ = self._check_gait(gait, period)
+        a0 = self._check_gait(gait, period, rtol)
         eps = self.p.eps
         if method == "area":
             vals = self._area(gait, period, lambda a: np.concatenate([self.V(a), self.W(a)[None]]), samples)
