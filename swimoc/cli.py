@@ -130,10 +130,10 @@ def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None =
         if drive == "angle":
             fo_gait, fo_note = gait, "angle drive"
         else:
-            from swimoc.gaits import PeriodicSpline
-
-            fo_gait = PeriodicSpline(orbit.t, orbit.sample("alpha"), degree=3)
-            fo_note = "torque drive: evaluated on the realised alpha(t) of the periodic orbit"
+            alpha_mean = float(np.mean(orbit.sample("alpha")[:-1]))
+            fo_gait = theory.alpha0_from_torque(gait, alpha_mean=alpha_mean)
+            fo_note = ("torque drive: evaluated on the leading-order alpha0 of the torque "
+                       f"(its free mean set to the orbit's, {alpha_mean:.4g})")
         dq_fo = theory.dQ_first_order(fo_gait)
         dphi_fo = float(theory.dphi_first_order(fo_gait))
     else:

@@ -136,3 +136,17 @@ def test_bad_inputs(model):
         Params.paper(0.0, 0.7)
     with pytest.raises(ValueError, match="eps"):
         Params.paper(0.2, -0.7)
+
+
+def test_torque_drive_leading_order_angle():
+    """Realised alpha -> alpha0 of the torque (alphadot0 = tau~ / T(alpha0)) as eps -> 0, O(eps)."""
+    gait = Sinusoid(0.3, phase=0.4)
+    errs = []
+    for eps in (0.02, 0.04):
+        p = Params.paper(0.2, eps)
+        orbit = periodic_orbit(InternalSwimmer(p, "torque"), gait)
+        alpha = orbit.sample("alpha")
+        a0 = InternalTheory(p).alpha0_from_torque(gait, alpha_mean=float(np.mean(alpha[:-1])))
+        errs.append(np.max(np.abs(alpha - a0(orbit.t))) / np.max(np.abs(alpha)))
+    assert errs[0] < 0.02
+    assert 1.6 < errs[1] / errs[0] < 2.4

@@ -806,6 +806,67 @@ class InternalTheory:
 
         return eps * self._line_adaptive(integrand, period, rtol)
 
+    def torque_coefficient(self, alpha: Any) -> np.ndarray:
+        """Leading-order joint-torque coefficient ``T(alpha)``: ``tau~ = T(alpha) alphadot + O(eps)``.
+
+        From ``tau_int = -y_xx(0) e3`` with ``y_xx(0)/eps = -(u0y/2 + thetadot0/3)``
+        at leading order: ``T = U0y(alpha)/2 + (varphi0(alpha) + 1)/3``.
+        """
+        a = check_alpha(alpha)
+        return self.U0y(a) / 2.0 + (self.varphi0(a) + 1.0) / 3.0
+
+    def alpha0_from_torque(self, torque_gait: Gait, alpha_mean: float = 0.0, n: int = 1024):
+        """The leading-order joint angle of a prescribed joint torque, as a Fourier gait.
+
+        ``alphadot0 = tau~(t) / T(alpha0)`` (:meth:`torque_coefficient`), i.e.
+        ``G(alpha0(t)) = G(alpha0(0)) + int_0^t tau~`` with ``G' = T``.  At
+        leading order every start gives a periodic solution (the mean joint angle
+        is free: a zero-mean joint torque does not pin it), so the start is fixed by
+        ``alpha_mean``, the cycle mean of alpha0 (pass the mean of a realised
+        orbit to compare with it).  NOTES: evaluate first-order formulas of
+        torque-driven gaits on this angle, not on the realised one.
+
+        Raises ValueError (naming tau) for a torque with non-zero mean and
+        (naming alpha) when alpha0 leaves |alpha| < pi/2.
+        """
+        from scipy.optimize import brentq
+
+        from swimoc.gaits import Fourier
+
+        t = np.arange(n) / n
+        tau = np.asarray(torque_gait(t), dtype=float)
+        F = np.fft.rfft(tau)
+        if abs(F[0].real / n) > 1e-9 * max(1.0, float(np.max(np.abs(tau)))):
+            raise ValueError(f"tau (the joint torque) must have zero cycle mean, got {F[0].real / n:.3g}")
+        k = np.arange(F.size)
+        G = np.zeros_like(F)
+        G[1:] = F[1:] / (2j * np.pi * k[1:])
+        S = np.fft.irfft(G, n=n)
+        S -= S[0]  # int_0^t tau~
+        grid = np.linspace(-ALPHA_MAX, ALPHA_MAX, 4001)[1:-1]
+        Tg = self.torque_coefficient(grid)
+        if np.any(Tg <= 0):
+            raise ValueError("the leading-order joint-torque coefficient is not positive: cannot invert")
+        Gg = np.concatenate([[0.0], np.cumsum(0.5 * (Tg[1:] + Tg[:-1]) * np.diff(grid))])
+
+        def angle(a0: float) -> np.ndarray:
+            target = np.interp(a0, grid, Gg) + S
+            if target.min() <= Gg[0] or target.max() >= Gg[-1]:
+                raise ValueError("alpha: the leading-order joint angle of this torque leaves |alpha| < pi/2")
+            return np.interp(target, Gg, grid)
+
+        lo = grid[np.searchsorted(Gg, Gg[0] - S.min() + 1e-12)]
+        hi = grid[np.searchsorted(Gg, Gg[-1] - S.max() - 1e-12) - 1]
+        if not lo < hi:
+            raise ValueError("alpha: the leading-order joint angle of this torque leaves |alpha| < pi/2")
+        a0 = brentq(lambda a: float(np.mean(angle(a)) - alpha_mean), lo + 1e-9, hi - 1e-9, xtol=1e-13)
+        # a smooth gait with exact derivatives: the trigonometric interpolant, truncated
+        # where its coefficients reach round-off
+        A = np.fft.rfft(angle(a0)) / n
+        keep = np.nonzero(np.abs(A[1:-1]) > 1e-13 * np.max(np.abs(A)))[0]
+        kmax = int(keep[-1]) + 1 if keep.size else 1
+        return Fourier(a0=float(A[0].real), cos=tuple(2 * A[1:kmax + 1].real), sin=tuple(-2 * A[1:kmax + 1].imag))
+
     def _area(self, gait: Gait, period: float, field: Callable[[np.ndarray], np.ndarray], samples: int) -> np.ndarray:
         """``int_Omega field(alpha) dpsi dalpha`` by ``swimoc.theory.stokes.area_integral``."""
         if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 16:
