@@ -83,7 +83,7 @@ def save_arrays(path: str | Path, arrays: Mapping[str, np.ndarray], meta: Mappin
     """
     path = Path(path).with_suffix(".npz")
     path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez(path, **{k: np.asarray(v) for k, v in arrays.items()})
+    np.savez_compressed(path, **{k: np.asarray(v) for k, v in arrays.items()})
     write_json(path.with_suffix(".json"), {"provenance": provenance(), **dict(meta or {})})
     return path
 
