@@ -1,0 +1,113 @@
+"""Vectorised first-order evaluators for dense atlases (millions of points per second).
+
+* External swimmer, ``phi = offset + A sin(2 pi t + phase)``: the closed form of
+  eq. ``Horiz`` rotated by the offset,
+  ``Delta Q = eps C (2 pi)^2 A J1(A) (cos offset, sin offset)`` (the phase does
+  not matter).  It follows from ``Delta Q = eps C int_0^1 phidot^2 e_phi dt``
+  and ``int_0^1 cos^2(2 pi t) exp(i A sin 2 pi t) dt = J1(A)/A``.
+* Internal swimmer, ``alpha = offset + A sin(2 pi t + phase)``: the net rotation
+  ``Delta phi = eps int_Omega W dpsi dalpha = eps int_0^1 alphadot^2 W(alpha) dt``
+  (eq. ``Dphi``), here ``eps (2 pi A)^2 / pi int_{-1}^{1} sqrt(1 - s^2)
+  W(offset + A s) ds``, by Gauss-Chebyshev quadrature (second kind) on a
+  tabulated ``W`` (:class:`WTable`, built once per parameter set from
+  :meth:`swimoc.theory.internal.InternalTheory.W`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.special import j1
+
+__all__ = ["external_sinusoid_fo", "WTable", "internal_sinusoid_dphi_fo"]
+
+
+def external_sinusoid_fo(C: float, eps: ArrayLike, amplitude: ArrayLike, offset: ArrayLike = 0.0) -> NDArray[np.float64]:
+    """First-order displacement of the external swimmer for sinusoidal angle gaits (vectorised).
+
+    Parameters
+    ----------
+    C : float
+        Motility constant :func:`swimoc.theory.external.C` (depends on rho,
+        gamma, eta, not on eps).
+    eps, amplitude, offset : array_like
+        Broadcast together.
+
+    Returns
+    -------
+    ndarray, shape ``(2,) + broadcast shape``
+        ``eps C (2 pi)^2 A J1(A) (cos offset, sin offset)``.
+    """
+    eps, a, o = np.broadcast_arrays(np.asarray(eps, float), np.asarray(amplitude, float), np.asarray(offset, float))
+    mag = eps * (C * (2.0 * math.pi) ** 2) * a * j1(a)
+    return np.stack([mag * np.cos(o), mag * np.sin(o)])
+
+
+class WTable:
+    """``W(alpha)`` of the internal swimmer tabulated on ``|alpha| < pi/2`` for fast interpolation.
+
+    Parameters
+    ----------
+    theory : swimoc.theory.internal.InternalTheory
+        Provides the exact ``W``.
+    n : int
+        Uniform table points on ``[-a_max, a_max]`` (linear interpolation;
+        relative error ~ ``(pi/n)^2 max|W''| / 8``, about 1e-8 for 2**15).
+    a_max : float
+        Table half-width (just below pi/2; W is singular-free there).
+    """
+
+    def __init__(self, theory, n: int = 2**15, a_max: float = 0.5 * math.pi * (1 - 1e-9)) -> None:
+        if int(n) != n or n < 16:
+            raise ValueError(f"n must be an integer >= 16, got {n!r}")
+        self.a_max = float(a_max)
+        self.alpha = np.linspace(-self.a_max, self.a_max, int(n))
+        self.values = np.asarray(theory.W(self.alpha), dtype=float)
+        self._x0 = -self.a_max
+        self._inv_h = (int(n) - 1) / (2.0 * self.a_max)
+
+    def __call__(self, alpha: ArrayLike) -> NDArray[np.float64]:
+        """Interpolated ``W(alpha)`` (NaN outside the table)."""
+        a = np.asarray(alpha, dtype=float)
+        u = (a - self._x0) * self._inv_h
+        i = np.clip(np.floor(u).astype(np.intp), 0, self.values.size - 2)
+        f = u - i
+        out = self.values[i] * (1.0 - f) + self.values[i + 1] * f
+        return np.where(np.abs(a) <= self.a_max, out, np.nan)
+
+
+def _gauss_chebyshev_u(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    k = np.arange(1, n + 1)
+    x = np.cos(k * math.pi / (n + 1))
+    w = math.pi / (n + 1) * np.sin(k * math.pi / (n + 1)) ** 2
+    return x, w
+
+
+def internal_sinusoid_dphi_fo(table: WTable, eps: ArrayLike, amplitude: ArrayLike, offset: ArrayLike,
+                              nodes: int = 12) -> NDArray[np.float64]:
+    """First-order net rotation of the internal swimmer for ``alpha = offset + A sin(2 pi t + phase)`` (vectorised).
+
+    Parameters
+    ----------
+    table : WTable
+        ``W`` of the parameter set (eps enters only as the prefactor).
+    eps, amplitude, offset : array_like
+        Broadcast together; points with ``|offset| + |A| >= pi/2`` give NaN.
+    nodes : int
+        Gauss-Chebyshev (second kind) nodes; W is analytic on ``|alpha| < pi/2``
+        so 12 nodes are already at the ~1e-9 accuracy of the default table.
+
+    Returns
+    -------
+    ndarray
+        ``eps (2 pi A)^2 / pi sum_i w_i W(offset + A s_i)``.
+    """
+    eps, a, o = np.broadcast_arrays(np.asarray(eps, float), np.asarray(amplitude, float), np.asarray(offset, float))
+    s, w = _gauss_chebyshev_u(int(nodes))
+    acc = np.zeros(a.shape)
+    for si, wi in zip(s, w):
+        acc += wi * table(o + a * si)
+    out = eps * (2.0 * math.pi * a) ** 2 / math.pi * acc
+    return np.where(np.abs(o) + np.abs(a) < 0.5 * math.pi, out, np.nan)

@@ -1,0 +1,109 @@
+"""Evaluator ``optimal``: torque-bounded optimal gaits (needs :mod:`swimoc.ocp`).
+
+Each point solves ``GaitOCP(swimmer, params, objective, tau_max, nodes).solve(
+DirectCollocation(intervals, degree), start=...)`` and stores the objective,
+the displacement and rotation of the optimum, its peak torque, the best
+sinusoid's objective and the gain ``ratio_vs_baseline`` (optimal over the best
+sinusoid under the same torque bound), the optimal torque gait (a gait spec)
+and IPOPT's return status.
+
+Warm start.  Points are solved in order along ``[ocp].warm_start_axis`` (one
+chunk = one line).  ``GaitOCP.solve`` takes a start *name* only (it has no
+primal warm start from a previous solution), so a finished neighbour passes
+on the start that won for it: the next point is first solved from that start
+alone (one NLP instead of the multi-start), and only if that fails from
+``[ocp].start`` (default ``auto``: every default start).  This is fast but
+can settle in a poorer local optimum than the multi-start (the NLP is
+multi-modal: e.g. external thrust at eps = 0.1, tau_max = 5, the 'sine' start
+passed on from tau_max = 1 gives a gain of 1.10 where 'auto' finds about 2.1);
+``[ocp].warm_start = "none"`` solves every point from ``[ocp].start``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+__all__ = ["check_available", "solve_point"]
+
+
+def check_available(defn=None) -> None:
+    """Raise ValueError if :mod:`swimoc.ocp` is missing, or if ``defn``'s OCP settings are not valid for it."""
+    try:
+        from swimoc.ocp import OBJECTIVES, GaitOCP  # noqa: F401
+        from swimoc.ocp.solve import START_NAMES
+    except ImportError:
+        raise ValueError("evaluator 'optimal' needs swimoc.ocp (GaitOCP), which is not available") from None
+    if defn is None:
+        return
+    objectives = [defn.ocp.objective] if defn.ocp.objective is not None else list(defn.axis("objective").values)
+    valid = OBJECTIVES[defn.swimmer]
+    for obj in objectives:
+        if obj not in valid:
+            raise ValueError(f"atlas definition: [ocp].objective: {obj!r} is not valid for the {defn.swimmer} "
+                             f"swimmer; choose one of {', '.join(valid)}")
+    if defn.ocp.start not in START_NAMES:
+        raise ValueError(f"atlas definition: [ocp].start: must be one of {', '.join(START_NAMES)}; "
+                         f"got {defn.ocp.start!r}")
+
+
+def solve_point(defn, point: Mapping[str, Any], warm: str | None):
+    """Solve the optimal-control problem of one point.
+
+    Parameters
+    ----------
+    defn : SweepDefinition
+    point : mapping
+        The point's parameters (``rho``, ``eps``, ``rf_over_L``, ``tau_max``, ``objective``, ...).
+    warm : str or None
+        The start that won for the previous point on the line.
+
+    Returns
+    -------
+    (dict, dict, str)
+        Float outputs, string outputs, and the start to pass on to the next point.
+
+    Raises
+    ------
+    swimoc.atlas.evaluate._PointFailure
+        ``solver_failed`` with IPOPT's return status if no start converged.
+    """
+    from swimoc.atlas.evaluate import _PointFailure, make_params
+    from swimoc.ocp import DirectCollocation, GaitOCP
+
+    p = make_params(point)
+    ocp = GaitOCP(swimmer=defn.swimmer, params=p, objective=point["objective"], tau_max=point["tau_max"],
+                  nodes=defn.resolution.nodes)
+    method = DirectCollocation(intervals=defn.ocp.intervals, degree=defn.ocp.degree)
+    tried = []
+    res = None
+    use_warm = defn.ocp.warm_start == "start" and warm and warm != defn.ocp.start
+    for start in ([warm] if use_warm else []) + [defn.ocp.start]:
+        try:
+            res = ocp.solve(method, start=start)
+        except ValueError as exc:  # e.g. a start this problem cannot use: fall back to the next
+            tried.append(f"{start}: {exc}")
+            continue
+        tried.append(f"{start}: {res.return_status}")
+        if res.success:
+            break
+    if res is None or not res.success:
+        raise _PointFailure("solver_failed", "no start converged (" + "; ".join(tried) + ")"
+                            + (f": {res.message}" if res is not None else ""))
+    base = getattr(res.baseline, "objective", math.nan)
+    vals = {
+        "opt_objective": float(res.objective_value),
+        "opt_dQ_x": float(res.dQ[0]),
+        "opt_dQ_y": float(res.dQ[1]),
+        "opt_dphi": float(res.dphi),
+        "opt_torque_max": float(res.torque_max),
+        "opt_baseline": float(base) if base is not None else math.nan,
+        "gain": float(res.ratio_vs_baseline),
+    }
+    strings = {"opt_gait": res.gait.spec(), "opt_return_status": str(res.return_status),
+               "opt_start": str(res.start_used)}
+    # pass on the winning start; 'sine+refined' (re-solved on a refined mesh) started as 'sine'
+    from swimoc.ocp.solve import START_NAMES
+
+    winner = str(res.start_used or "").split("+")[0]
+    return vals, strings, (winner if winner in START_NAMES and winner != "auto" else None)
