@@ -134,7 +134,7 @@ def collocation_orbit(model, gait, intervals: int = DEFAULT_INTERVALS, degree: i
     if not np.all(np.isfinite(sol)) or res > max(1e3 * tol, 1e-7):
         raise SolverError(f"periodic collocation did not converge: residual {res:.3g} after "
                           f"{stats.get('iter_count', '?')} Newton iterations",
-                          status=str(stats.get("return_status", "failed")), stats=stats)
+                          status=str(stats.get("return_status") or "failed"), stats=stats)
     nx, nz = dae.nx, dae.nz
     xs = sol[: K * nx].reshape(K, nx).T
     Xst = sol[K * nx : K * nx + K * d * nx].reshape(K * d, nx).T

@@ -1,0 +1,54 @@
+"""Optimal lateral motion of the externally actuated swimmer (beat axis fixed).
+
+Question
+--------
+With the mean of phi fixed to 0 (beat axis e1), how fast can a torque-bounded
+gait move the swimmer sideways (along +e2), compared with the paper's
+velocity-modulated gaits?
+
+Physics
+-------
+Paper, Section 3.2 ("Actuation velocity as a control parameter", Fig. 3): a
+symmetric beat moves along its axis only; sideways motion needs a beat that is
+fast where phi < 0 and slow where phi > 0 (``V . e2 = C sin(phi)`` with
+``C < 0``).  The optimiser searches all torques ``|tau~| <= tau_max`` with
+bounded rate (5 % ramp); the baseline is the best velocity-modulated sinusoid
+``phi = a (sin(2 pi t + m cos 2 pi t) - J1(m))`` (mean 0) whose actual peak
+torque is within the bound.  rho = 0.15, eps = 0.4, tau_max from
+``phi = sin(2 pi t)``.
+
+Run (from the project root; about ten seconds)::
+
+    python problems/external_lateral.py
+    python problems/external_lateral.py --plot-only
+
+Writes ``results/external_lateral/`` and updates ``results/ocp_table.md``.
+
+Expect: a one-stroke gait that sweeps the range phi < 0 at full torque in both
+directions (phi down to about -1.35) and turns round slowly at low torque
+while phi > 0 (up to about 0.73), with dQ ~ (-0.028, +0.011) per period: the
+lateral displacement is about twice the best velocity-modulated sinusoid's
+(~0.0055); re-simulation within 0.1 %, first order within ~2 %.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from swimoc import Params
+from swimoc.ocp import GaitOCP
+from swimoc.ocp.cli import reference_torque
+from swimoc.ocp.report import script_main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def build(nodes: int) -> GaitOCP:
+    """The problem: rho = 0.15, eps = 0.4, mean phi = 0, displacement along +e2."""
+    p = Params.paper(0.15, 0.4)
+    return GaitOCP("external", p, "lateral", tau_max=reference_torque("external", p), nodes=nodes, sense=1)
+
+
+if __name__ == "__main__":
+    sys.exit(script_main("external_lateral", build, __doc__.split("\n")[0], results_root=ROOT / "results"))

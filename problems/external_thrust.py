@@ -1,0 +1,70 @@
+"""Optimal thrust of the externally actuated swimmer under a torque bound.
+
+Question
+--------
+Among all periodic external torques ``|tau~(t)| <= tau_max`` (``tau_ext = eps tau~``),
+which one moves the swimmer furthest head-first per period, and how much better
+than the best sinusoid is it?
+
+Physics
+-------
+Paper, Section 3 and Appendix (prescribed torque).  At leading order
+``phidot0 = tau~ / T0`` and ``Delta Q = eps C int_0^1 phidot0^2 e_phi0 dt``
+(``C < 0``), so the thrust is bounded by ``eps |C| (tau_max / T0)^2`` and the
+unconstrained-rate optimum is bang-bang: full torque, reversed as often as the
+tail's stiff relaxation allows.  Here the torque rate is bounded (a full swing
+takes 5 % of the period) so the optimum is a smoothed square wave; several
+local optima differ in the number of strokes per period.  rho = 0.15,
+eps = 0.4 (the paper's Figs. 2-4), ``tau_max`` = the peak torque of
+``phi = sin(2 pi t)``; the mean of phi is 0 (beat axis e1, head-first -e1).
+
+Run (from the project root; about a minute with the mesh study)::
+
+    python problems/external_thrust.py              # solve, store, plot, mesh study
+    python problems/external_thrust.py --no-study   # just the optimum (a few seconds)
+    python problems/external_thrust.py --plot-only
+
+Writes ``results/external_thrust/`` (optimal_gait.npz/.json, summary.json,
+gait.png, motility.png, trajectory.png, snapshots.png, mesh_convergence.json/.png)
+and updates ``results/ocp_table.md``.
+
+Expect: a two-stroke smoothed square torque (phi a triangle wave of amplitude
+~0.76) with dQ ~ (-0.049, 0) per period, about 1.8 times the best sinusoid
+(-0.0274), below the leading-order bound 0.062; re-simulation within 0.1 %;
+first-order prediction within ~1 %.  The mesh study shows the regularised
+optimum converging (K = 40 and 80 agree to 1e-3 relative) while the
+unregularised one changes with K.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from swimoc import Params
+from swimoc.io import write_json
+from swimoc.ocp import GaitOCP
+from swimoc.ocp.cli import reference_torque
+from swimoc.ocp.report import mesh_convergence, plot_mesh_convergence, script_main
+
+ROOT = Path(__file__).resolve().parents[1]
+NAME = "external_thrust"
+
+
+def build(nodes: int) -> GaitOCP:
+    """The problem: rho = 0.15, eps = 0.4, tau_max from phi = sin(2 pi t)."""
+    p = Params.paper(0.15, 0.4)
+    return GaitOCP("external", p, "thrust", tau_max=reference_torque("external", p), nodes=nodes)
+
+
+def study(res, out: Path, args) -> None:
+    """Mesh convergence of the regularised and the unregularised optimum from the same start."""
+    rows = mesh_convergence(res.problem, intervals=(20, 30, 40, 60, 80, 120), degree=args.degree,
+                            start="square2", ramps=(None, "off"))
+    write_json(out / "mesh_convergence.json", {"start": "square2", "rows": rows,
+                                                "note": "ramp None = no torque-rate bound"})
+    plot_mesh_convergence(rows, out / "mesh_convergence.png")
+
+
+if __name__ == "__main__":
+    sys.exit(script_main(NAME, build, __doc__.split("\n")[0], extra=study, results_root=ROOT / "results"))

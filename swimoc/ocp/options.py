@@ -1,0 +1,246 @@
+"""Frozen option records of the optimal-control layer: the problem, the torque-rate
+regularisation and the transcription method.
+
+The problem (:class:`GaitOCP`, in :mod:`swimoc.ocp.problem`) says *what* is
+optimised; the method (:class:`DirectCollocation`) says *how* it is
+transcribed into a nonlinear program; :class:`TorqueRate` is the
+regularisation that makes the torque continuous (see below).  Solver options
+(IPOPT) live here and in :mod:`swimoc.ocp.transcription` only; the physics
+never sees them.
+
+Torque-rate regularisation
+--------------------------
+At leading order in the Machin number the torque-bounded optimum is bang-bang
+(``shared/paper/NOTES.md``, "Optimal control"), so an unregularised discrete
+optimum chatters and changes with the mesh.  The torque ``tau~`` is therefore
+a *state* and its rate ``v = dtau~/dt`` the control, piecewise constant on
+each collocation interval, with
+
+* a rate bound ``|v| <= rate_max``, ``rate_max = 2 tau_max / ramp``: ``ramp``
+  is the shortest time (fraction of the period) in which the torque can swing
+  from ``-tau_max`` to ``+tau_max``.  Default ``ramp = 0.05`` (5 % of the
+  period);
+* optionally a quadratic penalty ``penalty * int_0^1 (v / rate_max)^2 dt``
+  subtracted from the normalised objective (default 0).
+
+With a finite rate the continuous problem is well posed (the torque is
+Lipschitz) and the discrete optimum converges as the mesh is refined.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["TorqueRate", "DirectCollocation", "IpoptOptions", "DEFAULT_RAMP", "SCHEMES"]
+
+#: Default shortest full torque swing (-tau_max -> +tau_max) as a fraction of the period.
+DEFAULT_RAMP = 0.05
+#: Collocation point families offered.
+SCHEMES = ("radau", "legendre")
+
+
+def _positive_int(name: str, value, minimum: int = 1) -> int:
+    if isinstance(value, bool) or int(value) != value or int(value) < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class TorqueRate:
+    """Torque-rate regularisation (the control is ``v = dtau~/dt``).
+
+    Parameters
+    ----------
+    ramp : float or None
+        Shortest full swing ``-tau_max -> +tau_max`` as a fraction of the
+        period, ``0 < ramp <= 1``; the rate bound is ``2 tau_max / ramp``.
+        ``None`` removes the bound (then only ``penalty`` regularises, and
+        with ``penalty = 0`` the optimum chatters).
+    penalty : float
+        Weight ``w >= 0`` of ``w int (v / rate_scale)^2 dt`` subtracted from
+        the normalised objective (objective / reference scale);
+        ``rate_scale = 2 tau_max / DEFAULT_RAMP`` when ``ramp`` is None.
+    """
+
+    ramp: float | None = DEFAULT_RAMP
+    penalty: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.ramp is not None:
+            r = float(self.ramp)
+            if not (math.isfinite(r) and 0.0 < r <= 1.0):
+                raise ValueError(f"torque_rate.ramp must be in (0, 1] or None, got {self.ramp!r}")
+            object.__setattr__(self, "ramp", r)
+        w = float(self.penalty)
+        if not (math.isfinite(w) and w >= 0.0):
+            raise ValueError(f"torque_rate.penalty must be finite and >= 0, got {self.penalty!r}")
+        object.__setattr__(self, "penalty", w)
+        if self.ramp is None and w == 0.0:
+            pass  # allowed: the unregularised (chattering) problem, for demonstrations
+
+    def rate_max(self, tau_max: float) -> float | None:
+        """The rate bound ``2 tau_max / ramp`` (None without a bound)."""
+        return None if self.ramp is None else 2.0 * tau_max / self.ramp
+
+    def rate_scale(self, tau_max: float) -> float:
+        """Scale of ``v`` in the penalty: ``rate_max``, or ``2 tau_max / DEFAULT_RAMP``."""
+        return 2.0 * tau_max / (self.ramp if self.ramp is not None else DEFAULT_RAMP)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return {"ramp": self.ramp, "penalty": self.penalty}
+
+
+@dataclass(frozen=True)
+class IpoptOptions:
+    """IPOPT controls used by :class:`DirectCollocation`.
+
+    Parameters
+    ----------
+    print_level : int
+        IPOPT ``print_level`` (0..12).  Console output is sent to stderr,
+        never stdout.
+    max_iter : int
+        Iteration limit.
+    tol : float
+        IPOPT ``tol`` (scaled NLP error).
+    acceptable_tol : float
+        IPOPT ``acceptable_tol``; an "acceptable level" exit counts as success.
+    log_file : str or None
+        Also write IPOPT's log to this file (``output_file``, level 5).
+    linear_solver : str
+        IPOPT linear solver (``mumps`` ships with CasADi).
+    """
+
+    print_level: int = 0
+    max_iter: int = 400
+    tol: float = 1e-8
+    acceptable_tol: float = 1e-6
+    log_file: str | None = None
+    linear_solver: str = "mumps"
+    mu_strategy: str = "adaptive"
+    mu_init: float = 1e-3
+    bound_push: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if isinstance(self.print_level, bool) or int(self.print_level) != self.print_level \
+                or not 0 <= int(self.print_level) <= 12:
+            raise ValueError(f"print_level must be an integer in 0..12, got {self.print_level!r}")
+        object.__setattr__(self, "print_level", int(self.print_level))
+        object.__setattr__(self, "max_iter", _positive_int("max_iter", self.max_iter))
+        for name in ("tol", "acceptable_tol"):
+            v = float(getattr(self, name))
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {getattr(self, name)!r}")
+            object.__setattr__(self, name, v)
+
+    def casadi_options(self) -> dict:
+        """The ``nlpsol`` options dict."""
+        ipopt = {
+            "print_level": self.print_level,
+            "max_iter": self.max_iter,
+            "tol": self.tol,
+            "acceptable_tol": self.acceptable_tol,
+            "acceptable_iter": 10,
+            "linear_solver": self.linear_solver,
+            "sb": "yes",
+            "mu_strategy": self.mu_strategy,
+            "mu_init": self.mu_init,
+            "bound_push": self.bound_push,
+            "bound_frac": self.bound_push,
+        }
+        if self.log_file is not None:
+            ipopt["output_file"] = str(self.log_file)
+            ipopt["file_print_level"] = 5
+        return {"ipopt": ipopt, "print_time": False, "error_on_fail": False}
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return {"print_level": self.print_level, "max_iter": self.max_iter, "tol": self.tol,
+                "acceptable_tol": self.acceptable_tol, "log_file": self.log_file,
+                "linear_solver": self.linear_solver}
+
+
+@dataclass(frozen=True)
+class DirectCollocation:
+    """Direct collocation transcription of a :class:`~swimoc.ocp.problem.GaitOCP`.
+
+    Parameters
+    ----------
+    intervals : int
+        Number K of collocation intervals on the period [0, 1].
+    degree : int
+        Collocation degree d (stages per interval), 1..9.
+    scheme : {'radau', 'legendre'}
+        Radau IIA (stiffly accurate, L-stable: the default, and what the stiff
+        tail needs) or Gauss-Legendre points.
+    mesh : sequence of float, optional
+        Interval boundaries ``0 = t_0 < t_1 < ... < t_K = 1`` (then
+        ``intervals`` is ignored and taken from the mesh); default uniform.
+    ipopt : IpoptOptions
+        Solver controls (print level, iterations, tolerances, log file).
+
+    Defaults: ``degree = 3`` and ``intervals = 40`` keep the optimiser's
+    objective within 0.1 % of a fine re-simulation for the rate-bounded
+    (5 % ramp) optima of the default problems (the ramp spans two intervals);
+    see ``results/ocp_table.md`` and ``tests/test_ocp_external.py`` (mesh
+    convergence).  With a shorter ramp refine the mesh accordingly: the NOTES'
+    unregularised optima needed K = 80 (degree 3) or degree 5 for 1 %.
+    """
+
+    intervals: int = 40
+    degree: int = 3
+    scheme: str = "radau"
+    mesh: tuple[float, ...] | None = None
+    ipopt: IpoptOptions = IpoptOptions()
+
+    def __post_init__(self) -> None:
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        object.__setattr__(self, "degree", _positive_int("degree", self.degree))
+        if self.degree > 9:
+            raise ValueError(f"degree must be <= 9, got {self.degree}")
+        if self.mesh is not None:
+            m = np.asarray(self.mesh, dtype=float).ravel()
+            if m.size < 3 or not np.all(np.isfinite(m)) or m[0] != 0.0 or m[-1] != 1.0 or np.any(np.diff(m) <= 0):
+                raise ValueError("mesh must be strictly increasing from 0 to 1 with at least 2 intervals")
+            object.__setattr__(self, "mesh", tuple(float(v) for v in m))
+            object.__setattr__(self, "intervals", m.size - 1)
+        else:
+            object.__setattr__(self, "intervals", _positive_int("intervals", self.intervals, 2))
+        if not isinstance(self.ipopt, IpoptOptions):
+            raise ValueError(f"ipopt must be an IpoptOptions, got {type(self.ipopt).__name__}")
+
+    @property
+    def grid(self) -> np.ndarray:
+        """Interval boundaries ``t_0 .. t_K`` (K+1,)."""
+        if self.mesh is not None:
+            return np.array(self.mesh)
+        return np.linspace(0.0, 1.0, self.intervals + 1)
+
+    @property
+    def uniform(self) -> bool:
+        """True for the uniform mesh."""
+        return self.mesh is None
+
+    def with_ipopt(self, **changes) -> "DirectCollocation":
+        """A copy with some IPOPT options changed."""
+        d = self.ipopt.to_dict()
+        d.update(changes)
+        return DirectCollocation(self.intervals, self.degree, self.scheme, self.mesh, IpoptOptions(**d))
+
+    def refined(self, factor: int = 2) -> "DirectCollocation":
+        """The same method on a mesh with every interval split into ``factor`` equal parts."""
+        factor = _positive_int("factor", factor)
+        g = self.grid
+        fine = np.concatenate([np.linspace(a, b, factor + 1)[:-1] for a, b in zip(g[:-1], g[1:])] + [[1.0]])
+        mesh = None if self.mesh is None else tuple(fine)
+        return DirectCollocation(self.intervals * factor, self.degree, self.scheme, mesh, self.ipopt)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return {"intervals": self.intervals, "degree": self.degree, "scheme": self.scheme,
+                "mesh": None if self.mesh is None else list(self.mesh), "ipopt": self.ipopt.to_dict()}

@@ -1,0 +1,288 @@
+"""The periodic gait optimal-control problem (what is optimised, not how).
+
+:class:`GaitOCP` is a frozen record of the swimmer, its parameters, the
+objective, the torque bound and the other constraints.  ``ocp.solve(method)``
+transcribes it with a :class:`~swimoc.ocp.options.DirectCollocation` method
+and returns an :class:`~swimoc.ocp.result.OCPResult`.
+
+Objectives (all per period, the period being 1 in units of ``1/omega``)
+----------------------------------------------------------------------
+``thrust``
+    Displacement along the mean beat axis, head-first: ``-dQ . e_a`` with
+    ``e_a = (cos phi_mean, sin phi_mean)`` for the external swimmer (the cycle
+    mean of ``phi`` is fixed to ``phi_mean``; for ``phi_mean = 0`` this is
+    ``-dQ_x``, the paper's head-first direction ``-e1``).  Internal swimmer:
+    ``-dQ_x`` in the frame where the cycle mean of the cargo angle ``phi`` is 0
+    (``e_phi`` points from the cargo centre to the joint, so ``-e_phi`` is
+    head-first).
+``lateral`` (external)
+    Displacement perpendicular to the mean beat axis,
+    ``sense * dQ . e_a^perp`` (``e2`` for ``phi_mean = 0``, ``sense = +1``).
+``turn`` (internal)
+    Net rotation of the cargo per cycle, ``sense * dphi``; ``sense = +1`` is
+    counter-clockwise.  Frame: ``phi(0) = 0``.
+``efficiency``
+    ``thrust / E`` where ``E = int_0^1 tau~ * rate dt`` is the work of the
+    actuation per cycle, equal to the energy dissipated per cycle (the motion
+    is periodic, so no energy is stored over a cycle).  ``rate`` is ``phidot``
+    for the external torque (power ``tau_ext phidot``) and ``alphadot`` for
+    the joint torque (power ``tau_int (thetadot - phidot)``).  Scaling: with
+    moments in ``B/L`` and ``tau = eps tau~``, the dimensional energy per cycle
+    is ``(B/L) eps E = xi_perp omega L^3 E``; the thrust is in units of ``L``,
+    so the efficiency is in units of ``1 / (xi_perp omega L^2)``.  A thrust
+    floor ``thrust >= min_thrust`` keeps the problem away from the trivial
+    limit (at leading order every small-amplitude gait has the same
+    efficiency ``eps |C| / T0``); by default ``min_thrust`` is the thrust of
+    the best sinusoid at the same torque bound.
+
+Constraints
+-----------
+``|tau~(t)| <= tau_max`` (external torque ``tau_ext = eps tau~`` or joint
+torque ``tau_int = eps tau~``); optional ``|phi| <= phi_max`` (external);
+``|alpha| <= alpha_max < pi/2`` always for the internal swimmer (default
+:data:`DEFAULT_ALPHA_MAX`); optional cycle mean of ``alpha``; the torque rate
+(:class:`~swimoc.ocp.options.TorqueRate`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from swimoc.ocp.options import DirectCollocation, TorqueRate
+from swimoc.params import Params
+
+__all__ = ["GaitOCP", "OBJECTIVES", "SWIMMERS", "DEFAULT_ALPHA_MAX", "DEFAULT_NODES", "objective_value"]
+
+SWIMMERS = ("external", "internal")
+#: Objectives valid for each swimmer.
+OBJECTIVES = {"external": ("thrust", "lateral", "efficiency"), "internal": ("turn", "thrust", "efficiency")}
+#: Default bound on |alpha| for the internal swimmer (must stay < pi/2).
+DEFAULT_ALPHA_MAX = 1.2
+#: Default number of tail modes in the optimisation (re-simulation uses more).
+DEFAULT_NODES = 8
+
+
+def objective_value(objective: str, sense: int, axis: np.ndarray, dQ, dphi: float, energy: float) -> float:
+    """The objective from the cycle's displacement ``dQ``, rotation ``dphi`` and energy ``E``.
+
+    ``axis`` is the unit mean beat axis ``e_a`` (head-first is ``-e_a``).
+    """
+    dQ = np.asarray(dQ, dtype=float)
+    thrust = -float(axis @ dQ)
+    if objective == "thrust":
+        return thrust
+    if objective == "lateral":
+        return float(sense * (-axis[1] * dQ[0] + axis[0] * dQ[1]))
+    if objective == "turn":
+        return float(sense * dphi)
+    if objective == "efficiency":
+        return thrust / energy if energy > 0 else float("nan")
+    raise ValueError(f"unknown objective {objective!r}")
+
+
+@dataclass(frozen=True)
+class GaitOCP:
+    """A periodic gait optimisation problem for one swimmer (frozen, validated).
+
+    Parameters
+    ----------
+    swimmer : {'external', 'internal'}
+    params : Params
+    objective : str
+        ``'thrust'``, ``'lateral'``, ``'efficiency'`` (external) or ``'turn'``,
+        ``'thrust'``, ``'efficiency'`` (internal); see the module docs.
+    tau_max : float
+        Bound on ``|tau~|`` (> 0).
+    phi_max : float, optional
+        External swimmer: bound on ``|phi(t)|``.
+    alpha_max : float, optional
+        Internal swimmer: bound on ``|alpha(t)|``, ``< pi/2`` (default
+        :data:`DEFAULT_ALPHA_MAX` = 1.2).
+    phi_mean : float
+        External swimmer: the cycle mean of ``phi`` (the mean beat axis).
+    alpha_mean : float, optional
+        Internal swimmer: fix the cycle mean of ``alpha`` (default free).
+    nodes : int
+        Tail modes used in the optimisation.
+    torque_rate : TorqueRate or float
+        Rate regularisation; a float is taken as ``TorqueRate(ramp=value)``.
+    sense : {+1, -1}
+        ``lateral``: towards ``+e_a^perp`` (+1) or ``-e_a^perp``; ``turn``:
+        counter-clockwise (+1) or clockwise (-1).
+    min_thrust : float, optional
+        ``efficiency`` only: thrust floor (default: the best sinusoid's thrust
+        at the same torque bound).
+    """
+
+    swimmer: str
+    params: Params
+    objective: str = "thrust"
+    tau_max: float = 1.0
+    phi_max: float | None = None
+    alpha_max: float | None = None
+    phi_mean: float = 0.0
+    alpha_mean: float | None = None
+    nodes: int = DEFAULT_NODES
+    torque_rate: TorqueRate = TorqueRate()
+    sense: int = 1
+    min_thrust: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.swimmer not in SWIMMERS:
+            raise ValueError(f"swimmer must be one of {SWIMMERS}, got {self.swimmer!r}")
+        if not isinstance(self.params, Params):
+            raise ValueError(f"params must be a swimoc.Params, got {type(self.params).__name__}")
+        valid = OBJECTIVES[self.swimmer]
+        if self.objective not in valid:
+            raise ValueError(f"objective {self.objective!r} is not valid for the {self.swimmer} swimmer; "
+                             f"choose one of {valid}")
+        tm = _finite("tau_max", self.tau_max)
+        if tm <= 0:
+            raise ValueError(f"tau_max must be > 0, got {self.tau_max!r}")
+        object.__setattr__(self, "tau_max", tm)
+        if self.phi_max is not None:
+            if self.swimmer != "external":
+                raise ValueError("phi_max applies to the external swimmer only (use alpha_max)")
+            pm = _finite("phi_max", self.phi_max)
+            if pm <= 0:
+                raise ValueError(f"phi_max must be > 0, got {self.phi_max!r}")
+            object.__setattr__(self, "phi_max", pm)
+        if self.alpha_max is not None:
+            if self.swimmer != "internal":
+                raise ValueError("alpha_max applies to the internal swimmer only (use phi_max)")
+            am = _finite("alpha_max", self.alpha_max)
+            if not 0 < am < math.pi / 2:
+                raise ValueError(f"alpha_max must be in (0, pi/2), got {self.alpha_max!r}")
+            object.__setattr__(self, "alpha_max", am)
+        object.__setattr__(self, "phi_mean", _finite("phi_mean", self.phi_mean))
+        if self.swimmer == "internal" and self.phi_mean != 0.0:
+            raise ValueError("phi_mean applies to the external swimmer only")
+        if self.alpha_mean is not None:
+            if self.swimmer != "internal":
+                raise ValueError("alpha_mean applies to the internal swimmer only")
+            a = _finite("alpha_mean", self.alpha_mean)
+            if abs(a) >= self.alpha_limit:
+                raise ValueError(f"|alpha_mean| must be < alpha_max = {self.alpha_limit}, got {a}")
+            object.__setattr__(self, "alpha_mean", a)
+        if isinstance(self.nodes, bool) or int(self.nodes) != self.nodes or not 2 <= int(self.nodes) <= 60:
+            raise ValueError(f"nodes must be an integer in [2, 60], got {self.nodes!r}")
+        object.__setattr__(self, "nodes", int(self.nodes))
+        tr = self.torque_rate
+        if not isinstance(tr, TorqueRate):
+            if tr is None:
+                tr = TorqueRate(ramp=None)
+            else:
+                tr = TorqueRate(ramp=float(tr))
+            object.__setattr__(self, "torque_rate", tr)
+        if self.sense not in (1, -1):
+            raise ValueError(f"sense must be +1 or -1, got {self.sense!r}")
+        object.__setattr__(self, "sense", int(self.sense))
+        if self.min_thrust is not None:
+            if self.objective != "efficiency":
+                raise ValueError("min_thrust applies to objective='efficiency' only")
+            mt = _finite("min_thrust", self.min_thrust)
+            if mt <= 0:
+                raise ValueError(f"min_thrust must be > 0, got {self.min_thrust!r}")
+            object.__setattr__(self, "min_thrust", mt)
+
+    # ------------------------------------------------------------------ helpers
+    @property
+    def alpha_limit(self) -> float:
+        """The bound on |alpha| in force (internal swimmer)."""
+        return DEFAULT_ALPHA_MAX if self.alpha_max is None else self.alpha_max
+
+    @property
+    def angle_name(self) -> str:
+        """The actuated angle: ``'phi'`` (external) or ``'alpha'`` (internal)."""
+        return "phi" if self.swimmer == "external" else "alpha"
+
+    def axis(self) -> np.ndarray:
+        """The unit mean beat axis ``e_a`` (head-first is ``-e_a``)."""
+        a = self.phi_mean if self.swimmer == "external" else 0.0
+        return np.array([math.cos(a), math.sin(a)])
+
+    def value(self, dQ, dphi: float = 0.0, energy: float = float("nan")) -> float:
+        """The objective of a cycle with displacement ``dQ``, rotation ``dphi`` and energy ``energy``."""
+        return objective_value(self.objective, self.sense, self.axis(), dQ, dphi, energy)
+
+    def model(self, drive: str = "torque", nodes: int | None = None):
+        """The swimmer model (torque drive by default) at ``nodes`` (default: ``self.nodes``)."""
+        from swimoc.physics.external import ExternalSwimmer
+        from swimoc.physics.internal import InternalSwimmer
+
+        cls = ExternalSwimmer if self.swimmer == "external" else InternalSwimmer
+        return _cached_model(cls, self.params, drive, self.nodes if nodes is None else int(nodes))
+
+    def with_eps(self, eps: float) -> "GaitOCP":
+        """The same problem at another Machin number (for continuation)."""
+        return replace(self, params=self.params.with_eps(eps))
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return {"swimmer": self.swimmer, "params": self.params.to_dict(), "objective": self.objective,
+                "tau_max": self.tau_max, "phi_max": self.phi_max,
+                "alpha_max": self.alpha_limit if self.swimmer == "internal" else None,
+                "phi_mean": self.phi_mean, "alpha_mean": self.alpha_mean, "nodes": self.nodes,
+                "torque_rate": self.torque_rate.to_dict(),
+                "rate_max": self.torque_rate.rate_max(self.tau_max), "sense": self.sense,
+                "min_thrust": self.min_thrust}
+
+    def solve(self, method: DirectCollocation | None = None, start: str = "auto", verbose: bool = False,
+              refine: bool = True):
+        """Solve the problem (multi-start, validation) and return an :class:`~swimoc.ocp.result.OCPResult`.
+
+        Parameters
+        ----------
+        method : DirectCollocation, optional
+            Transcription (default ``DirectCollocation()``).
+        start : str
+            ``'auto'`` (all default starts, best kept), or one start name:
+            ``'sine'`` (best sinusoid), ``'square1'``, ``'square2'``,
+            ``'square3'`` (smoothed square torques with 1-3 switch pairs per
+            period; for the internal swimmer triangle-like angle waves),
+            ``'modulated'`` (velocity-modulated sinusoid), ``'continuation'``
+            (eps continuation from ``eps/4``), ``'zero'`` (the trivial gait, for
+            tests: always refused).
+        verbose : bool
+            Progress messages on stderr; IPOPT's log (``print_level``) goes to
+            stderr too.
+        refine : bool
+            While the re-simulation disagrees by more than 1 % (at most twice),
+            solve again on the mesh refined by 2, warm-started, and keep the
+            refined result (noted in ``warnings``).
+
+        Returns
+        -------
+        OCPResult
+            ``success`` is False (with ``return_status``) on IPOPT failure,
+            infeasibility, or a trivial (zero) optimum.
+        """
+        from swimoc.ocp.solve import solve_ocp
+
+        return solve_ocp(self, DirectCollocation() if method is None else method, start=start, verbose=verbose,
+                         refine=refine)
+
+
+_MODEL_CACHE: dict = {}
+
+
+def _cached_model(cls, params, drive, nodes):
+    key = (cls.__name__, params, drive, nodes)
+    if key not in _MODEL_CACHE:
+        if len(_MODEL_CACHE) > 64:
+            _MODEL_CACHE.clear()
+        _MODEL_CACHE[key] = cls(params, drive, nodes)
+    return _MODEL_CACHE[key]
+
+
+def _finite(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return v

@@ -1,0 +1,316 @@
+"""Solve a :class:`~swimoc.ocp.problem.GaitOCP`: starts, IPOPT, refusal of trivial
+points, mesh refinement on a failed re-simulation check, validation.
+
+Globalisation
+-------------
+The NLP has several local optima (differing in the number of strokes per
+period) and the zero gait is a stationary point that IPOPT reports as a
+success.  ``start='auto'`` therefore runs every start of
+:data:`swimoc.ocp.starts.DEFAULT_STARTS` for the problem (smoothed square
+torques with 1-3 switch pairs, the best sinusoid, velocity-modulated gaits;
+for the internal swimmer smoothed triangle angle waves) plus, if none of them
+succeeds, an eps continuation (``eps/4 -> eps/2 -> eps`` from the first
+start), and keeps the best non-trivial optimum.  A candidate whose objective
+is below :data:`TRIVIAL_FRACTION` of the baseline's, or whose peak torque is
+below :data:`TRIVIAL_FRACTION` of ``tau_max``, is refused
+(``'trivial_solution'``).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from swimoc.ocp.baseline import best_sinusoid
+from swimoc.ocp.result import OCPResult
+from swimoc.ocp.starts import DEFAULT_STARTS, Start, guess_from_orbit, make_start
+from swimoc.ocp.transcription import build_nlp
+from swimoc.ocp.validate import RESIM_TOL, first_order, resimulate
+from swimoc.theory import external as text
+
+__all__ = ["solve_ocp", "TRIVIAL_FRACTION", "START_NAMES", "extract"]
+
+#: Objective (relative to the baseline) or peak torque (relative to tau_max) below which an optimum is trivial.
+TRIVIAL_FRACTION = 1e-2
+#: Mesh refinements (by 2) tried when the re-simulation disagrees by more than 1 %.
+MAX_REFINEMENTS = 2
+#: Every start name accepted by ``solve(start=...)``.
+START_NAMES = ("auto", "sine", "square1", "square2", "square3", "modulated", "skewed1", "skewed2",
+               "continuation", "zero")
+
+
+def _log(verbose: bool, msg: str) -> None:
+    if verbose:
+        print(f"[swimoc.ocp] {msg}", file=sys.stderr, flush=True)
+
+
+def extract(nlp, w: np.ndarray) -> tuple[np.ndarray, dict]:
+    """The primal vector as time samples ``(t, {name: values})`` on the collocation grid."""
+    u = nlp.unpack(w)
+    dae = nlp.dae
+    nx = nlp.nx
+    K, d = nlp.K, nlp.d
+    ts = nlp.stage_times()
+    radau = nlp.scheme.tau[-1] == 1.0
+    t_list, x_list, z_list, v_list = [], [], [], []
+    algsol = dae.algebraic_solution()
+    for k in range(K):
+        if k == 0 or not radau:
+            xk = u["xs"][k]
+            zk = algsol(xk[:nx, None], xk[nx:, None])[:, 0]
+            t_list.append(nlp.grid[k])
+            x_list.append(xk)
+            z_list.append(zk)
+            v_list.append(u["V"][k])
+        for j in range(d):
+            t_list.append(ts[k, j])
+            x_list.append(u["X"][k, j])
+            z_list.append(u["Z"][k, j])
+            v_list.append(u["V"][k])
+    if not radau:
+        xk = u["xs"][K]
+        t_list.append(1.0)
+        x_list.append(xk)
+        z_list.append(algsol(xk[:nx, None], xk[nx:, None])[:, 0])
+        v_list.append(u["V"][K - 1])
+    t = np.array(t_list)
+    order = np.argsort(t, kind="stable")
+    t = t[order]
+    x = np.array(x_list)[order].T
+    z = np.array(z_list)[order].T
+    v = np.array(v_list)[order]
+    out = {}
+    for i, n in enumerate(dae.x_names):
+        out[n] = x[i]
+    out["tau"] = x[nx]
+    for i, n in enumerate(dae.z_names):
+        out[n] = z[i]
+    outs = dae.evaluate_outputs(x[:nx], z, x[nx:])
+    for n, val in outs.items():
+        if n not in out:
+            out[n] = val
+    out["v"] = v
+    for a in out.values():
+        a.setflags(write=False)
+    t.setflags(write=False)
+    return t, out
+
+
+def _reference_scale(problem, baseline) -> float:
+    """Objective normalisation: the baseline's objective, or a first-order scale when it vanishes."""
+    if baseline is not None and abs(baseline.objective) > 0:
+        return abs(float(baseline.objective))
+    p = problem.params
+    if problem.swimmer == "external":
+        return text.torque_bound_thrust(p, problem.tau_max)
+    return 1e-3
+
+
+def _candidate(nlp, raw, start: Start, problem, scale: float) -> dict:
+    q = nlp.quantities(raw.w)
+    J = float(q[0])
+    u = nlp.unpack(raw.w)
+    tmax_sol = float(np.max(np.abs(u["xs"][:, -1]))) if raw.w.size else 0.0
+    tmax_sol = max(tmax_sol, float(np.max(np.abs(u["X"][:, :, -1]), initial=0.0)))
+    trivial = (not np.isfinite(J)) or J <= TRIVIAL_FRACTION * scale or tmax_sol <= TRIVIAL_FRACTION * problem.tau_max
+    status = raw.return_status
+    ok = raw.success and not trivial
+    if raw.success and trivial:
+        status = "trivial_solution"
+    return {"start": start.name, "description": start.description, "success": bool(ok),
+            "return_status": status, "ipopt_status": raw.return_status, "objective": J,
+            "iterations": raw.iterations, "wall_s": raw.wall_s, "torque_max": tmax_sol,
+            "max_violation": raw.max_violation, "_raw": raw, "_nlp": nlp}
+
+
+def _continuation(problem, method, baseline, scale, min_thrust, first: str, verbose: bool) -> dict:
+    eps = problem.params.eps
+    seq = [eps / 4.0, eps / 2.0, eps]
+    w = None
+    cand = None
+    t0 = time.perf_counter()
+    iters = 0
+    for e in seq:
+        pr = problem.with_eps(e)
+        nlp = build_nlp(pr, method)
+        if w is None:
+            st = make_start(first, nlp, pr, None if pr.swimmer == "external" else baseline, {})
+            w = st.w0
+        raw = nlp.solve(w, scale, min_thrust)
+        iters += raw.iterations
+        _log(verbose, f"  continuation eps={e:.4g}: {raw.return_status}, {raw.iterations} it")
+        if not raw.success:
+            break
+        w = raw.w
+    start = Start(f"continuation({first})", w, f"eps continuation {seq} from {first}")
+    cand = _candidate(nlp, raw, start, problem, scale)
+    cand["iterations"] = iters
+    cand["wall_s"] = time.perf_counter() - t0
+    if abs(nlp.problem.params.eps - eps) > 0:
+        cand["success"] = False
+        cand["return_status"] = "continuation_failed"
+    return cand
+
+
+def _failure(problem, method, status, message, baseline, starts, wall, nlp) -> OCPResult:
+    empty = np.zeros(0)
+    return OCPResult(problem=problem, method=method, success=False, return_status=status, message=message,
+                     iterations=max([s.get("iterations", 0) for s in starts] or [0]), wall_s=wall,
+                     objective_value=float("nan"), dQ=np.full(2, np.nan), dphi=float("nan"), energy=float("nan"),
+                     torque_max=float("nan"), t=empty, samples={}, knots=empty, tau_knots=empty, rates=empty,
+                     baseline=baseline, starts=tuple(_public(s) for s in starts),
+                     nlp_size=nlp.size() if nlp is not None else {})
+
+
+def _public(c: dict) -> dict:
+    return {k: v for k, v in c.items() if not k.startswith("_")}
+
+
+def solve_ocp(problem, method, start: str = "auto", verbose: bool = False, refine: bool = True) -> OCPResult:
+    """Solve ``problem`` with ``method`` (see :meth:`swimoc.ocp.problem.GaitOCP.solve`).
+
+    Parameters
+    ----------
+    refine : bool
+        While the re-simulation disagrees by more than 1 % (at most
+        :data:`MAX_REFINEMENTS` times), solve again on the mesh refined by 2,
+        warm-started from the re-simulated orbit, and keep the refined result
+        (its ``warnings`` say so; the last check's flag stays in
+        ``resimulated['ok']``).
+    """
+    t_all = time.perf_counter()
+    if start not in START_NAMES:
+        raise ValueError(f"start must be one of {START_NAMES}, got {start!r}")
+    nlp = build_nlp(problem, method)
+    _log(verbose, f"NLP: {nlp.n_w} variables, {nlp.n_g} constraints (built in {nlp.build_s:.2f} s)")
+    baseline_error = None
+    try:
+        baseline = best_sinusoid(problem, method)
+        _log(verbose, f"baseline {baseline.family} {baseline.parameters}: objective {baseline.objective:.6g}")
+    except ValueError as exc:
+        # no sinusoid satisfies the constraints: still let IPOPT judge the problem itself
+        baseline, baseline_error = None, str(exc)
+        _log(verbose, f"no baseline: {exc}")
+    scale = _reference_scale(problem, baseline)
+    min_thrust = 0.0
+    if problem.objective == "efficiency":
+        if problem.min_thrust is not None:
+            min_thrust = problem.min_thrust
+        elif baseline is not None:
+            min_thrust = baseline.extra["min_thrust"]
+        else:
+            return _failure(problem, method, "infeasible_baseline",
+                            f"no sinusoid satisfies the constraints ({baseline_error}); give min_thrust",
+                            None, [], time.perf_counter() - t_all, nlp)
+    names = list(DEFAULT_STARTS[(problem.swimmer, problem.objective)]) if start == "auto" else [start]
+    cands = []
+    for name in names:
+        if name == "continuation":
+            first = DEFAULT_STARTS[(problem.swimmer, problem.objective)][0]
+            c = _continuation(problem, method, baseline, scale, min_thrust, first, verbose)
+        else:
+            try:
+                st = make_start(name, nlp, problem, baseline, {})
+            except Exception as exc:  # a start that cannot be built is skipped, not fatal
+                cands.append({"start": name, "success": False, "return_status": "start_failed",
+                              "message": str(exc), "iterations": 0, "wall_s": 0.0})
+                _log(verbose, f"start {name}: could not be built ({exc})")
+                continue
+            raw = nlp.solve(st.w0, scale, min_thrust)
+            c = _candidate(nlp, raw, st, problem, scale)
+        cands.append(c)
+        _log(verbose, f"start {c['start']}: {c['return_status']}, objective {c.get('objective', float('nan')):.6g}, "
+                      f"{c['iterations']} it, {c['wall_s']:.2f} s")
+    good = [c for c in cands if c["success"]]
+    if not good and start == "auto":
+        c = _continuation(problem, method, baseline, scale, min_thrust, names[0], verbose)
+        cands.append(c)
+        good = [c] if c["success"] else []
+    if not good:
+        statuses = [c["return_status"] for c in cands]
+        status = "trivial_solution" if "trivial_solution" in statuses and all(
+            s in ("trivial_solution", "start_failed") for s in statuses) else next(
+            (s for s in statuses if s not in ("start_failed",)), "start_failed")
+        msg = "; ".join(f"{c['start']}: {c['return_status']}" for c in cands)
+        if status == "trivial_solution":
+            msg = ("refused: the optimiser converged to the trivial (zero) gait, a stationary point of the "
+                   f"problem; starts: {msg}")
+        else:
+            msg = f"no start converged: {msg}"
+        if baseline_error is not None:
+            msg += f"; no sinusoid satisfies the constraints either: {baseline_error}"
+        return _failure(problem, method, status, msg, baseline, cands, time.perf_counter() - t_all, nlp)
+    best = max(good, key=lambda c: c["objective"])
+    res = _assemble(problem, method, best, baseline, cands, scale, t_all)
+    cur = method
+    notes: list[str] = []
+    for _ in range(MAX_REFINEMENTS if refine else 0):
+        if not res.success or res.resimulated.get("ok", False) or cur.intervals >= 640:
+            break
+        fine = cur.refined(2)
+        _log(verbose, f"re-simulation error {res.resimulated.get('objective_error')}: refining to K={fine.intervals}")
+        nlp_f = build_nlp(problem, fine)
+        orbit = res.resimulated.get("orbit")
+        w0 = guess_from_orbit(nlp_f, orbit) if orbit is not None else make_start(names[0], nlp_f, problem,
+                                                                                 baseline, {}).w0
+        raw = nlp_f.solve(w0, scale, min_thrust)
+        st = Start(f"{res.start_used}+refined", w0, f"refined mesh K={fine.intervals} from {res.start_used}")
+        c = _candidate(nlp_f, raw, st, problem, scale)
+        cands.append(c)
+        _log(verbose, f"start {c['start']}: {c['return_status']}, objective {c.get('objective', float('nan')):.6g}")
+        if not c["success"]:
+            break
+        res2 = _assemble(problem, fine, c, baseline, cands, scale, t_all)
+        notes.append(f"mesh refined from K={cur.intervals} to K={fine.intervals} after a re-simulation error "
+                     f"of {res.resimulated.get('objective_error', float('nan')):.3g} (> 1 %)")
+        res = _replace(res2, warnings=tuple(res2.warnings) + tuple(notes))
+        cur = fine
+    return res
+
+
+def _replace(res: OCPResult, **kw) -> OCPResult:
+    from dataclasses import replace
+
+    return replace(res, **kw)
+
+
+def _assemble(problem, method, best: dict, baseline, cands, scale, t_all) -> OCPResult:
+    nlp, raw = best["_nlp"], best["_raw"]
+    q = nlp.quantities(raw.w)
+    J, dQ, dphi, energy = float(q[0]), np.array(q[1]).ravel(), float(q[2]), float(q[3])
+    t, samples = extract(nlp, raw.w)
+    u = nlp.unpack(raw.w)
+    tau_k = u["xs"][:, -1].copy()
+    tau_k[-1] = tau_k[0]
+    from swimoc.gaits import PeriodicSpline
+
+    gait = PeriodicSpline(nlp.grid, tau_k, degree=1)
+    reference = {"dQ": dQ, "dphi": dphi, "objective": J}
+    resim = resimulate(problem, method, gait, samples, t, reference)
+    fo = first_order(problem, gait, samples, t)
+    warns = []
+    if not resim.get("ok", False):
+        warns.append(f"re-simulation disagrees by {resim.get('objective_error', float('nan')):.3g} "
+                     f"(> {RESIM_TOL:g}) or failed: {resim.get('status', '')}".strip())
+    if problem.swimmer == "internal":
+        ang = resim.get("angle", {})
+        if not ang.get("ok", False):
+            warns.append(f"angle-drive re-simulation disagrees by {ang.get('objective_error', float('nan')):.3g}")
+    if fo.get("objective") is not None and resim.get("objective"):
+        fo["ratio_to_resimulated"] = float(fo["objective"] / resim["objective"])
+    bound = None
+    if problem.swimmer == "external" and problem.objective in ("thrust", "lateral"):
+        bound = text.torque_bound_thrust(problem.params, problem.tau_max)
+    ratio = J / baseline.objective if baseline is not None and baseline.objective else float("nan")
+    return OCPResult(
+        problem=problem, method=method, success=True, return_status=best["return_status"],
+        message="converged" if not warns else "converged; " + "; ".join(warns),
+        iterations=int(best["iterations"]), wall_s=time.perf_counter() - t_all, objective_value=J, dQ=dQ,
+        dphi=dphi, energy=energy, torque_max=float(np.max(np.abs(samples["tau"]))), t=t, samples=samples,
+        knots=nlp.grid.copy(), tau_knots=tau_k, rates=u["V"], baseline=baseline, ratio_vs_baseline=float(ratio),
+        resimulated=resim, first_order=fo, leading_order_bound=bound, start_used=best["start"],
+        starts=tuple(_public(c) for c in cands), nlp_size=nlp.size(), warnings=tuple(warns),
+        objective_scale=scale,
+    )

@@ -1,0 +1,74 @@
+"""``swimoc optimize`` through :func:`swimoc.ocp.cli.run_optimize` (JSON keys, exit codes)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import pytest
+
+from swimoc.ocp.cli import add_optimize_parser, run_optimize
+
+
+@pytest.fixture(scope="module")
+def parser():
+    ap = argparse.ArgumentParser(prog="swimoc")
+    sub = ap.add_subparsers(dest="command", required=True)
+    add_optimize_parser(sub)
+    return ap
+
+
+def _run(parser, argv, capsys):
+    args = parser.parse_args(["optimize"] + argv)
+    code = run_optimize(args)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_json_success(parser, capsys, tmp_path):
+    code, out, err = _run(parser, ["external", "--objective", "thrust", "--rho", "0.15", "--eps", "0.4",
+                                   "--torque-max", "2.468", "--intervals", "20", "--nodes", "4", "--start",
+                                   "square2", "--json", "--out", str(tmp_path), "--no-figures"], capsys)
+    assert code == 0, err
+    d = json.loads(out)  # exactly one JSON object on stdout
+    assert out.strip().count("\n") == 0
+    for key in ("success", "return_status", "objective_value", "dQ", "dphi", "torque_max", "resimulated",
+                "first_order", "baseline", "ratio_vs_baseline", "iterations", "wall_s"):
+        assert key in d
+    for key in ("dQ", "dphi"):
+        assert key in d["resimulated"] and key in d["first_order"] and key in d["baseline"]
+    assert "gait" in d["baseline"]
+    assert d["success"] is True and d["ratio_vs_baseline"] > 1.2
+    assert (tmp_path / "summary.json").exists() and (tmp_path / "optimal_gait.npz").exists()
+
+
+def test_failed_solve_exit_1(parser, capsys):
+    code, out, err = _run(parser, ["external", "--torque-max", "2", "--phi-max", "0.05", "--phi-mean", "0.3",
+                                   "--intervals", "16", "--nodes", "4", "--start", "square1", "--json"], capsys)
+    assert code == 1
+    d = json.loads(out)
+    assert d["success"] is False
+    assert "Infeasible" in d["return_status"]
+    assert d["return_status"] in err
+
+
+@pytest.mark.parametrize("argv", [
+    ["external", "--rho", "0"],
+    ["external", "--rho", "-1"],
+    ["external", "--eps", "0"],
+    ["external", "--torque-max", "0"],
+    ["external", "--torque-max", "-2"],
+    ["external", "--rho", "nan"],
+    ["internal", "--objective", "lateral"],
+    ["external", "--objective", "turn"],
+    ["internal", "--alpha-max", "1.5708"],
+    ["internal", "--alpha-max", "2"],
+    ["external", "--alpha-max", "1.0"],
+    ["internal", "--phi-max", "1.0"],
+    ["external", "--start", "nonsense"],
+])
+def test_bad_input_exit_2(parser, capsys, argv):
+    code, out, err = _run(parser, argv + ["--torque-max", "1"] if "--torque-max" not in argv else argv, capsys)
+    assert code == 2
+    assert out == ""
+    assert len(err.strip().splitlines()) == 1 and "error" in err
