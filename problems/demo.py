@@ -37,14 +37,14 @@ period, first order -0.028); the modulated gait drifts sideways to ``+e2``
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from swimoc import ExternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
+from swimoc.products import options_to_dict, stderr_logger
 from swimoc.io import load_arrays, provenance, save_arrays, write_json
 from swimoc.plotting import (OrbitData, field_from_samples, motility_map, new_figure, plot_trajectory, savefig,
                              style_context)
@@ -71,15 +71,10 @@ class DemoOptions:
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
-        d = asdict(self)
-        out = Path(self.out).resolve()
-        d["out"] = str(out.relative_to(ROOT)) if out.is_relative_to(ROOT) else str(out)
-        return d
+        return options_to_dict(self, ROOT)
 
 
-def log(msg: str) -> None:
-    """Progress line to stderr."""
-    print(f"[demo] {msg}", file=sys.stderr, flush=True)
+log = stderr_logger("demo")
 
 
 def gaits(opts: DemoOptions) -> dict:

@@ -44,9 +44,8 @@ from __future__ import annotations
 
 import argparse
 import csv
-import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -54,6 +53,7 @@ from matplotlib.lines import Line2D
 from scipy.optimize import brentq
 
 from swimoc import ExternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
+from swimoc.products import options_to_dict, run_figures, stderr_logger
 from swimoc.io import load_arrays, save_arrays
 from swimoc.plotting import (OmegaCurve, OrbitData, field_from_samples, motility_map, new_figure, panel_label, plot_snapshots,
                              plot_time_series, plot_trajectory, savefig, style_context)
@@ -92,15 +92,10 @@ class ExternalFigureOptions:
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
-        d = asdict(self)
-        out = Path(self.out).resolve()
-        d["out"] = str(out.relative_to(ROOT)) if out.is_relative_to(ROOT) else str(out)
-        return d
+        return options_to_dict(self, ROOT)
 
 
-def log(msg: str) -> None:
-    """Progress line to stderr."""
-    print(f"[paper_figures_external] {msg}", file=sys.stderr, flush=True)
+log = stderr_logger("paper_figures_external")
 
 
 # ----------------------------------------------------------------------------- compute
@@ -402,14 +397,7 @@ def parse_args(argv: list[str] | None) -> tuple[ExternalFigureOptions, bool, tup
 def main(argv: list[str] | None = None) -> int:
     """Compute (unless --plot-only) and draw the selected figures."""
     opts, plot_only, figs = parse_args(argv)
-    for f in figs:
-        if not plot_only:
-            t0 = time.perf_counter()
-            path = COMPUTE[f](opts)
-            log(f"{f}: computed -> {path} ({time.perf_counter() - t0:.2f} s)")
-        t0 = time.perf_counter()
-        png = PLOT[f](opts)
-        log(f"{f}: drawn -> {png} ({time.perf_counter() - t0:.2f} s)")
+    run_figures(figs, COMPUTE, PLOT, opts, plot_only=plot_only, log=log)
     print(summary(opts))
     return 0
 

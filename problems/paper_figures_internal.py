@@ -50,15 +50,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
-import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from matplotlib.lines import Line2D
 
 from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
+from swimoc.products import options_to_dict, run_figures, stderr_logger
 from swimoc.io import load_arrays, save_arrays
 from swimoc.plotting import (OrbitData, field_from_samples, motility_map, new_figure, panel_label, plot_snapshots,
                              plot_time_series, plot_trajectory, savefig, style_context)
@@ -99,15 +98,10 @@ class InternalFigureOptions:
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
-        d = asdict(self)
-        out = Path(self.out).resolve()
-        d["out"] = str(out.relative_to(ROOT)) if out.is_relative_to(ROOT) else str(out)
-        return d
+        return options_to_dict(self, ROOT)
 
 
-def log(msg: str) -> None:
-    """Progress line to stderr."""
-    print(f"[paper_figures_internal] {msg}", file=sys.stderr, flush=True)
+log = stderr_logger("paper_figures_internal")
 
 
 # ----------------------------------------------------------------------------- compute
@@ -223,7 +217,7 @@ def _figure(arrays: dict, title: str, label: str, opts: InternalFigureOptions, c
     if art.circle is not None:
         centre, radius = d.circle()
         ax_p.plot(*centre, "x", color=col, ms=5)
-        text += "\n" + rf"circle through the period starts:" + "\n" + rf"    radius {radius:.2f} $L$, centre $\times$"
+        text += "\n" + r"circle through the period starts:" + "\n" + rf"    radius {radius:.2f} $L$, centre $\times$"
         ax_p.annotate("", xy=art.cycle_starts[-1], xytext=art.cycle_starts[-2] if cycles > 1 else (0, 0),
                       arrowprops={"arrowstyle": "-|>", "color": "k", "lw": 1.2})
         ins = ax_p.inset_axes([0.58, 0.5, 0.4, 0.4])
@@ -312,14 +306,7 @@ def parse_args(argv: list[str] | None) -> tuple[InternalFigureOptions, bool, tup
 def main(argv: list[str] | None = None) -> int:
     """Compute (unless --plot-only) and draw the selected figures."""
     opts, plot_only, figs = parse_args(argv)
-    for f in figs:
-        if not plot_only:
-            t0 = time.perf_counter()
-            path = COMPUTE[f](opts)
-            log(f"{f}: computed -> {path} ({time.perf_counter() - t0:.2f} s)")
-        t0 = time.perf_counter()
-        png = PLOT[f](opts)
-        log(f"{f}: drawn -> {png} ({time.perf_counter() - t0:.2f} s)")
+    run_figures(figs, COMPUTE, PLOT, opts, plot_only=plot_only, log=log)
     print(summary(opts))
     return 0
 

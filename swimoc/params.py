@@ -26,7 +26,9 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-__all__ = ["Params", "PAPER_RF_OVER_L", "PAPER_LAMBDA_PAR", "PAPER_LAMBDA_PERP", "check_positive"]
+import numpy as np
+
+__all__ = ["Params", "PAPER_RF_OVER_L", "PAPER_LAMBDA_PAR", "PAPER_LAMBDA_PERP", "check_positive", "finite_float"]
 
 #: Tail slenderness r_f / L used for all simulations of the paper.
 PAPER_RF_OVER_L = 1e-3
@@ -35,14 +37,22 @@ PAPER_LAMBDA_PAR = -0.5
 PAPER_LAMBDA_PERP = 0.5
 
 
-def check_positive(name: str, value: float) -> float:
-    """Return ``float(value)`` if it is finite and > 0, else raise ``ValueError`` naming it."""
+def finite_float(name: str, value) -> float:
+    """Return ``float(value)`` if it is a finite real number, else raise ``ValueError`` naming it."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be a finite real number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+        raise ValueError(f"{name} must be a finite real number, got {value!r}") from None
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {value!r}")
+    return v
+
+
+def check_positive(name: str, value: float) -> float:
+    """Return ``float(value)`` if it is finite and > 0, else raise ``ValueError`` naming it."""
+    v = finite_float(name, value)
     if v <= 0.0:
         raise ValueError(f"{name} must be > 0, got {value!r}")
     return v

@@ -31,7 +31,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Iterator, Sequence
 
 from swimoc.atlas.definition import SweepDefinition
 from swimoc.atlas.evaluate import STATUS_CODES, evaluate_chunk

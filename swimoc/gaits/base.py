@@ -10,10 +10,11 @@ derived gaits) lives here.
 from __future__ import annotations
 
 import abc
-import math
 import numbers
 
 import numpy as np
+
+from swimoc.params import finite_float
 
 __all__ = ["Gait", "MAX_DERIVATIVE", "check_derivative", "finite_float", "readonly_array"]
 
@@ -32,19 +33,6 @@ def check_derivative(derivative: int) -> int:
     if not 0 <= k <= MAX_DERIVATIVE:
         raise ValueError(f"derivative must be an integer 0..{MAX_DERIVATIVE}, got {derivative!r}")
     return k
-
-
-def finite_float(name: str, value) -> float:
-    """Return ``float(value)`` if it is a finite real number, else raise ``ValueError`` naming it."""
-    if isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be a finite real number, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite real number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return v
 
 
 def readonly_array(name: str, values) -> np.ndarray:

@@ -52,7 +52,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from swimoc.ocp.options import DirectCollocation, TorqueRate
-from swimoc.params import Params
+from swimoc.params import Params, finite_float
 
 __all__ = ["GaitOCP", "OBJECTIVES", "SWIMMERS", "DEFAULT_ALPHA_MAX", "DEFAULT_NODES", "objective_value"]
 
@@ -139,31 +139,31 @@ class GaitOCP:
         if self.objective not in valid:
             raise ValueError(f"objective {self.objective!r} is not valid for the {self.swimmer} swimmer; "
                              f"choose one of {valid}")
-        tm = _finite("tau_max", self.tau_max)
+        tm = finite_float("tau_max", self.tau_max)
         if tm <= 0:
             raise ValueError(f"tau_max must be > 0, got {self.tau_max!r}")
         object.__setattr__(self, "tau_max", tm)
         if self.phi_max is not None:
             if self.swimmer != "external":
                 raise ValueError("phi_max applies to the external swimmer only (use alpha_max)")
-            pm = _finite("phi_max", self.phi_max)
+            pm = finite_float("phi_max", self.phi_max)
             if pm <= 0:
                 raise ValueError(f"phi_max must be > 0, got {self.phi_max!r}")
             object.__setattr__(self, "phi_max", pm)
         if self.alpha_max is not None:
             if self.swimmer != "internal":
                 raise ValueError("alpha_max applies to the internal swimmer only (use phi_max)")
-            am = _finite("alpha_max", self.alpha_max)
+            am = finite_float("alpha_max", self.alpha_max)
             if not 0 < am < math.pi / 2:
                 raise ValueError(f"alpha_max must be in (0, pi/2), got {self.alpha_max!r}")
             object.__setattr__(self, "alpha_max", am)
-        object.__setattr__(self, "phi_mean", _finite("phi_mean", self.phi_mean))
+        object.__setattr__(self, "phi_mean", finite_float("phi_mean", self.phi_mean))
         if self.swimmer == "internal" and self.phi_mean != 0.0:
             raise ValueError("phi_mean applies to the external swimmer only")
         if self.alpha_mean is not None:
             if self.swimmer != "internal":
                 raise ValueError("alpha_mean applies to the internal swimmer only")
-            a = _finite("alpha_mean", self.alpha_mean)
+            a = finite_float("alpha_mean", self.alpha_mean)
             if abs(a) >= self.alpha_limit:
                 raise ValueError(f"|alpha_mean| must be < alpha_max = {self.alpha_limit}, got {a}")
             object.__setattr__(self, "alpha_mean", a)
@@ -183,7 +183,7 @@ class GaitOCP:
         if self.min_thrust is not None:
             if self.objective != "efficiency":
                 raise ValueError("min_thrust applies to objective='efficiency' only")
-            mt = _finite("min_thrust", self.min_thrust)
+            mt = finite_float("min_thrust", self.min_thrust)
             if mt <= 0:
                 raise ValueError(f"min_thrust must be > 0, got {self.min_thrust!r}")
             object.__setattr__(self, "min_thrust", mt)
@@ -276,13 +276,3 @@ def _cached_model(cls, params, drive, nodes):
             _MODEL_CACHE.clear()
         _MODEL_CACHE[key] = cls(params, drive, nodes)
     return _MODEL_CACHE[key]
-
-
-def _finite(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return v

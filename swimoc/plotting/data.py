@@ -25,6 +25,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from swimoc.solvers.result import cycle_start_points, path_circle
+
 __all__ = ["OrbitData", "as_orbit_data", "rotation"]
 
 _KINDS = ("external", "internal")
@@ -182,11 +184,7 @@ class OrbitData:
 
     def cycle_starts(self, cycles: int) -> np.ndarray:
         """Cycle-start points ``Q_n``, n = 0..cycles, shape (cycles + 1, 2) (eq. ``delta_n``)."""
-        cycles = _check_cycles(cycles)
-        n = np.arange(cycles)
-        c, s = np.cos(n * self.dphi), np.sin(n * self.dphi)
-        steps = np.column_stack([c * self.dQ[0] - s * self.dQ[1], s * self.dQ[0] + c * self.dQ[1]])
-        return np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
+        return cycle_start_points(self.dQ, self.dphi, _check_cycles(cycles))
 
     def over_cycles(self, cycles: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Times, actuated angle, cargo angle and lab-frame ``Q`` over ``cycles`` periods.
@@ -210,15 +208,9 @@ class OrbitData:
     def circle(self) -> tuple[np.ndarray, float] | None:
         """Centre and radius of the circle through the cycle-start points, or None if ``dphi`` ~ 0.
 
-        Same formula as :meth:`swimoc.solvers.OrbitResult.circle`:
-        radius ``|dQ| / (2 |sin(dphi/2)|)``.
+        See :func:`swimoc.solvers.result.path_circle`.
         """
-        s = np.sin(self.dphi / 2.0)
-        if abs(s) < 1e-14:
-            return None
-        radius = float(np.linalg.norm(self.dQ) / (2.0 * abs(s)))
-        centre = rotation(np.pi / 2.0 - self.dphi / 2.0) @ self.dQ / (2.0 * s)
-        return centre, radius
+        return path_circle(self.dQ, self.dphi)
 
     def curve(self) -> tuple[np.ndarray, np.ndarray]:
         """The boundary of Omega, ``(angle_dot, angle)`` over one period, endpoint not repeated."""

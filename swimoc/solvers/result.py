@@ -7,7 +7,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ["Trajectory", "OrbitResult", "SolverError"]
+__all__ = ["Trajectory", "OrbitResult", "SolverError", "cycle_start_points", "path_circle"]
 
 
 class SolverError(RuntimeError):
@@ -23,6 +23,33 @@ class SolverError(RuntimeError):
 def _rot(angle: float) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[c, -s], [s, c]])
+
+
+def cycle_start_points(dQ: np.ndarray, dphi: float, cycles: int) -> np.ndarray:
+    """Cycle-start points ``Q_n = sum_{k<n} R(k dphi) dQ``, n = 0..cycles, shape (cycles+1, 2).
+
+    The composition rule ``Delta_n Q = R(dphi)^n Delta_0 Q`` (eq. delta_n).
+    """
+    if isinstance(cycles, bool) or int(cycles) != cycles or cycles < 0:
+        raise ValueError(f"cycles must be a non-negative integer, got {cycles!r}")
+    n = np.arange(int(cycles))
+    c, s = np.cos(n * dphi), np.sin(n * dphi)
+    steps = np.column_stack([c * dQ[0] - s * dQ[1], s * dQ[0] + c * dQ[1]])
+    return np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
+
+
+def path_circle(dQ: np.ndarray, dphi: float) -> tuple[np.ndarray, float] | None:
+    """Centre and radius of the circle through the cycle-start points (None if dphi == 0).
+
+    The points ``Q_n = (I - R)^-1 (I - R^n) dQ`` lie on the circle of centre
+    ``(I - R(dphi))^-1 dQ = R(pi/2 - dphi/2) dQ / (2 sin(dphi/2))`` and radius
+    ``|dQ| / (2 |sin(dphi/2)|)``.
+    """
+    s = np.sin(dphi / 2.0)
+    if abs(s) < 1e-14:
+        return None
+    radius = float(np.linalg.norm(dQ) / (2.0 * abs(s)))
+    return _rot(np.pi / 2.0 - dphi / 2.0) @ np.asarray(dQ) / (2.0 * s), radius
 
 
 @dataclass(frozen=True)
@@ -151,31 +178,16 @@ class OrbitResult:
         return self.basis.shape(c, x)
 
     def path(self, cycles: int) -> np.ndarray:
-        """Cycle-start points Q_n, n = 0..cycles (shape (cycles+1, 2)).
+        """Cycle-start points Q_n, n = 0..cycles (shape (cycles+1, 2)), see :func:`cycle_start_points`.
 
         ``Delta_n Q = R(dphi)^n Delta_0 Q`` (eq. delta_n) so the points lie on a
         circle when dphi != 0 and on a line otherwise.
         """
-        if int(cycles) != cycles or cycles < 0:
-            raise ValueError(f"cycles must be a non-negative integer, got {cycles!r}")
-        pts = [np.zeros(2)]
-        for n in range(int(cycles)):
-            pts.append(pts[-1] + _rot(n * self.dphi) @ self.dQ)
-        return np.array(pts)
+        return cycle_start_points(self.dQ, self.dphi, cycles)
 
     def circle(self) -> tuple[np.ndarray, float] | None:
-        """Centre and radius of the circle through the cycle-start points (None if dphi == 0).
-
-        Rotating Delta_0 Q by dphi each cycle, the points Q_n lie on a circle of
-        radius |dQ| / (2 |sin(dphi/2)|).
-        """
-        s = np.sin(self.dphi / 2.0)
-        if abs(s) < 1e-14:
-            return None
-        radius = float(np.linalg.norm(self.dQ) / (2.0 * abs(s)))
-        # centre: Q_0 + R(pi/2 - dphi/2) dQ / (2 sin(dphi/2))
-        centre = _rot(np.pi / 2.0 - self.dphi / 2.0) @ self.dQ / (2.0 * s)
-        return centre, radius
+        """Centre and radius of the circle through the cycle-start points (:func:`path_circle`)."""
+        return path_circle(self.dQ, self.dphi)
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """Arrays for storage (:func:`swimoc.io.save_arrays`): samples of every variable."""
