@@ -76,16 +76,15 @@ def bench_ocp(quick: bool) -> list[tuple[str, float, str]]:
         print(f"skip ocp: {exc}", file=sys.stderr)
         return []
     out = []
-    r = bench.benchmark_external_thrust()
-    out.append(("ocp.external_thrust_s", r["wall_s"], "s"))
-    for k in ("iterations", "n_variables", "n_constraints"):
-        if k in r:
-            out.append((f"ocp.external_thrust_{k}", r[k], ""))
-    r = bench.benchmark_internal_turn()
-    out.append(("ocp.internal_turn_s", r["wall_s"], "s"))
-    for k in ("iterations", "n_variables", "n_constraints"):
-        if k in r:
-            out.append((f"ocp.internal_turn_{k}", r[k], ""))
+    for name, hook in (("external_thrust", bench.benchmark_external_thrust),
+                       ("internal_turn", bench.benchmark_internal_turn)):
+        r = hook()
+        if not r["success"]:
+            print(f"ocp.{name}: solve failed ({r['return_status']})", file=sys.stderr)
+        out.append((f"ocp.{name}_s", r["wall_s"], f"s (build {r['build_s']:.2f} s, start {r['start_used']})"))
+        out.append((f"ocp.{name}_iterations", r["iterations"], "IPOPT iterations"))
+        out.append((f"ocp.{name}_nlp_variables", r["nlp_variables"], "variables"))
+        out.append((f"ocp.{name}_nlp_constraints", r["nlp_constraints"], "constraints"))
     return out
 
 

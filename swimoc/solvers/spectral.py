@@ -47,6 +47,17 @@ def _primitive(f: np.ndarray) -> tuple[np.ndarray, float]:
     return g - g[..., :1], mean
 
 
+def _modal(A: np.ndarray, B: np.ndarray):
+    """Eigen-decomposition ``A = V diag(lam) V^-1`` of the reduced core, if well conditioned.
+
+    Returns ``(lam, V, V^-1 B)`` or None (then each harmonic is solved directly).
+    """
+    lam, V = np.linalg.eig(A)
+    if np.linalg.cond(V) > 1e6 or np.any(lam.real >= 0):
+        return None
+    return lam, V, np.linalg.solve(V, B)
+
+
 def _peak(f: np.ndarray, upsample: int = 8) -> float:
     """max |f| of the trigonometric interpolant of periodic samples (zero-padded FFT)."""
     M = f.size
@@ -79,10 +90,14 @@ def _plan(dae: SwimmerDAE, cache: dict, M: int) -> dict:
             pending = [i for i in pending if i not in ready]
         z_expr = dae.algebraic_solution().f(dae.x, dae.u)
         subs = [ca.substitute(e, dae.z, z_expr) for e in [dae.ode, dae.alg] + list(dae.outputs.values())]
-        f = ca.Function("post", [dae.x, dae.u], [z_expr] + subs)
+        # one stacked output: a single DM -> numpy conversion per call
+        blocks = [z_expr] + subs
+        bounds = np.cumsum([0] + [b.numel() for b in blocks])
+        f = ca.Function("post", [dae.x, dae.u], [ca.vertcat(*blocks)])
         last = ca.vertcat(*[dae.x[i] for i in levels[-1]]) if levels else None
         final_needed = last is not None and any(ca.depends_on(e, last) for e in subs[1:])
-        cache[key] = {"levels": levels, "f": f.map(M), "final_call": final_needed}
+        cache[key] = {"levels": levels, "f": f.map(M), "final_call": final_needed,
+                      "slices": [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]}
     return cache[key]
 
 
@@ -117,6 +132,7 @@ def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: fl
     cache = model.__dict__.setdefault("_spectral_cache", {})
     if "reduced" not in cache:
         cache["reduced"] = core.reduced()
+        cache["modal"] = _modal(cache["reduced"][0], cache["reduced"][1])
     A, B, _, _ = cache["reduced"]
 
     t = np.arange(M) / M
@@ -125,9 +141,13 @@ def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: fl
     U[:, -1] = 0.0  # drop the Nyquist harmonic (not representable for a real signal)
     k = np.arange(U.shape[1])
     nc = len(core.ix)
-    lhs = (2j * np.pi * k)[:, None, None] * np.eye(nc)[None] - A[None]
-    rhs = (B @ U).T[:, :, None]
-    Xc = np.linalg.solve(lhs, rhs)[:, :, 0].T
+    modal = cache["modal"]
+    if modal is not None:  # diagonalised core: (2 pi i k - A)^-1 = V diag(1/(2 pi i k - lam)) V^-1
+        lam, V, VinvB = modal
+        Xc = V @ ((VinvB @ U) / (2j * np.pi * k[None, :] - lam[:, None]))
+    else:
+        lhs = (2j * np.pi * k)[:, None, None] * np.eye(nc)[None] - A[None]
+        Xc = np.linalg.solve(lhs, (B @ U).T[:, :, None])[:, :, 0].T
     xc = np.fft.irfft(Xc, n=M, axis=1)
 
     x = np.zeros((dae.nx, M))
@@ -136,7 +156,8 @@ def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: fl
     dphi = 0.0
     res_list = None
     for level in plan["levels"] + ([[]] if plan["final_call"] or not plan["levels"] else []):
-        res_list = [np.array(r, dtype=float) for r in plan["f"](x, u)]
+        stacked = plan["f"](x, u).full()
+        res_list = [stacked[sl] for sl in plan["slices"]]
         rate = res_list[1]
         for i in level:
             prim, mean = _primitive(rate[i])
