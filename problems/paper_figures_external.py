@@ -42,7 +42,6 @@ Fig. 4 numerical switches at A ~ 3.90, 7.13, 10.34 against the J1 zeros
 
 from __future__ import annotations
 
-import argparse
 import csv
 import time
 from dataclasses import dataclass
@@ -53,7 +52,7 @@ from matplotlib.lines import Line2D
 from scipy.optimize import brentq
 
 from swimoc import ExternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
-from swimoc.products import options_to_dict, run_figures, stderr_logger
+from swimoc.products import figure_parser, options_to_dict, run_figures, selected_figures, stderr_logger
 from swimoc.io import load_arrays, save_arrays
 from swimoc.plotting import (OmegaCurve, OrbitData, field_from_samples, motility_map, new_figure, panel_label, plot_snapshots,
                              plot_time_series, plot_trajectory, savefig, style_context)
@@ -376,19 +375,13 @@ def summary(opts: ExternalFigureOptions) -> str:
 def parse_args(argv: list[str] | None) -> tuple[ExternalFigureOptions, bool, tuple[str, ...]]:
     """Command line -> (options, plot_only, figures)."""
     d = ExternalFigureOptions()
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", type=Path, default=d.out, help="output directory (default results/paper)")
-    ap.add_argument("--plot-only", action="store_true", help="redraw the PNGs from the stored .npz files")
-    ap.add_argument("--only", default=",".join(FIGURES), help="comma-separated subset of fig2,fig3,fig4")
+    ap = figure_parser(__doc__.split("\n")[0], FIGURES, d.out)
     ap.add_argument("--nodes", type=int, default=d.nodes, help="tail modes")
     ap.add_argument("--n-time", type=int, default=d.n_time, help="time samples per period (spectral solver)")
     ap.add_argument("--amplitudes", type=int, default=d.n_amplitudes, help="amplitudes in the Fig. 4 sweep")
     ap.add_argument("--modulation", type=float, default=d.modulation, help="velocity modulation m of Fig. 3")
     a = ap.parse_args(argv)
-    figs = tuple(f.strip() for f in a.only.split(",") if f.strip())
-    bad = [f for f in figs if f not in FIGURES]
-    if bad:
-        ap.error(f"unknown figure(s) {bad}; choose from {FIGURES}")
+    figs = selected_figures(ap, a, FIGURES)
     opts = ExternalFigureOptions(out=a.out, nodes=a.nodes, n_time=a.n_time, n_amplitudes=a.amplitudes,
                                  modulation=a.modulation)
     return opts, a.plot_only, figs

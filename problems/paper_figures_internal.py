@@ -48,7 +48,6 @@ Expect: Fig. 5 ``Delta phi ~ 0``, ``Delta_0 Q ~ (-0.0051, +0.0003)`` (first orde
 
 from __future__ import annotations
 
-import argparse
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -57,7 +56,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
-from swimoc.products import options_to_dict, run_figures, stderr_logger
+from swimoc.products import figure_parser, options_to_dict, run_figures, selected_figures, stderr_logger
 from swimoc.io import load_arrays, save_arrays
 from swimoc.plotting import (OrbitData, field_from_samples, motility_map, new_figure, panel_label, plot_snapshots,
                              plot_time_series, plot_trajectory, savefig, style_context)
@@ -283,10 +282,7 @@ def summary(opts: InternalFigureOptions) -> str:
 def parse_args(argv: list[str] | None) -> tuple[InternalFigureOptions, bool, tuple[str, ...]]:
     """Command line -> (options, plot_only, figures)."""
     d = InternalFigureOptions()
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", type=Path, default=d.out, help="output directory (default results/paper)")
-    ap.add_argument("--plot-only", action="store_true", help="redraw the PNGs from the stored .npz files")
-    ap.add_argument("--only", default=",".join(FIGURES), help="comma-separated subset of fig5,fig6")
+    ap = figure_parser(__doc__.split("\n")[0], FIGURES, d.out)
     ap.add_argument("--nodes", type=int, default=d.nodes, help="tail modes")
     ap.add_argument("--intervals", type=int, default=d.intervals, help="collocation intervals per period")
     ap.add_argument("--amplitude", type=float, default=d.amplitude, help="alpha amplitude (< pi/2)")
@@ -294,10 +290,7 @@ def parse_args(argv: list[str] | None) -> tuple[InternalFigureOptions, bool, tup
     ap.add_argument("--cycles-curve", type=int, default=d.cycles_curve,
                     help="periods of the Fig. 6 path (0: about a quarter turn)")
     a = ap.parse_args(argv)
-    figs = tuple(f.strip() for f in a.only.split(",") if f.strip())
-    bad = [f for f in figs if f not in FIGURES]
-    if bad:
-        ap.error(f"unknown figure(s) {bad}; choose from {FIGURES}")
+    figs = selected_figures(ap, a, FIGURES)
     opts = InternalFigureOptions(out=a.out, nodes=a.nodes, intervals=a.intervals, amplitude=a.amplitude,
                                  modulation=a.modulation, cycles_curve=a.cycles_curve)
     return opts, a.plot_only, figs

@@ -7,13 +7,14 @@ stored files only (``--plot-only`` skips the first).
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
 
-__all__ = ["stderr_logger", "options_to_dict", "run_figures"]
+__all__ = ["stderr_logger", "options_to_dict", "run_figures", "figure_parser", "selected_figures"]
 
 
 def stderr_logger(prefix: str) -> Callable[[str], None]:
@@ -47,3 +48,21 @@ def run_figures(figures: Iterable[str], compute: Mapping[str, Callable[[Any], An
         t0 = time.perf_counter()
         png = plot[f](opts)
         log(f"{f}: drawn -> {png} ({time.perf_counter() - t0:.2f} s)")
+
+
+def figure_parser(description: str, figures: tuple[str, ...], default_out: Path) -> argparse.ArgumentParser:
+    """An argument parser with the options every figure script shares: --out, --plot-only, --only."""
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--out", type=Path, default=default_out, help=f"output directory (default {default_out})")
+    ap.add_argument("--plot-only", action="store_true", help="redraw the PNGs from the stored .npz files")
+    ap.add_argument("--only", default=",".join(figures), help=f"comma-separated subset of {','.join(figures)}")
+    return ap
+
+
+def selected_figures(ap: argparse.ArgumentParser, args: argparse.Namespace, figures: tuple[str, ...]) -> tuple:
+    """The figures named by ``--only`` (an argparse error for unknown ones)."""
+    figs = tuple(f.strip() for f in args.only.split(",") if f.strip())
+    bad = [f for f in figs if f not in figures]
+    if bad:
+        ap.error(f"unknown figure(s) {bad}; choose from {figures}")
+    return figs
