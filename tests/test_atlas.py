@@ -330,3 +330,35 @@ def test_optimal_definition_lines_along_the_warm_start_axis():
     bad = parse_definition({**d.to_dict(), "ocp": {**d.to_dict()["ocp"], "objective": "turn"}})
     with pytest.raises(ValueError, match=r"\[ocp\].objective: 'turn' is not valid for the external swimmer"):
         check_available(bad)
+
+
+def test_optimal_line_is_warm_started_from_the_neighbours_solution():
+    """warm_start = "solution": each later point of a line gets its neighbour's optimum as start 'warm'."""
+    pytest.importorskip("swimoc.ocp.solve")
+    import swimoc.atlas.evaluate as ev
+
+    d = parse_definition({"atlas": {"name": "w", "swimmer": "external", "drive": "torque", "evaluators": ["optimal"]},
+                          "physics": {"rho": 0.15, "eps": 0.4},
+                          "ocp": {"objective": "thrust", "intervals": 20, "start": "square2",
+                                  "warm_start": "solution"},
+                          "resolution": {"nodes": 6}, "axes": {"tau_max": [2.0, 2.5]}})
+    (line,) = d.chunks()
+    seen = []
+    from swimoc.ocp import GaitOCP
+
+    orig = GaitOCP.solve
+
+    def spy(self, method=None, start="auto", verbose=False, refine=True, warm=None):
+        seen.append(warm)
+        return orig(self, method, start=start, verbose=verbose, refine=refine, warm=warm)
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(GaitOCP, "solve", spy)
+    try:
+        out = ev.evaluate_chunk({"definition": d.to_dict(), "chunk": 0, "indices": list(line)})
+    finally:
+        mp.undo()
+    assert seen[0] is None and seen[1] is not None and seen[1].success
+    assert seen[1].problem.tau_max == 2.0
+    assert all(s == ev.STATUS_CODES["ok"] for s in out["status"]["optimal"])
+    assert out["values"]["opt_objective"][1] > out["values"]["opt_objective"][0] > 0

@@ -223,3 +223,14 @@ def test_failed_resimulation_check_refines_the_mesh(params, tau_max):
     assert res.success and res.method.intervals > 6
     assert res.resimulated["ok"]
     assert any("refined" in w for w in res.warnings)
+
+
+def test_warm_start_from_a_neighbours_optimum(thrust, params, tau_max):
+    """solve(warm=...) adds the neighbour's optimum as start 'warm'; it converges to the same optimum."""
+    near = GaitOCP("external", params, "thrust", tau_max=1.05 * tau_max, nodes=NODES)
+    res = near.solve(DirectCollocation(intervals=40, degree=3), start="square1", warm=thrust)
+    warm = next(c for c in res.starts if c["start"] == "warm")
+    assert warm["success"] and res.success
+    cold = near.solve(DirectCollocation(intervals=40, degree=3), start="square2")
+    assert warm["objective"] == pytest.approx(cold.objective_value, rel=1e-4)
+    assert warm["iterations"] <= cold.iterations

@@ -32,7 +32,9 @@ evaluated by one or more *evaluators* (``first_order``, ``orbit``,
     start = "auto"                          # GaitOCP.solve start (first point of each line; all
                                             # points with warm_start = "none")
     warm_start = "start"                    # "start": later points on a line first try the start
-                                            # that won for their neighbour alone; "none": no warm start
+                                            # that won for their neighbour alone; "solution": the
+                                            # neighbour's optimum is an extra start (primal warm
+                                            # start) beside [ocp].start; "none": no warm start
 
     [resolution]
     nodes = 10                              # tail modes
@@ -611,7 +613,7 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
         ov["intervals"] = _int("[ocp].intervals", ocp_t.get("intervals", 20), 2)
         ov["degree"] = _int("[ocp].degree", ocp_t.get("degree", 3), 1)
         ov["start"] = _str("[ocp].start", ocp_t.get("start", "auto"))
-        ov["warm_start"] = _str("[ocp].warm_start", ocp_t.get("warm_start", "start"), ("start", "none"))
+        ov["warm_start"] = _str("[ocp].warm_start", ocp_t.get("warm_start", "start"), ("start", "solution", "none"))
         w = ocp_t.get("warm_start_axis")
         if w is None:
             cands = [n for n in axis_names if n in OCP_AXES and n != "objective"] or list(axis_names)

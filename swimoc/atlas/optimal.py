@@ -8,15 +8,18 @@ sinusoid under the same torque bound), the optimal torque gait (a gait spec)
 and IPOPT's return status.
 
 Warm start.  Points are solved in order along ``[ocp].warm_start_axis`` (one
-chunk = one line).  ``GaitOCP.solve`` takes a start *name* only (it has no
-primal warm start from a previous solution), so a finished neighbour passes
-on the start that won for it: the next point is first solved from that start
-alone (one NLP instead of the multi-start), and only if that fails from
-``[ocp].start`` (default ``auto``: every default start).  This is fast but
-can settle in a poorer local optimum than the multi-start (the NLP is
-multi-modal: e.g. external thrust at eps = 0.1, tau_max = 5, the 'sine' start
-passed on from tau_max = 1 gives a gain of 1.10 where 'auto' finds about 2.1);
-``[ocp].warm_start = "none"`` solves every point from ``[ocp].start``.
+chunk = one line).  ``[ocp].warm_start``:
+
+``"solution"``  the neighbour's optimum (its re-simulated orbit interpolated
+                onto this point's NLP) is solved as the extra start ``'warm'``
+                beside the starts of ``[ocp].start``; the best optimum wins, so
+                the line follows a branch of optima where it stays best;
+``"start"``     the start *name* that won for the neighbour is tried alone
+                first (one NLP instead of the multi-start), ``[ocp].start`` only
+                if it fails: fast, but it can settle in a poorer local optimum
+                (external thrust at eps = 0.1, tau_max = 5: gain 1.10 where the
+                multi-start finds about 2.1);
+``"none"``      every point from ``[ocp].start``.
 """
 
 from __future__ import annotations
@@ -47,7 +50,7 @@ def check_available(defn=None) -> None:
                          f"got {defn.ocp.start!r}")
 
 
-def solve_point(defn, point: Mapping[str, Any], warm: str | None):
+def solve_point(defn, point: Mapping[str, Any], warm):
     """Solve the optimal-control problem of one point.
 
     Parameters
@@ -55,13 +58,14 @@ def solve_point(defn, point: Mapping[str, Any], warm: str | None):
     defn : SweepDefinition
     point : mapping
         The point's parameters (``rho``, ``eps``, ``rf_over_L``, ``tau_max``, ``objective``, ...).
-    warm : str or None
-        The start that won for the previous point on the line.
+    warm : str, OCPResult or None
+        The previous point on the line: the start that won for it
+        (``warm_start = "start"``) or its result (``"solution"``).
 
     Returns
     -------
     (dict, dict, str)
-        Float outputs, string outputs, and the start to pass on to the next point.
+        Float outputs, string outputs, and what to pass on to the next point.
 
     Raises
     ------
@@ -77,10 +81,12 @@ def solve_point(defn, point: Mapping[str, Any], warm: str | None):
     method = DirectCollocation(intervals=defn.ocp.intervals, degree=defn.ocp.degree)
     tried = []
     res = None
-    use_warm = defn.ocp.warm_start == "start" and warm and warm != defn.ocp.start
+    mode = defn.ocp.warm_start
+    use_warm = mode == "start" and isinstance(warm, str) and warm != defn.ocp.start
+    warm_result = warm if mode == "solution" and not isinstance(warm, str) else None
     for start in ([warm] if use_warm else []) + [defn.ocp.start]:
         try:
-            res = ocp.solve(method, start=start)
+            res = ocp.solve(method, start=start, warm=warm_result)
         except ValueError as exc:  # e.g. a start this problem cannot use: fall back to the next
             tried.append(f"{start}: {exc}")
             continue
@@ -105,5 +111,7 @@ def solve_point(defn, point: Mapping[str, Any], warm: str | None):
     # pass on the winning start; 'sine+refined' (re-solved on a refined mesh) started as 'sine'
     from swimoc.ocp.solve import START_NAMES
 
+    if mode == "solution":
+        return vals, strings, res
     winner = str(res.start_used or "").split("+")[0]
     return vals, strings, (winner if winner in START_NAMES and winner != "auto" else None)

@@ -231,7 +231,7 @@ class GaitOCP:
                 "min_thrust": self.min_thrust}
 
     def solve(self, method: DirectCollocation | None = None, start: str = "auto", verbose: bool = False,
-              refine: bool = True):
+              refine: bool = True, warm=None):
         """Solve the problem (multi-start, validation) and return an :class:`~swimoc.ocp.result.OCPResult`.
 
         Parameters
@@ -253,6 +253,10 @@ class GaitOCP:
             While the re-simulation disagrees by more than 1 % (at most twice),
             solve again on the mesh refined by 2, warm-started, and keep the
             refined result (noted in ``warnings``).
+        warm : OCPResult, optional
+            A neighbour's optimum used as an extra start ``'warm'`` (its orbit
+            interpolated onto this NLP); the other starts still run and the
+            best optimum wins (``start_used`` says which).
 
         Returns
         -------
@@ -263,7 +267,7 @@ class GaitOCP:
         from swimoc.ocp.solve import solve_ocp
 
         return solve_ocp(self, DirectCollocation() if method is None else method, start=start, verbose=verbose,
-                         refine=refine)
+                         refine=refine, warm=warm)
 
 
 _MODEL_CACHE: dict = {}

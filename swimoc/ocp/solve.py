@@ -168,11 +168,17 @@ def _public(c: dict) -> dict:
     return {k: v for k, v in c.items() if not k.startswith("_")}
 
 
-def solve_ocp(problem, method, start: str = "auto", verbose: bool = False, refine: bool = True) -> OCPResult:
+def solve_ocp(problem, method, start: str = "auto", verbose: bool = False, refine: bool = True,
+              warm: OCPResult | None = None) -> OCPResult:
     """Solve ``problem`` with ``method`` (see :meth:`swimoc.ocp.problem.GaitOCP.solve`).
 
     Parameters
     ----------
+    warm : OCPResult, optional
+        A finished neighbour (e.g. the previous point of a sweep): its
+        re-simulated optimal orbit, interpolated onto this NLP (torque clipped
+        to this bound), is solved first as the extra start ``'warm'``; the
+        starts of ``start`` still run and the best optimum is kept.
     refine : bool
         While the re-simulation disagrees by more than 1 % (at most
         :data:`MAX_REFINEMENTS` times), solve again on the mesh refined by 2,
@@ -206,6 +212,18 @@ def solve_ocp(problem, method, start: str = "auto", verbose: bool = False, refin
                             None, [], time.perf_counter() - t_all, nlp)
     names = list(DEFAULT_STARTS[(problem.swimmer, problem.objective)]) if start == "auto" else [start]
     cands = []
+    warm_orbit = None if warm is None or not warm.success else warm.resimulated.get("orbit")
+    if warm_orbit is not None:
+        try:
+            st = Start("warm", guess_from_orbit(nlp, warm_orbit),
+                       f"warm start from a neighbour's optimum ({warm.start_used})")
+        except Exception as exc:  # a neighbour that does not fit this NLP is skipped, not fatal
+            cands.append({"start": "warm", "success": False, "return_status": "start_failed",
+                          "message": str(exc), "iterations": 0, "wall_s": 0.0})
+        else:
+            c = _candidate(nlp, nlp.solve(st.w0, scale, min_thrust), st, problem, scale)
+            cands.append(c)
+            _log(verbose, f"start warm: {c['return_status']}, objective {c.get('objective', float('nan')):.6g}")
     for name in names:
         if name == "continuation":
             first = DEFAULT_STARTS[(problem.swimmer, problem.objective)][0]
