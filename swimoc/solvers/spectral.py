@@ -47,17 +47,6 @@ def _primitive(f: np.ndarray) -> tuple[np.ndarray, float]:
     return g - g[..., :1], mean
 
 
-def _modal(A: np.ndarray, B: np.ndarray):
-    """Eigen-decomposition ``A = V diag(lam) V^-1`` of the reduced core, if well conditioned.
-
-    Returns ``(lam, V, V^-1 B)`` or None (then each harmonic is solved directly).
-    """
-    lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) > 1e6 or np.any(lam.real >= 0):
-        return None
-    return lam, V, np.linalg.solve(V, B)
-
-
 def _peak(f: np.ndarray, upsample: int = 8) -> float:
     """max |f| of the trigonometric interpolant of periodic samples (zero-padded FFT)."""
     M = f.size
@@ -132,7 +121,6 @@ def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: fl
     cache = model.__dict__.setdefault("_spectral_cache", {})
     if "reduced" not in cache:
         cache["reduced"] = core.reduced()
-        cache["modal"] = _modal(cache["reduced"][0], cache["reduced"][1])
     A, B, _, _ = cache["reduced"]
 
     t = np.arange(M) / M
@@ -141,13 +129,10 @@ def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: fl
     U[:, -1] = 0.0  # drop the Nyquist harmonic (not representable for a real signal)
     k = np.arange(U.shape[1])
     nc = len(core.ix)
-    modal = cache["modal"]
-    if modal is not None:  # diagonalised core: (2 pi i k - A)^-1 = V diag(1/(2 pi i k - lam)) V^-1
-        lam, V, VinvB = modal
-        Xc = V @ ((VinvB @ U) / (2j * np.pi * k[None, :] - lam[:, None]))
-    else:
-        lhs = (2j * np.pi * k)[:, None, None] * np.eye(nc)[None] - A[None]
-        Xc = np.linalg.solve(lhs, (B @ U).T[:, :, None])[:, :, 0].T
+    # one small complex solve per harmonic (an eigen-decomposition of A would be ~0.2 ms faster but
+    # perturbs the orbit at the 1e-11 level, enough to change IPOPT's path from the OCP starts built on it)
+    lhs = (2j * np.pi * k)[:, None, None] * np.eye(nc)[None] - A[None]
+    Xc = np.linalg.solve(lhs, (B @ U).T[:, :, None])[:, :, 0].T
     xc = np.fft.irfft(Xc, n=M, axis=1)
 
     x = np.zeros((dae.nx, M))
