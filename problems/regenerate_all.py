@@ -5,7 +5,7 @@ W/V tables, the five optimal-control problems, and the four shipped atlases (rec
 into results/atlases/, then drawn).  Each step is a separate process; a failing step stops the run
 with its exit status.
 
-Run:    python problems/regenerate_all.py            (about 10-15 minutes on 2 cores)
+Run:    python problems/regenerate_all.py            (about 7 minutes on 2 cores)
         python problems/regenerate_all.py --skip atlases ocp   (groups: demo paper convergence theory ocp atlases)
         python problems/regenerate_all.py --plot-only          (redraw from stored files where supported)
 Expect: results/ rewritten, one "[regenerate] step ... ok (N s)" line per step on stderr.
