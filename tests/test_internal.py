@@ -150,3 +150,16 @@ def test_torque_drive_leading_order_angle():
         errs.append(np.max(np.abs(alpha - a0(orbit.t))) / np.max(np.abs(alpha)))
     assert errs[0] < 0.02
     assert 1.6 < errs[1] / errs[0] < 2.4
+
+
+def test_orbit_warm_start_across_drives(model):
+    """An angle-drive orbit warm-starts the torque-drive solve (variables matched by name)."""
+    gait = Sinusoid(0.8, offset=-0.2)
+    a = periodic_orbit(model, gait)
+    tau = PeriodicSpline(a.t[:-1], a.torque[:-1])
+    torque_model = InternalSwimmer(P, "torque")
+    warm = periodic_orbit(torque_model, tau, guess=a)
+    cold = periodic_orbit(torque_model, tau)
+    assert warm.convergence["newton_iterations"] < cold.convergence["newton_iterations"]
+    assert warm.dphi == pytest.approx(cold.dphi, rel=1e-8)
+    assert np.allclose(warm.dQ, cold.dQ, rtol=0, atol=1e-10)

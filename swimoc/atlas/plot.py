@@ -176,12 +176,18 @@ def _axes_setup(ax, ds, x: str, y: str) -> None:
         ax.set_yscale("log")
 
 
-def _heatmap(fig, ds, spec: FigureSpec, title: str) -> None:
-    var, x, y = spec.var, spec.x, spec.y
-    names = [var] + ([spec.fo_var] if spec.fo_var else [])
+def _variables(ds, var: str, fo_var: str | None = None) -> list[str]:
+    """``[var]`` (+ ``fo_var``), each checked to be a variable of the atlas (ValueError naming it)."""
+    names = [var] + ([fo_var] if fo_var else [])
     for n in names:
         if n not in ds:
             raise ValueError(f"variable {n!r} is not in the atlas (variables: {', '.join(ds.data_vars)})")
+    return names
+
+
+def _heatmap(fig, ds, spec: FigureSpec, title: str) -> None:
+    var, x, y = spec.var, spec.x, spec.y
+    names = _variables(ds, var, spec.fo_var)
     sub, note = _select(ds, names, (x, y), dict(spec.sel))
     xs, ys = ds[x].values, ds[y].values
     z = sub[var].transpose(y, x).values.astype(float)
@@ -229,10 +235,7 @@ def _switch(fig, ds, spec: FigureSpec, title: str) -> None:
     var = spec.var or "dQ_x"
     fo = spec.fo_var or (f"{var}_fo" if f"{var}_fo" in ds else None)
     x, y = spec.x, spec.y
-    names = [var] + ([fo] if fo else [])
-    for n in names:
-        if n not in ds:
-            raise ValueError(f"variable {n!r} is not in the atlas (variables: {', '.join(ds.data_vars)})")
+    names = _variables(ds, var, fo)
     sub, note = _select(ds, names, (x, y), dict(spec.sel))
     xs, ys = ds[x].values, ds[y].values
     z = sub[var].transpose(y, x).values.astype(float)
@@ -298,10 +301,8 @@ def _switch(fig, ds, spec: FigureSpec, title: str) -> None:
 def _gain(fig, ds, spec: FigureSpec, title: str) -> None:
     """Gain map on a categorical grid (equal cells, ticks = axis values): optimal-control grids are coarse."""
     var = spec.var or "gain"
-    if var not in ds:
-        raise ValueError(f"variable {var!r} is not in the atlas (variables: {', '.join(ds.data_vars)})")
     x, y = spec.x, spec.y
-    sub, note = _select(ds, [var], (x, y), dict(spec.sel))
+    sub, note = _select(ds, _variables(ds, var), (x, y), dict(spec.sel))
     xv, yv = ds[x].values, ds[y].values
     xs, ys = np.arange(len(xv)), np.arange(len(yv))
     z = sub[var].transpose(y, x).values.astype(float)
@@ -343,10 +344,7 @@ def _gain(fig, ds, spec: FigureSpec, title: str) -> None:
 
 def _lines(fig, ds, spec: FigureSpec, title: str) -> None:
     var, x, y = spec.var, spec.x, spec.y
-    names = [var] + ([spec.fo_var] if spec.fo_var else [])
-    for n in names:
-        if n not in ds:
-            raise ValueError(f"variable {n!r} is not in the atlas (variables: {', '.join(ds.data_vars)})")
+    names = _variables(ds, var, spec.fo_var)
     keep = (x,) if y is None else (x, y)
     sub, note = _select(ds, names, keep, dict(spec.sel))
     ax = fig.add_subplot(111)

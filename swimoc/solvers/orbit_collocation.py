@@ -42,7 +42,6 @@ def _build(dae, scheme: CollocationScheme, K: int, phi_anchor: str):
     anchor = ca.SX.sym("anchor")
     h = 1.0 / K
     eqs = []
-    drift = np.array([not p for p in dae.periodic])
     iphi = dae.x_names.index("phi") if "phi" in dae.x_names else None
     x_end = None
     for k in range(K):
@@ -51,18 +50,13 @@ def _build(dae, scheme: CollocationScheme, K: int, phi_anchor: str):
         eqs += res
         if k + 1 < K:
             eqs.append(xs[k + 1] - x_end)
-    # periodicity of periodic states, anchors for drift states
-    close = []
-    for i in range(nx):
-        if drift[i]:
-            continue
-        if phi_anchor == "mean" and i == iphi:
-            continue
-        close.append(xs[0][i] - x_end[i])
-    anchors = []
-    for i in range(nx):
-        if drift[i]:
+    # periodicity of periodic states, anchors for drift states (Q(0) = 0, a drifting phi(0) = anchor)
+    close, anchors = [], []
+    for i, periodic in enumerate(dae.periodic):
+        if not periodic:
             anchors.append(xs[0][i] - (anchor if i == iphi else 0.0))
+        elif not (phi_anchor == "mean" and i == iphi):
+            close.append(xs[0][i] - x_end[i])
     if phi_anchor == "mean" and iphi is not None:
         # phi is periodic only up to a constant (it enters nothing but Qdot): instead of
         # its periodicity, fix its cycle mean (collocation quadrature of the interpolant)
@@ -125,9 +119,9 @@ def collocation_orbit(model, gait, intervals: int = DEFAULT_INTERVALS, degree: i
     if guess is not None:
         w0 = _guess_from(guess, dae, scheme, K)
     else:
-        rigid = _rigid_guess(model, gait, scheme, K, 0.0 if phi_anchor == "start" else phi_mean)
-        if rigid is not None:
-            w0 = rigid
+        start = _quasi_static_guess(model, gait, scheme, K, 0.0 if phi_anchor == "start" else phi_mean)
+        if start is not None:
+            w0 = start
     sol = np.array(rf(w0, p)).ravel()
     res = float(np.max(np.abs(np.array(G(sol, p)))))
     stats = rf.stats()
@@ -162,20 +156,6 @@ def collocation_orbit(model, gait, intervals: int = DEFAULT_INTERVALS, degree: i
     )
 
 
-def _named_rows(tr, names) -> np.ndarray | None:
-    """Rows of a trajectory by variable name (states, algebraics, inputs or outputs)."""
-    rows = []
-    for name in names:
-        try:
-            v = np.asarray(tr[name], dtype=float)
-        except KeyError:
-            return None
-        if v.ndim != 1:
-            return None
-        rows.append(v)
-    return np.vstack(rows)
-
-
 def _guess_from(orbit: OrbitResult, dae, scheme: CollocationScheme, K: int) -> np.ndarray:
     """Interpolate a previous orbit onto this collocation grid, matching variables by name.
 
@@ -189,9 +169,12 @@ def _guess_from(orbit: OrbitResult, dae, scheme: CollocationScheme, K: int) -> n
     def rows(names, tt):
         out = np.zeros((len(names), tt.size))
         for i, name in enumerate(names):
-            r = _named_rows(tr, [name])
-            if r is not None:
-                out[i] = np.interp(tt, tr.t, r[0], period=None)
+            try:
+                v = np.asarray(tr[name], dtype=float)
+            except KeyError:  # not a variable of the previous orbit's drive: start at zero
+                continue
+            if v.ndim == 1:
+                out[i] = np.interp(tt, tr.t, v)
         return out
 
     xs = rows(dae.x_names, tk)
@@ -200,7 +183,7 @@ def _guess_from(orbit: OrbitResult, dae, scheme: CollocationScheme, K: int) -> n
     return np.concatenate([xs.T.ravel(), Xst.T.ravel(), Zst.T.ravel()])
 
 
-def _rigid_guess(model, gait, scheme: CollocationScheme, K: int, anchor: float) -> np.ndarray | None:
+def _quasi_static_guess(model, gait, scheme: CollocationScheme, K: int, anchor: float) -> np.ndarray | None:
     """Start for torque drives: the quasi-static (eps -> 0) angle, by RK4 on a fine grid.
 
     With the tail in quasi-static equilibrium (:meth:`SwimmerModel.quasi_static`)
