@@ -35,6 +35,18 @@ def _finite(name: str):
     return conv
 
 
+def _int_or_auto(name: str):
+    def conv(text: str):
+        if text == "auto":
+            return "auto"
+        try:
+            return int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer or 'auto', got {text!r}") from None
+
+    return conv
+
+
 def _add_params_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rho", type=_finite("rho"), required=True, help="cargo radius / tail length a/L (> 0)")
     p.add_argument("--eps", type=_finite("eps"), required=True, help="Machin number xi_perp omega L^4 / B (> 0)")
@@ -59,8 +71,12 @@ def _add_simulate(sub) -> None:
     p.add_argument("--nodes", type=int, default=None, help="tail modes (default 10 external, 8 internal)")
     p.add_argument("--method", choices=("auto", "spectral", "collocation"), default="auto",
                    help="periodic-orbit solver (auto: spectral for external, collocation for internal)")
-    p.add_argument("--n-time", type=int, default=None, help="time samples per period (spectral)")
-    p.add_argument("--intervals", type=int, default=None, help="collocation intervals per period")
+    p.add_argument("--n-time", type=_int_or_auto("n_time"), default=None,
+                   help="time samples per period (spectral); default auto: refined until --rtol holds")
+    p.add_argument("--intervals", type=_int_or_auto("intervals"), default=None,
+                   help="collocation intervals per period; default auto: refined until --rtol holds")
+    p.add_argument("--rtol", type=_finite("rtol"), default=None,
+                   help="relative tolerance of the error estimate on dQ and dphi (default 1e-6)")
     p.add_argument("--degree", type=int, default=3, help="Radau collocation degree (default 3)")
     p.add_argument("--phi-mean", type=_finite("phi_mean"), default=0.0,
                    help="external torque drive: cycle mean of phi (default 0)")
@@ -95,12 +111,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None = None, method: str = "auto",
                      n_time: int | None = None, intervals: int | None = None, degree: int = 3,
-                     phi_mean: float = 0.0, cycles: int = 0) -> dict:
+                     phi_mean: float = 0.0, cycles: int = 0, rtol: float | None = None) -> dict:
     """Periodic orbit + first-order prediction as the JSON-ready dict printed by ``swimoc simulate``.
 
     Keys: ``swimmer, drive, gait, params, nodes, method, discretisation, dQ, dphi,
     dQ_first_order, dphi_first_order, torque_max, residual, wall_s`` and, with
-    ``cycles > 0``, ``path`` (cycle-start points) and ``circle``.
+    ``cycles > 0``, ``path`` (cycle-start points) and ``circle``; ``status``, ``message``,
+    ``error_estimate``, ``stable``, ``floquet_multipliers`` ([re, im] pairs) and
+    ``neutral_multipliers``.  When the orbit is not converged (``status``
+    'not_converged') the numbers are null: the message names the resolution needed.
     """
     from swimoc.physics.external import ExternalSwimmer
     from swimoc.physics.internal import InternalSwimmer
@@ -112,18 +131,25 @@ def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None =
         kw["n_time"] = n_time
     if intervals is not None:
         kw["intervals"] = intervals
+    if rtol is not None:
+        kw["rtol"] = rtol
     if swimmer == "external":
         model = ExternalSwimmer(params, drive, **mkw)
-        orbit = periodic_orbit(model, gait, method=method, degree=degree, phi_mean=phi_mean, **kw)
         from swimoc.theory import external as th
 
+        # the first-order theory first: it also rejects torques that do not give a periodic orbit
         dq_fo = th.dQ_first_order(params, gait, drive=drive, phi_mean=phi_mean) if drive == "torque" else \
             th.dQ_first_order(params, gait, drive="angle")
+        orbit = periodic_orbit(model, gait, method=method, degree=degree, phi_mean=phi_mean, **kw)
+        if not orbit.success:
+            return _not_converged(swimmer, drive, gait, params, model, orbit)
         dphi_fo = 0.0
         fo_note = "torque drive: evaluated on phi0 = phi_in + T0^-1 int tau~" if drive == "torque" else "angle drive"
     elif swimmer == "internal":
         model = InternalSwimmer(params, drive, **mkw)
         orbit = periodic_orbit(model, gait, method=method, degree=degree, **kw)
+        if not orbit.success:
+            return _not_converged(swimmer, drive, gait, params, model, orbit)
         from swimoc.theory.internal import InternalTheory
 
         theory = InternalTheory(params)
@@ -155,10 +181,27 @@ def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None =
         "residual": float(orbit.residual),
         "wall_s": float(orbit.wall_s),
     }
+    out.update(_orbit_status(orbit))
     if cycles:
         out["path"] = orbit.path(cycles).tolist()
         circ = orbit.circle()
         out["circle"] = None if circ is None else {"centre": [float(v) for v in circ[0]], "radius": float(circ[1])}
+    return out
+
+
+def _orbit_status(orbit) -> dict:
+    sm = orbit.summary()
+    return {k: sm[k] for k in ("status", "message", "error_estimate", "stable", "floquet_multipliers",
+                               "neutral_multipliers")}
+
+
+def _not_converged(swimmer, drive, gait, params, model, orbit) -> dict:
+    """The summary of an orbit that missed its tolerance: no numbers, the status and the resolution needed."""
+    out = {"swimmer": swimmer, "drive": drive, "gait": gait.spec(), "params": params.to_dict(),
+           "nodes": model.nodes, "method": orbit.method, "discretisation": dict(orbit.discretisation),
+           "dQ": None, "dphi": None, "torque_max": None, "residual": float(orbit.residual),
+           "wall_s": float(orbit.wall_s)}
+    out.update(_orbit_status(orbit))
     return out
 
 
@@ -177,7 +220,12 @@ def _run_simulate(args) -> int:
         raise CLIError(f"cycles must be >= 0, got {args.cycles}")
     out = simulate_summary(args.swimmer, params, args.drive, gait, nodes=args.nodes, method=args.method,
                            n_time=args.n_time, intervals=args.intervals, degree=args.degree,
-                           phi_mean=args.phi_mean, cycles=args.cycles)
+                           phi_mean=args.phi_mean, cycles=args.cycles, rtol=args.rtol)
+    if out["status"] != "success":
+        if args.json:
+            print(json.dumps(out))
+        print(f"swimoc: error: {out['message']}", file=sys.stderr)
+        return 1
     if args.json:
         print(json.dumps(out))
     else:
@@ -188,10 +236,19 @@ def _run_simulate(args) -> int:
               f"({out['dQ_first_order'][0]: .6e}, {out['dQ_first_order'][1]: .6e})")
         print(f"  dphi = {out['dphi']: .6e}   first order {out['dphi_first_order']: .6e}")
         print(f"  max |tau~| = {out['torque_max']:.6g}   residual {out['residual']:.2e}   {out['wall_s']*1e3:.1f} ms")
+        print(f"  error estimate {out['error_estimate']['relative']:.2e} relative (tolerance "
+              f"{out['error_estimate']['tol']:g});  {'stable' if out['stable'] else 'UNSTABLE'} periodic orbit, "
+              f"largest Floquet multiplier |mu| = {_largest_multiplier(out):.3g}")
         if args.cycles and out.get("circle"):
             print(f"  path circle: centre ({out['circle']['centre'][0]:.4g}, {out['circle']['centre'][1]:.4g}), "
                   f"radius {out['circle']['radius']:.4g}")
     return 0
+
+
+def _largest_multiplier(out: dict) -> float:
+    neutral = len(out["neutral_multipliers"])
+    rest = out["floquet_multipliers"][neutral:]
+    return max((float(np.hypot(*m)) for m in rest), default=0.0)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

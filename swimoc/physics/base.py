@@ -9,7 +9,22 @@ from swimoc.params import Params
 from swimoc.physics.dae import SwimmerDAE
 from swimoc.physics.tail import TailBasis, tail_basis
 
-__all__ = ["SwimmerModel", "DRIVES", "DEFAULT_MODES", "unit_vectors", "check_drive"]
+__all__ = ["SwimmerModel", "DRIVES", "DEFAULT_MODES", "PARAM_NAMES", "unit_vectors", "check_drive"]
+
+#: The numbers that enter the models' equations, in the order of :meth:`SwimmerModel.param_values`.
+PARAM_NAMES = ("eps", "rho", "gamma", "eta", "eta_rot")
+
+#: Parametric DAEs (parameters as CasADi symbols), one per (model class, drive, modes).
+_PARAMETRIC: dict = {}
+
+
+class _SymbolicParams:
+    """Stand-in for :class:`Params` whose numbers are CasADi symbols (one vector ``p``)."""
+
+    def __init__(self) -> None:
+        self.p = ca.SX.sym("p", len(PARAM_NAMES))
+        for i, name in enumerate(PARAM_NAMES):
+            setattr(self, name, self.p[i])
 
 DRIVES = ("angle", "torque")
 #: Default number of tail modes (see tests/test_convergence_external.py and results/convergence).
@@ -59,6 +74,32 @@ class SwimmerModel:
     def _build(self) -> SwimmerDAE:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def param_values(self) -> np.ndarray:
+        """The parameter vector of :meth:`parametric_dae`: values of :data:`PARAM_NAMES`."""
+        return np.array([getattr(self.params, k) for k in PARAM_NAMES], dtype=float)
+
+    def parametric_dae(self):
+        """``(dae, p)``: this model's DAE with the parameters as the CasADi symbol vector ``p``, or None.
+
+        One symbolic build per (model class, drive, modes) serves every
+        parameter value (solvers cache their compiled functions on it); the
+        numbers are passed as :meth:`param_values`.  None when the model's
+        equations cannot take symbolic parameters.
+        """
+        key = (type(self), self.drive, self.nodes)
+        if key not in _PARAMETRIC:
+            shell = object.__new__(type(self))
+            shell.__dict__.update({k: v for k, v in self.__dict__.items() if k in ("drive", "basis", "nodes")})
+            shell.params = _SymbolicParams()
+            shell._symbolic_params = True
+            try:
+                dae = shell._build()
+            except (TypeError, NotImplementedError, RuntimeError):
+                _PARAMETRIC[key] = None
+            else:
+                _PARAMETRIC[key] = (dae, shell.params.p)
+        return _PARAMETRIC[key]
+
     def quasi_static(self) -> ca.Function:
         """``(x, u) -> (c, z)``: the tail in quasi-static equilibrium (c' = 0) for given angles and input.
 
@@ -99,8 +140,13 @@ class SwimmerModel:
 
     def describe(self) -> dict:
         """JSON-ready description of the model and its discretisation."""
-        return {"swimmer": self.kind, "drive": self.drive, "nodes": self.nodes,
-                "discretisation": "Legendre-Galerkin (clamped-free modes)", "params": self.params.to_dict()}
+        cache = self.__dict__.setdefault("_describe", {})
+        if "d" not in cache:
+            cache["d"] = {"swimmer": self.kind, "drive": self.drive, "nodes": self.nodes,
+                          "discretisation": "Legendre-Galerkin (clamped-free modes)", "params": self.params.to_dict()}
+        d = dict(cache["d"])
+        d["params"] = dict(d["params"])
+        return d
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.params!r}, drive={self.drive!r}, nodes={self.nodes})"

@@ -102,22 +102,67 @@ class ExternalSwimmer(SwimmerModel):
             x_names = c_names + ("Qx", "Qy")
             z_names, u_names = ("ux", "uy"), ("phi", "phidot")
             periodic = (True,) * N + (False, False)
-            core = self._core(cdot, [g_transverse], c, [uy], u)
-            core = LinearCore(tuple(range(N)), (1,), *core)
+            core = None if getattr(self, "_symbolic_params", False) else \
+                LinearCore(tuple(range(N)), (1,), *self._core(cdot, [g_transverse], c, [uy], u))
         else:
             ode = ca.vertcat(cdot, phidot, qdot)
             alg = ca.vertcat(g_long, g_transverse, tau - torque)
             x_names = c_names + ("phi", "Qx", "Qy")
             z_names, u_names = ("ux", "uy", "phidot"), ("tau",)
             periodic = (True,) * N + (True, False, False)
-            core = self._core(cdot, [g_transverse, tau - torque], c, [uy, phidot], u)
-            core = LinearCore(tuple(range(N)), (1, 2), *core)
+            core = None if getattr(self, "_symbolic_params", False) else \
+                LinearCore(tuple(range(N)), (1, 2), *self._core(cdot, [g_transverse, tau - torque], c, [uy, phidot], u))
         return SwimmerDAE(
             name=f"external-{self.drive}",
             x=x, z=z, u=u, ode=ode, alg=alg,
             x_names=x_names, z_names=z_names, u_names=u_names,
             outputs=outputs, periodic=periodic, core=core,
         )
+
+    # ------------------------------------------------- numpy evaluation (spectral solver)
+    def _numpy_coefficients(self) -> dict:
+        cache = self.__dict__.setdefault("_np_cache", {})
+        if "coef" not in cache:
+            p, b = self.params, self.basis
+            _, _, Cz, Dz = self.dae.core.reduced()
+            cache["coef"] = {"Cz": Cz, "Dz": Dz, "lam_eps": b.lam / p.eps, "m": np.asarray(b.m),
+                             "n": np.asarray(b.n), "end": np.asarray(b.end),
+                             "T0": p.eta_rot + p.eta * p.rho**2 + 1.0 / 3.0, "k_uy": 0.5 - p.eta * p.rho}
+        return cache["coef"]
+
+    def numpy_algebraic(self, c: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The algebraic unknowns ``z`` from the tail modes and the inputs, in numpy.
+
+        ``c`` has shape ``(..., N, M)`` and ``u`` ``(..., nu, M)`` (sample columns,
+        optional leading batch axes); returns ``(..., nz, M)`` in the order of
+        :attr:`SwimmerDAE.z_names`.  The same equations as the symbolic DAE
+        (``tests/test_external.py`` checks that the two agree to round-off).
+        """
+        k = self._numpy_coefficients()
+        p = self.params
+        zc = k["Cz"] @ c + k["Dz"] @ u  # (uy,) or (uy, phidot)
+        uy = zc[..., 0, :]
+        phidot = u[..., 1, :] if self.drive == "angle" else zc[..., 1, :]
+        mc, tip = k["m"] @ c, k["end"] @ c
+        ux = (p.gamma * phidot * mc - (p.gamma - 1.0) * (uy * tip + phidot * (tip - mc))) / (p.eta + p.gamma)
+        return np.concatenate([ux[..., None, :], zc], axis=-2)
+
+    def numpy_outputs(self, c: np.ndarray, z: np.ndarray, u: np.ndarray, phi: np.ndarray) -> dict:
+        """The named outputs of :attr:`dae` in numpy (shapes as :meth:`numpy_algebraic`; ``phi`` (..., M)).
+
+        ``Qdot`` has shape ``(..., 2, M)``, the others ``(..., M)``.
+        """
+        k = self._numpy_coefficients()
+        p = self.params
+        ux, uy = z[..., 0, :], z[..., 1, :]
+        phidot = u[..., 1, :] if self.drive == "angle" else z[..., 2, :]
+        cdot = -k["lam_eps"][:, None] * c - k["m"][:, None] * uy[..., None, :] - k["n"][:, None] * phidot[..., None, :]
+        torque = k["T0"] * phidot + k["k_uy"] * uy + k["n"] @ cdot
+        cs, sn = np.cos(phi), np.sin(phi)
+        v = uy - p.rho * phidot
+        qdot = np.stack([ux * cs - v * sn, ux * sn + v * cs], axis=-2)
+        return {"Qdot": qdot, "torque": torque, "phi": phi, "phidot": phidot, "ux": ux, "uy": uy,
+                "tip": k["end"] @ c}
 
     @staticmethod
     def _core(cdot, g_list, c, zc_list, u):

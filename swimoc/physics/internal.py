@@ -78,7 +78,7 @@ class InternalSwimmer(SwimmerModel):
     def _build(self) -> SwimmerDAE:
         p, b, N = self.params, self.basis, self.basis.n_modes
         lam, m, n, end = (ca.DM(a) for a in (b.lam, b.m, b.n, b.end))
-        T = ca.DM((p.gamma - 1.0) * b.D + p.gamma * b.E)
+        T = (p.gamma - 1.0) * ca.DM(b.D) + p.gamma * ca.DM(b.E)
         c = ca.SX.sym("c", N)
         phi = ca.SX.sym("phi")
         Q = ca.SX.sym("Q", 2)

@@ -22,18 +22,41 @@ import time
 import casadi as ca
 import numpy as np
 
+from swimoc.solvers.accuracy import DEFAULT_RTOL, ROUNDOFF, check_rtol, needed_by_order, not_converged_message, verdict
 from swimoc.solvers.collocation import CollocationScheme, collocation_residuals
+from swimoc.solvers.floquet import floquet_collocation
 from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
 
-__all__ = ["collocation_orbit", "DEFAULT_INTERVALS"]
+__all__ = ["collocation_orbit", "DEFAULT_INTERVALS", "MAX_INTERVALS"]
 
-#: Default collocation intervals per period.
+#: Default (with intervals='auto': starting) collocation intervals per period.
 DEFAULT_INTERVALS = 64
+#: Default cap of the adaptive number of intervals.
+MAX_INTERVALS = 512
+#: Sparse linear solver of the Newton iteration (CasADi's sparse QR: several times faster than
+#: 'csparse' on these banded periodic systems, see benchmarks/run.py internal.orbit_ms_per_gait).
+LINEAR_SOLVER = "qr"
 
 
-def _build(dae, scheme: CollocationScheme, K: int, phi_anchor: str):
+#: Compiled collocation systems shared by all parameter values: (class, drive, modes, K, d, anchor) -> entry.
+_SHARED: dict = {}
+
+
+def dae_callables(dae, psym=None):
+    """``ode(x, z, u)`` and ``alg(x, z, u)`` callables; with ``psym`` they close over the parameter symbols."""
+    if psym is None:
+        f = dae.functions()
+        return f["ode"], f["alg"]
+    args = [dae.x, dae.z, dae.u, psym]
+    fo = ca.Function("ode_p", args, [dae.ode])
+    fa = ca.Function("alg_p", args, [dae.alg])
+    return (lambda x, z, u: fo(x, z, u, psym)), (lambda x, z, u: fa(x, z, u, psym))
+
+
+def _build(dae, scheme: CollocationScheme, K: int, phi_anchor: str, psym=None):
     d = scheme.degree
-    f = dae.functions()
+    ode, alg = dae_callables(dae, psym)
+    f = {"ode": ode, "alg": alg}
     nx, nz, nu = dae.nx, dae.nz, dae.nu
     xs = [ca.SX.sym(f"x{k}", nx) for k in range(K)]  # interval starts (x_K = x_0 periodic part)
     X = [[ca.SX.sym(f"X{k}_{j}", nx) for j in range(d)] for k in range(K)]
@@ -71,17 +94,101 @@ def _build(dae, scheme: CollocationScheme, K: int, phi_anchor: str):
     return w, g, U, anchor
 
 
-def collocation_orbit(model, gait, intervals: int = DEFAULT_INTERVALS, degree: int = 3,
+def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anchor: str, anchor: float,
+                 w0: np.ndarray | None, max_iter: int, tol: float) -> dict:
+    """One Newton solve of the periodic collocation equations on K intervals."""
+    dae = model.dae
+    par = model.parametric_dae()
+    if par is not None:  # one build for every parameter value
+        cache, key = _SHARED, (type(model), model.drive, model.nodes, K, d, phi_anchor, tol, max_iter)
+        pdae, psym = par
+    else:
+        cache, key = model.__dict__.setdefault("_colloc_cache", {}), (K, d, tol, max_iter)
+        pdae, psym = dae, None
+    if key not in cache:
+        w, g, U, anc = _build(pdae, scheme, K, phi_anchor, psym)
+        pin = ca.vertcat(ca.vec(U), anc) if psym is None else ca.vertcat(ca.vec(U), anc, psym)
+        G = ca.Function("G", [w, pin], [g])
+        rf = ca.rootfinder("rf", "newton", G, {"abstol": tol, "max_iter": max_iter, "error_on_fail": False,
+                                               "linear_solver": LINEAR_SOLVER})
+        cache[key] = (rf, G, w.numel())
+    rf, G, nw = cache[key]
+    tk = np.arange(K) / K
+    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
+    u = model.inputs(gait, t_st)
+    p = np.concatenate([u.ravel(order="F"), [anchor]] + ([] if psym is None else [model.param_values()]))
+    if w0 is None:
+        w0 = np.zeros(nw)
+    sol = np.array(rf(w0, p)).ravel()
+    res = float(np.max(np.abs(np.array(G(sol, p)))))
+    stats = rf.stats()
+    if not np.all(np.isfinite(sol)) or res > max(1e3 * tol, 1e-7):
+        raise SolverError(f"periodic collocation did not converge at intervals={K}: residual {res:.3g} after "
+                          f"{stats.get('iter_count', '?')} Newton iterations",
+                          status=str(stats.get("return_status") or "failed"), stats=stats)
+    nx, nz = dae.nx, dae.nz
+    xs = sol[: K * nx].reshape(K, nx).T
+    Xst = sol[K * nx: K * nx + K * d * nx].reshape(K * d, nx).T
+    Zst = sol[K * nx + K * d * nx:].reshape(K * d, nz).T
+    x_end = Xst[:, d - 1:: d]  # Radau: last stage = interval end
+    iQ = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
+    dQ = x_end[iQ, -1] - xs[iQ, 0]
+    dphi = float(x_end[dae.x_names.index("phi"), -1] - xs[dae.x_names.index("phi"), 0]) \
+        if "phi" in dae.x_names else 0.0
+    return {"K": K, "xs": xs, "Xst": Xst, "Zst": Zst, "u": u, "t_st": t_st, "tk": tk, "dQ": dQ, "dphi": dphi,
+            "res": res, "iters": int(stats.get("iter_count", -1))}
+
+
+def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
+    """Warm start on K intervals interpolated from a solved level (drift states continue linearly)."""
+    tt = np.concatenate([lv["tk"], lv["t_st"]])
+    order = np.argsort(tt, kind="stable")
+    tt = tt[order]
+    xx = np.hstack([lv["xs"], lv["Xst"]])[:, order]
+    tk = np.arange(K) / K
+    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
+    xs = np.vstack([np.interp(tk, tt, row) for row in xx])
+    Xst = np.vstack([np.interp(t_st, tt, row) for row in xx])
+    Zst = np.vstack([np.interp(t_st, lv["t_st"], row, period=1.0) for row in lv["Zst"]])
+    return np.concatenate([xs.T.ravel(), Xst.T.ravel(), Zst.T.ravel()])
+
+
+def _estimate(levels: list, d: int) -> tuple[float, float, float]:
+    """``(e_dQ, e_dphi, order)``: Richardson estimate of the finest level's error from the last levels.
+
+    The factor uses the order observed over three levels (within [1, 2d-1]) or,
+    with two levels, the conservative ``d`` (Radau IIA reaches 2d-1 at the interval ends).
+    """
+    f, c = levels[-1], levels[-2]
+    r = f["K"] / c["K"]
+    ddq = float(np.linalg.norm(f["dQ"] - c["dQ"]))
+    ddp = abs(f["dphi"] - c["dphi"])
+    order = float(d)
+    if len(levels) >= 3:
+        b = levels[-3]
+        prev = max(float(np.linalg.norm(c["dQ"] - b["dQ"])), abs(c["dphi"] - b["dphi"]))
+        now = max(ddq, ddp)
+        if prev > 0 and now > 0:
+            order = float(np.clip(np.log(prev / now) / np.log(c["K"] / b["K"]), 1.0, 2 * d - 1))
+    fac = r**order - 1.0
+    return ddq / fac, ddp / fac, order
+
+
+def collocation_orbit(model, gait, intervals: int | str = "auto", degree: int = 3,
                       phi_start: float = 0.0, phi_mean: float = 0.0, guess=None,
-                      max_iter: int = 30, tol: float = 1e-10) -> OrbitResult:
+                      max_iter: int = 30, tol: float = 1e-10, *, rtol: float = DEFAULT_RTOL,
+                      max_intervals: int = MAX_INTERVALS) -> OrbitResult:
     """Periodic orbit of any swimmer model by periodic Radau collocation + Newton.
 
     Parameters
     ----------
     model : ExternalSwimmer or InternalSwimmer
     gait : Gait
-    intervals, degree : int
-        K uniform intervals per period, Radau degree d.
+    intervals : int or 'auto'
+        K uniform intervals per period, or 'auto': from ``model.default_intervals``,
+        doubled until the error estimate meets ``rtol`` (at most ``max_intervals``).
+    degree : int
+        Radau degree d.
     phi_start : float
         Value of phi at the start of the cycle when phi drifts (internal swimmer).
     phi_mean : float
@@ -89,6 +196,14 @@ def collocation_orbit(model, gait, intervals: int = DEFAULT_INTERVALS, degree: i
     guess : OrbitResult, optional
         Warm start (e.g. a coarser orbit); default zero tail, zero velocities.
     max_iter, tol : Newton controls.
+    rtol : float
+        Relative tolerance on dQ and dphi of the error estimate.
+    max_intervals : int
+        Cap of the adaptive resolution.
+
+    The error estimate compares the solution on K intervals with the one on
+    K/2 (always solved, warm-starting the K solve) and, when refining, with the
+    previous levels (Richardson extrapolation, see :func:`_estimate`).
 
     Raises
     ------
@@ -96,45 +211,50 @@ def collocation_orbit(model, gait, intervals: int = DEFAULT_INTERVALS, degree: i
         If Newton does not converge (status and residual in the message).
     """
     t_start = time.perf_counter()
-    for name, v in (("intervals", intervals), ("degree", degree)):
+    auto = isinstance(intervals, str)
+    if auto and intervals != "auto":
+        raise ValueError(f"intervals must be a positive integer or 'auto', got {intervals!r}")
+    if auto:
+        intervals = getattr(model, "default_intervals", DEFAULT_INTERVALS)
+    for name, v in (("intervals", intervals), ("degree", degree), ("max_intervals", max_intervals)):
         if isinstance(v, bool) or int(v) != v or v < 1:
             raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    if int(intervals) < 2:
+        raise ValueError(f"intervals must be >= 2 (the error estimate compares with intervals/2), got {intervals!r}")
+    rtol = check_rtol(rtol)
     K, d = int(intervals), int(degree)
+    cap = max(int(max_intervals), K) if auto else K
     scheme = CollocationScheme(d, "radau")
     dae = model.dae
     phi_anchor = "mean" if ("phi" in dae.x_names and dae.periodic[dae.x_names.index("phi")]) else "start"
-    cache = model.__dict__.setdefault("_colloc_cache", {})
-    key = (K, d)
-    if key not in cache:
-        w, g, U, anchor = _build(dae, scheme, K, phi_anchor)
-        G = ca.Function("G", [w, ca.vertcat(ca.vec(U), anchor)], [g])
-        rf = ca.rootfinder("rf", "newton", G, {"abstol": tol, "max_iter": max_iter, "error_on_fail": False})
-        cache[key] = (rf, G, w.numel())
-    rf, G, nw = cache[key]
-    tk = np.arange(K) / K
-    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
-    u = model.inputs(gait, t_st)
-    p = np.concatenate([u.ravel(order="F"), [phi_start if phi_anchor == "start" else phi_mean]])
-    w0 = np.zeros(nw)
+    anchor = phi_start if phi_anchor == "start" else phi_mean
+    Kc = max(K // 2, 1)
     if guess is not None:
-        w0 = _guess_from(guess, dae, scheme, K)
+        w0 = _guess_from(guess, dae, scheme, Kc)
     else:
-        start = _quasi_static_guess(model, gait, scheme, K, 0.0 if phi_anchor == "start" else phi_mean)
-        if start is not None:
-            w0 = start
-    sol = np.array(rf(w0, p)).ravel()
-    res = float(np.max(np.abs(np.array(G(sol, p)))))
-    stats = rf.stats()
-    if not np.all(np.isfinite(sol)) or res > max(1e3 * tol, 1e-7):
-        raise SolverError(f"periodic collocation did not converge: residual {res:.3g} after "
-                          f"{stats.get('iter_count', '?')} Newton iterations",
-                          status=str(stats.get("return_status") or "failed"), stats=stats)
-    nx, nz = dae.nx, dae.nz
-    xs = sol[: K * nx].reshape(K, nx).T
-    Xst = sol[K * nx : K * nx + K * d * nx].reshape(K * d, nx).T
-    Zst = sol[K * nx + K * d * nx :].reshape(K * d, nz).T
-    # samples: interval starts (x) with z from the algebraic solution; plus the stage grid
-    x_end = Xst[:, d - 1 :: d]  # Radau: last stage = interval end
+        w0 = _quasi_static_guess(model, gait, scheme, Kc, 0.0 if phi_anchor == "start" else phi_mean)
+    levels = [_solve_level(model, gait, Kc, d, scheme, phi_anchor, anchor, w0, max_iter, tol)]
+    while True:
+        levels.append(_solve_level(model, gait, K, d, scheme, phi_anchor, anchor,
+                                   _w_from_level(levels[-1], scheme, K), max_iter, tol))
+        e_dq, e_dphi, order = _estimate(levels, d)
+        lv = levels[-1]
+        out_st = dae.evaluate_outputs(lv["Xst"], lv["Zst"], lv["u"])
+        qpeak = float(np.max(np.linalg.norm(out_st["Qdot"], axis=0)))
+        ppeak = float(np.max(np.abs(out_st["phidot"]))) if "phidot" in out_st else 0.0
+        ok, rel = verdict(e_dq, e_dphi, lv["dQ"], lv["dphi"], ROUNDOFF * (qpeak + ppeak), rtol)
+        if ok or not auto or 2 * K > cap:
+            break
+        K *= 2
+    status, message = "success", "converged"
+    if not ok:
+        need = needed_by_order(K, rel, rtol, order)
+        status = "not_converged"
+        message = not_converged_message("intervals", K, rel, rtol, need if need and need > K else 2 * K,
+                                        f"Richardson estimate, observed order {order:.2g}")
+    xs, Xst, Zst, u = lv["xs"], lv["Xst"], lv["Zst"], lv["u"]
+    tk = lv["tk"]
+    x_end = Xst[:, d - 1:: d]
     t = np.concatenate([[0.0], tk + 1.0 / K])
     x = np.hstack([xs[:, :1], x_end])
     uu = model.inputs(gait, t)
@@ -142,17 +262,21 @@ def collocation_orbit(model, gait, intervals: int = DEFAULT_INTERVALS, degree: i
     outputs = dae.evaluate_outputs(x, z, uu)
     traj = Trajectory(t=t, x=x, z=z, u=uu, outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
                       u_names=dae.u_names)
-    iQ = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
-    dQ = x[iQ, -1] - x[iQ, 0]
-    dphi = float(x[dae.x_names.index("phi"), -1] - x[dae.x_names.index("phi"), 0]) if "phi" in dae.x_names else 0.0
     torque = outputs["torque"]
-    stage_out = dae.evaluate_outputs(Xst, Zst, u)
+    fl = floquet_collocation(model, scheme, xs, Xst, Zst, u)
     return OrbitResult(
-        dQ=dQ, dphi=dphi, trajectory=traj, torque=torque,
-        torque_max=float(max(np.max(np.abs(torque)), np.max(np.abs(stage_out["torque"])))),
+        dQ=lv["dQ"], dphi=lv["dphi"], trajectory=traj, torque=torque,
+        torque_max=float(max(np.max(np.abs(torque)), np.max(np.abs(out_st["torque"])))),
         method="collocation", discretisation={"nodes": model.nodes, "intervals": K, "degree": d, "scheme": "radau"},
-        residual=res, convergence={"newton_iterations": int(stats.get("iter_count", -1))},
+        residual=lv["res"], convergence={"newton_iterations": int(sum(v["iters"] for v in levels)),
+                                         "newton_iterations_per_level": [v["iters"] for v in levels]},
         model=model.describe(), basis=model.basis, wall_s=time.perf_counter() - t_start,
+        status=status, message=message,
+        error_estimate={"dQ": e_dq, "dphi": e_dphi, "relative": rel, "tol": rtol, "order": order,
+                        "method": "Richardson: intervals K against K/2 (and coarser levels)",
+                        "history": [{"intervals": v["K"], "dQ": [float(q) for q in v["dQ"]], "dphi": float(v["dphi"])}
+                                    for v in levels]},
+        floquet_multipliers=fl[0], neutral=fl[1], stable=fl[2],
     )
 
 

@@ -7,7 +7,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ["Trajectory", "OrbitResult", "SolverError", "cycle_start_points", "path_circle"]
+__all__ = ["Trajectory", "OrbitResult", "SolverError", "cycle_start_points", "path_circle", "STATUSES"]
+
+#: Values of :attr:`OrbitResult.status`: ``'success'`` (converged to the stated tolerance) or
+#: ``'not_converged'`` (the error estimate exceeds the tolerance at the highest resolution allowed).
+STATUSES = ("success", "not_converged")
 
 
 class SolverError(RuntimeError):
@@ -109,6 +113,22 @@ class OrbitResult:
         ``convergence`` a dict of convergence indicators.
     model : dict
         Swimmer, drive and parameters.
+    status : {'success', 'not_converged'}
+        scipy's convention: ``success`` is ``status == 'success'``; ``message``
+        says why not (the resolution reached and the one needed).
+    error_estimate : dict
+        Embedded estimate of the discretisation error in time: ``dQ`` and
+        ``dphi`` (absolute), ``relative`` (against ``max(|dQ|, |dphi|)``), ``tol``
+        (the relative tolerance it was held to), ``method`` (how it was
+        estimated) and, for adaptive runs, ``history`` (resolution, dQ, dphi).
+    floquet_multipliers : (n,) complex array
+        Floquet multipliers of the periodic states under the drive used
+        (eigenvalues of the one-period monodromy of the linearised dynamics);
+        ``neutral`` names the multipliers equal to 1 by symmetry (e.g. the
+        free mean angle of the external torque drive) and ``stable`` says
+        whether every other multiplier lies inside the unit circle.
+    warnings : list of str
+        Model-validity warnings (filled by :mod:`swimoc.validity` where used).
     """
 
     dQ: np.ndarray
@@ -123,8 +143,24 @@ class OrbitResult:
     model: Mapping[str, Any]
     basis: Any = field(repr=False, default=None)
     wall_s: float = 0.0
-    success: bool = True
+    status: str = "success"
     message: str = "converged"
+    error_estimate: Mapping[str, Any] = field(default_factory=dict)
+    floquet_multipliers: np.ndarray | None = field(repr=False, default=None)
+    neutral: Mapping[str, complex] = field(default_factory=dict)
+    stable: bool | None = None
+    warnings: list = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        """True when :attr:`status` is ``'success'`` (the error estimate holds the tolerance)."""
+        return self.status == "success"
+
+    def raise_for_status(self) -> "OrbitResult":
+        """Return self if successful, else raise :class:`SolverError` with the status and message."""
+        if not self.success:
+            raise SolverError(self.message, status=self.status)
+        return self
 
     @property
     def t(self) -> np.ndarray:
@@ -217,4 +253,27 @@ class OrbitResult:
             "convergence": {k: (float(v) if np.isscalar(v) else v) for k, v in self.convergence.items()},
             "wall_s": float(self.wall_s),
             "success": bool(self.success),
+            "status": self.status,
+            "message": self.message,
+            "error_estimate": _jsonable(self.error_estimate),
+            "stable": None if self.stable is None else bool(self.stable),
+            "floquet_multipliers": None if self.floquet_multipliers is None else
+            [[float(np.real(m)), float(np.imag(m))] for m in self.floquet_multipliers],
+            "neutral_multipliers": {k: [float(np.real(m)), float(np.imag(m))] for k, m in self.neutral.items()},
+            "warnings": list(self.warnings),
         }
+
+
+def _jsonable(v):
+    """Floats, lists and dicts of a nested mapping (numpy scalars and arrays converted)."""
+    if isinstance(v, Mapping):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    return v

@@ -13,24 +13,43 @@ So the periodic orbit is found with no transient and no Newton iteration:
 4. integrate the quadrature states (phi for the torque drive, Q) spectrally.
 
 The time discretisation error is that of trigonometric interpolation of the
-drive: spectral for smooth gaits.  ``convergence['spectral_tail']`` reports
-the relative size of the upper quarter of the spectrum of Qdot, an a
-posteriori indicator.
+drive and of the cargo velocity: spectral for smooth gaits.  It is estimated
+from the decay of the spectra (``error_estimate``): the largest harmonic of
+Qdot (and of phidot) in the upper half of the resolved band, plus the drive's
+own spectral tail times the peak velocity.  With ``n_time='auto'`` the
+resolution doubles from 256 (or jumps to the one the cargo's peak angular rate
+demands: e^{i phi} has about max|phidot|/2 pi harmonics) until the estimate
+meets the tolerance, up to ``max_n_time``; past it the result has status
+``not_converged`` and names the resolution needed.
+
+For the external swimmer the transfer matrices ``(2 pi i k - A)^-1 B`` are
+computed once per (model, n_time) and the outputs are assembled in numpy
+(:meth:`ExternalSwimmer.numpy_algebraic`, :meth:`~ExternalSwimmer.numpy_outputs`);
+:func:`spectral_orbits` runs a batch of gaits through the same arrays.
+Models without these numpy hooks go through one mapped CasADi call.
 """
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import dataclass
+
 import casadi as ca
 import numpy as np
 
 from swimoc.physics.dae import SwimmerDAE
+from swimoc.solvers.accuracy import (DEFAULT_RTOL, ROUNDOFF, check_rtol, needed_by_order, next_pow2,
+                                     not_converged_message, verdict)
+from swimoc.solvers.floquet import floquet_linear_core
 from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
 
-__all__ = ["spectral_orbit", "DEFAULT_TIME_SAMPLES"]
+__all__ = ["spectral_orbit", "spectral_orbits", "OrbitBatch", "DEFAULT_TIME_SAMPLES", "MAX_TIME_SAMPLES"]
 
-#: Default number of time samples per period.
+#: Default (and, with n_time='auto', starting) number of time samples per period.
 DEFAULT_TIME_SAMPLES = 256
+#: Default cap of the adaptive time resolution.
+MAX_TIME_SAMPLES = 2**16
 
 
 def _primitive(f: np.ndarray) -> tuple[np.ndarray, float]:
@@ -45,18 +64,6 @@ def _primitive(f: np.ndarray) -> tuple[np.ndarray, float]:
         G[..., -1] = 0.0
     g = np.fft.irfft(G, n=M, axis=-1)
     return g - g[..., :1], mean
-
-
-def _peak(f: np.ndarray, upsample: int = 8) -> float:
-    """max |f| of the trigonometric interpolant of periodic samples (zero-padded FFT)."""
-    M = f.size
-    F = np.fft.rfft(f)
-    G = np.zeros(M * upsample // 2 + 1, dtype=complex)
-    G[: F.size] = F
-    if M % 2 == 0:
-        G[F.size - 1] *= 0.5  # split the Nyquist term
-    fine = np.fft.irfft(G, n=M * upsample) * upsample
-    return float(max(np.max(np.abs(fine)), np.max(np.abs(f))))
 
 
 def _plan(dae: SwimmerDAE, cache: dict, M: int) -> dict:
@@ -90,7 +97,118 @@ def _plan(dae: SwimmerDAE, cache: dict, M: int) -> dict:
     return cache[key]
 
 
-def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: float = 0.0) -> OrbitResult:
+
+def _check_n_time(n_time, name: str = "n_time") -> int:
+    if isinstance(n_time, bool) or int(n_time) != n_time or n_time < 16 or n_time % 2:
+        raise ValueError(f"{name} must be an even integer >= 16, got {n_time!r}")
+    return int(n_time)
+
+
+def _transfer(model, M: int) -> dict:
+    """Per (model, M): the transfer matrices ``T_k = (2 pi i k - A)^-1 B`` (Nyquist row zero), cached."""
+    cache = model.__dict__.setdefault("_spectral_cache", {})
+    key = ("transfer", M)
+    if key not in cache:
+        if "reduced" not in cache:
+            cache["reduced"] = model.dae.core.reduced()
+        A, B, _, _ = cache["reduced"]
+        nc = A.shape[0]
+        k = np.arange(M // 2 + 1)
+        lhs = (2j * np.pi * k)[:, None, None] * np.eye(nc)[None] - A[None]
+        T = np.linalg.solve(lhs, np.broadcast_to(B.astype(complex), (k.size,) + B.shape))
+        T[-1] = 0.0  # the Nyquist harmonic is not representable for a real signal
+        cache[key] = {"T": T, "t": np.arange(M) / M, "B": B}
+        if len([kk for kk in cache if isinstance(kk, tuple) and kk[0] == "transfer"]) > 8:
+            for kk in [kk for kk in cache if isinstance(kk, tuple) and kk[0] == "transfer" and kk != key][:1]:
+                del cache[kk]
+    return cache[key]
+
+
+def _fast(model) -> bool:
+    return hasattr(model, "numpy_algebraic") and hasattr(model, "numpy_outputs")
+
+
+def _peaks(f: np.ndarray, upsample: int = 8) -> np.ndarray:
+    """max |f| over the trigonometric interpolant of periodic samples (last axis), batched."""
+    M = f.shape[-1]
+    F = np.fft.rfft(f, axis=-1)
+    G = np.zeros(f.shape[:-1] + (M * upsample // 2 + 1,), dtype=complex)
+    G[..., : F.shape[-1]] = F
+    G[..., F.shape[-1] - 1] *= 0.5  # split the Nyquist term
+    fine = np.fft.irfft(G, n=M * upsample, axis=-1) * upsample
+    return np.maximum(np.max(np.abs(fine), axis=-1), np.max(np.abs(f), axis=-1))
+
+
+def _tail(F: np.ndarray, M: int) -> np.ndarray:
+    """Largest harmonic amplitude in the upper half of the resolved band, per row (last axis = harmonics)."""
+    return 2.0 * np.max(np.abs(F[..., M // 4:]), axis=-1) / M
+
+
+def _core_batch(model, u: np.ndarray, M: int, phi_mean: float) -> dict:
+    """The spectral orbit of a batch of drives ``u (G, nu, M)`` in numpy (external swimmer)."""
+    dae = model.dae
+    tr = _transfer(model, M)
+    T, t = tr["T"], tr["t"]
+    U = np.fft.rfft(u, axis=-1)  # (G, nu, M/2+1)
+    Xc = np.einsum("kij,gjk->gik", T, U)
+    c = np.fft.irfft(Xc, n=M, axis=-1)
+    z = model.numpy_algebraic(c, u)
+    G = u.shape[0]
+    torque_drive = "phi" in dae.x_names
+    if torque_drive:
+        phidot = z[:, dae.z_names.index("phidot")]
+        Pd = np.fft.rfft(phidot, axis=-1)
+        dphi = Pd[:, 0].real / M
+        phi = phi_mean + dphi[:, None] * (t - t.mean()) + _periodic_primitive(Pd, M)
+    else:
+        phidot = u[:, 1]
+        Pd = None
+        dphi = np.zeros(G)
+        phi = u[:, 0]
+    out = model.numpy_outputs(c, z, u, phi)
+    qdot = out["Qdot"]  # (G, 2, M)
+    Fq = np.fft.rfft(qdot, axis=-1)
+    dQ = Fq[..., 0].real / M
+    Q = _periodic_primitive(Fq, M)
+    Q = Q - Q[..., :1] + dQ[..., None] * t
+    # embedded error estimate: spectral tails of Qdot and phidot, and the drive's own tail
+    # (relative, transferred by the peak velocities)
+    Umax = np.max(np.abs(U[..., :-1]), axis=-1)
+    drive_rel = np.max(np.where(Umax > 0, _tail(U[..., :-1], M) * M / 2.0 / np.where(Umax > 0, Umax, 1.0), 0.0),
+                       axis=-1)
+    qpeak = np.max(np.linalg.norm(qdot, axis=1), axis=-1)
+    e_dq = np.max(_tail(Fq, M), axis=-1) + drive_rel * qpeak
+    ppeak = np.max(np.abs(phidot), axis=-1)
+    e_dphi = (_tail(Pd, M) + drive_rel * ppeak) if torque_drive else np.zeros(G)
+    # a posteriori residual of the core ODE: the dropped Nyquist harmonic of the forcing
+    BU = np.abs(np.einsum("ij,gj->gi", tr["B"], U[..., -1])) / M
+    fmax = np.max(np.abs(np.einsum("ij,gjm->gim", tr["B"], u)), axis=(1, 2))
+    res = np.max(BU, axis=-1) / np.where(fmax > 0, fmax, 1.0)
+    return {"c": c, "z": z, "u": u, "phi": phi, "Q": Q, "out": out, "dQ": dQ, "dphi": dphi, "e_dq": e_dq,
+            "e_dphi": e_dphi, "floor": ROUNDOFF * (qpeak + ppeak), "res": res, "ppeak": ppeak,
+            "tail": np.max(_tail(Fq, M), axis=-1) / np.maximum(np.max(np.abs(Fq), axis=(1, 2)) * 2.0 / M, 1e-300)}
+
+
+def _periodic_primitive(F: np.ndarray, M: int) -> np.ndarray:
+    """Periodic part of the primitive from rfft coefficients (zero cycle mean dropped; value at t=0 free)."""
+    k = np.arange(F.shape[-1])
+    G = np.zeros_like(F)
+    G[..., 1:-1] = F[..., 1:-1] / (2j * np.pi * k[1:-1])
+    g = np.fft.irfft(G, n=M, axis=-1)
+    return g
+
+
+def _needed_by_rate(ppeak: float) -> int:
+    """Samples per period that resolve e^{i phi} at a peak angular rate ``ppeak`` (tail criterion)."""
+    return next_pow2(4.0 * (1.25 * ppeak / (2.0 * math.pi) + 16.0))
+
+
+def _drives(model, gait, M: int) -> np.ndarray:
+    return model.inputs(gait, np.arange(M) / M)
+
+
+def spectral_orbit(model, gait, n_time: int | str = "auto", phi_mean: float = 0.0, *, rtol: float = DEFAULT_RTOL,
+                   max_n_time: int = MAX_TIME_SAMPLES) -> OrbitResult:
     """Periodic orbit of ``model`` (with a linear core) under ``gait``.
 
     Parameters
@@ -99,42 +217,111 @@ def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: fl
         Model whose DAE has a :class:`LinearCore`.
     gait : Gait
         phi(t) for the angle drive, tau~(t) for the torque drive.
-    n_time : int
-        Uniform time samples per period (even, >= 16).
+    n_time : int or 'auto'
+        Uniform time samples per period (even, >= 16), or 'auto': from 256,
+        refined until the error estimate meets ``rtol`` (at most ``max_n_time``).
     phi_mean : float
         Torque drive: the cycle mean of phi (the orientation anchor).
+    rtol : float
+        Relative tolerance on dQ and dphi (see :mod:`swimoc.solvers.accuracy`).
+    max_n_time : int
+        Cap of the adaptive resolution.
 
     Returns
     -------
     OrbitResult
+        ``status`` 'not_converged' (with the resolution needed in ``message``)
+        when the estimate misses the tolerance at the resolution reached.
     """
     t0 = time.perf_counter()
     dae: SwimmerDAE = model.dae
-    core = dae.core
-    if core is None:
+    if dae.core is None:
         raise ValueError(f"{dae.name} has no linear core; use the collocation orbit solver")
-    if int(n_time) != n_time or n_time < 16 or n_time % 2:
-        raise ValueError(f"n_time must be an even integer >= 16, got {n_time!r}")
     if not np.isfinite(phi_mean):
         raise ValueError(f"phi_mean must be finite, got {phi_mean!r}")
-    M = int(n_time)
-    cache = model.__dict__.setdefault("_spectral_cache", {})
-    if "reduced" not in cache:
-        cache["reduced"] = core.reduced()
-    A, B, _, _ = cache["reduced"]
+    rtol = check_rtol(rtol)
+    auto = isinstance(n_time, str)
+    if auto and n_time != "auto":
+        raise ValueError(f"n_time must be an even integer >= 16 or 'auto', got {n_time!r}")
+    cap = _check_n_time(max_n_time, "max_n_time") if auto else _check_n_time(n_time)
+    M = min(DEFAULT_TIME_SAMPLES, cap) if auto else cap
+    history = []
+    while True:
+        if _fast(model):
+            r = _core_batch(model, _drives(model, gait, M)[None], M, phi_mean)
+            r = {k: (v if k == "out" else v[0]) for k, v in r.items()}
+            r["out"] = {k: v[0] for k, v in r["out"].items()}
+        else:
+            r = _generic(model, gait, M, phi_mean)
+        ok, rel = verdict(r["e_dq"], r["e_dphi"], r["dQ"], r["dphi"], r["floor"], rtol)
+        history.append((M, [float(v) for v in r["dQ"]], float(r["dphi"]), rel))
+        if ok or not auto or M >= cap:
+            break
+        M = min(cap, max(2 * M, _needed_by_rate(float(r["ppeak"]))))
+    status, message = "success", "converged"
+    if not ok:
+        cands = [n for n in (_needed_by_rate(float(r["ppeak"])), _needed_from_history(history, rtol))
+                 if n is not None and n > M]
+        need = max(cands) if cands else 2 * M
+        status = "not_converged"
+        message = not_converged_message("n_time", M, rel, rtol, need,
+                                        "from the spectral decay and the cargo's peak angular rate")
+    result = _result(model, r, M, phi_mean, t0)
+    fl = floquet_linear_core(model)
+    return OrbitResult(
+        **result, status=status, message=message,
+        error_estimate={"dQ": float(r["e_dq"]), "dphi": float(r["e_dphi"]), "relative": rel, "tol": rtol,
+                        "method": "spectral decay (upper half of the resolved band) + drive tail",
+                        "history": [{"n_time": h[0], "dQ": h[1], "dphi": h[2], "relative": h[3]} for h in history]},
+        floquet_multipliers=fl[0], neutral=fl[1], stable=fl[2],
+    )
 
+
+def _needed_from_history(history, rtol: float) -> int | None:
+    if len(history) < 2 or not (history[-1][3] > 0 and history[-2][3] > 0):
+        return None
+    order = math.log2(history[-2][3] / history[-1][3]) / math.log2(history[-1][0] / history[-2][0])
+    if order <= 0.5:
+        return None
+    n = needed_by_order(history[-1][0], history[-1][3], rtol, order)
+    return None if n is None else next_pow2(n)
+
+
+def _result(model, r: dict, M: int, phi_mean: float, t0: float) -> dict:
+    dae = model.dae
     t = np.arange(M) / M
+    x = np.zeros((dae.nx, M))
+    N = model.nodes
+    x[:N] = r.get("x_core", r.get("c"))
+    if "phi" in dae.x_names:
+        x[dae.x_names.index("phi")] = r["phi"]
+    iq = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
+    x[iq] = r["Q"]
+    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(r["z"])):
+        raise SolverError("spectral orbit produced non-finite values", status="nonfinite")
+    outputs = r["out"]
+    traj = Trajectory(t=t, x=x, z=r["z"], u=r["u"], outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
+                      u_names=dae.u_names)
+    torque = outputs["torque"]
+    return dict(
+        dQ=np.asarray(r["dQ"], dtype=float), dphi=float(r["dphi"]), trajectory=traj, torque=torque,
+        torque_max=float(_peaks(torque)), method="spectral", discretisation={"nodes": model.nodes, "n_time": M},
+        residual=float(r["res"]), convergence={"spectral_tail": float(r["tail"])}, model=model.describe(),
+        basis=model.basis, wall_s=time.perf_counter() - t0,
+    )
+
+
+def _generic(model, gait, M: int, phi_mean: float) -> dict:
+    """One orbit through the mapped CasADi post-processing (models without numpy hooks)."""
+    dae = model.dae
+    core = dae.core
+    cache = model.__dict__.setdefault("_spectral_cache", {})
+    tr = _transfer(model, M)
+    T, t = tr["T"], tr["t"]
     u = model.inputs(gait, t)
     U = np.fft.rfft(u, axis=1)
-    U[:, -1] = 0.0  # drop the Nyquist harmonic (not representable for a real signal)
-    k = np.arange(U.shape[1])
-    nc = len(core.ix)
-    # one small complex solve per harmonic (an eigen-decomposition of A would be ~0.2 ms faster but
-    # perturbs the orbit at the 1e-11 level, enough to change IPOPT's path from the OCP starts built on it)
-    lhs = (2j * np.pi * k)[:, None, None] * np.eye(nc)[None] - A[None]
-    Xc = np.linalg.solve(lhs, (B @ U).T[:, :, None])[:, :, 0].T
+    Xc = np.einsum("kij,jk->ik", T, U)
     xc = np.fft.irfft(Xc, n=M, axis=1)
-
     x = np.zeros((dae.nx, M))
     x[list(core.ix)] = xc
     plan = _plan(dae, cache, M)
@@ -147,7 +334,6 @@ def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: fl
         for i in level:
             prim, mean = _primitive(rate[i])
             if dae.x_names[i] == "phi":
-                # phi(t) = phi_mean + mean*(t - <t>) + periodic part with zero cycle mean
                 x[i] = phi_mean + mean * (t - t.mean()) + (prim - prim.mean())
                 dphi = float(mean)
             else:
@@ -155,26 +341,116 @@ def spectral_orbit(model, gait, n_time: int = DEFAULT_TIME_SAMPLES, phi_mean: fl
     z, alg_res = res_list[0], res_list[2]
     outputs = {k: (v[0] if v.shape[0] == 1 else v) for k, v in zip(dae.outputs, res_list[3:])}
     qdot = outputs["Qdot"]
-    dQ = qdot.mean(axis=1)
-    Qs = np.abs(np.fft.rfft(qdot, axis=1))
-    scale = max(float(np.max(Qs)), 1e-300)
-    tail = float(np.max(Qs[:, (3 * Qs.shape[1]) // 4 :]) / scale)
-    # a posteriori residual of the core ODE with the spectral derivative (exposes the
-    # truncated Nyquist harmonic and any aliasing of the drive)
-    dxc = np.fft.irfft(2j * np.pi * k * Xc, n=M, axis=1)
-    forcing = B @ u
-    core_res = float(np.max(np.abs(dxc - A @ xc - forcing)) / max(float(np.max(np.abs(forcing))), 1e-300))
-    res = max(float(np.max(np.abs(alg_res))) if alg_res.size else 0.0, core_res)
-    if not np.all(np.isfinite(x)) or not np.isfinite(res):
-        raise SolverError("spectral orbit produced non-finite values", status="nonfinite")
+    Fq = np.fft.rfft(qdot, axis=1)
+    phidot = outputs["phidot"]
+    Umax = np.max(np.abs(U[:, :-1]), axis=-1)
+    drive_rel = float(np.max(np.where(Umax > 0, _tail(U[:, :-1], M) * M / 2.0 / np.where(Umax > 0, Umax, 1), 0)))
+    qpeak = float(np.max(np.linalg.norm(qdot, axis=0)))
+    ppeak = float(np.max(np.abs(phidot)))
+    torque_drive = "phi" in dae.x_names
     if "phi" in dae.u_names:
-        dphi = 0.0  # prescribed periodic angle
-    traj = Trajectory(t=t, x=x, z=z, u=u, outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
-                      u_names=dae.u_names)
-    torque = outputs["torque"]
-    return OrbitResult(
-        dQ=dQ, dphi=dphi, trajectory=traj, torque=torque, torque_max=_peak(torque),
-        method="spectral", discretisation={"nodes": model.nodes, "n_time": M},
-        residual=res, convergence={"spectral_tail": tail}, model=model.describe(), basis=model.basis,
-        wall_s=time.perf_counter() - t0,
-    )
+        dphi = 0.0
+    return {"c": xc, "x_core": xc, "z": z, "u": u, "phi": x[dae.x_names.index("phi")] if torque_drive else u[0],
+            "Q": x[[dae.x_names.index("Qx"), dae.x_names.index("Qy")]], "out": outputs, "dQ": qdot.mean(axis=1),
+            "dphi": dphi, "e_dq": float(np.max(_tail(Fq, M))) + drive_rel * qpeak,
+            "e_dphi": (float(_tail(np.fft.rfft(phidot), M)) + drive_rel * ppeak) if torque_drive else 0.0,
+            "floor": ROUNDOFF * (qpeak + ppeak), "ppeak": ppeak,
+            "res": float(np.max(np.abs(alg_res))) if alg_res.size else 0.0,
+            "tail": float(np.max(_tail(Fq, M)) / max(float(np.max(np.abs(Fq))) * 2.0 / M, 1e-300))}
+
+
+@dataclass(frozen=True)
+class OrbitBatch:
+    """Per-cycle results of a batch of spectral orbits (arrays over the gaits).
+
+    Attributes
+    ----------
+    dQ : (G, 2) array
+    dphi, torque_max, residual : (G,) arrays
+    error_estimate : (G,) array
+        Relative error estimate of each orbit (see :func:`spectral_orbit`).
+    n_time : (G,) int array
+        Resolution each orbit was computed at.
+    status : tuple of str
+        'success' or 'not_converged' per gait.
+    floquet_multipliers, neutral, stable
+        Shared by all gaits (the linear core's multipliers do not depend on the gait).
+    """
+
+    dQ: np.ndarray
+    dphi: np.ndarray
+    torque_max: np.ndarray
+    residual: np.ndarray
+    error_estimate: np.ndarray
+    n_time: np.ndarray
+    status: tuple
+    floquet_multipliers: np.ndarray
+    neutral: dict
+    stable: bool
+
+    @property
+    def success(self) -> np.ndarray:
+        """Boolean array: status == 'success'."""
+        return np.array([s == "success" for s in self.status], dtype=bool)
+
+    def __len__(self) -> int:
+        return self.dQ.shape[0]
+
+
+def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 0.0, *, rtol: float = DEFAULT_RTOL,
+                    max_n_time: int = MAX_TIME_SAMPLES, batch: int = 256) -> OrbitBatch:
+    """Per-cycle results of many gaits at once (same model): the batched spectral solver.
+
+    Parameters
+    ----------
+    model : ExternalSwimmer
+    gaits : sequence of Gait
+    n_time, phi_mean, rtol, max_n_time : as :func:`spectral_orbit`
+        With 'auto', the gaits that miss the tolerance are redone at a finer
+        resolution, the others keep theirs.
+    batch : int
+        Gaits per numpy batch (memory ~ batch * n_time * modes).
+
+    Returns
+    -------
+    OrbitBatch
+    """
+    if not _fast(model) or model.dae.core is None:
+        raise ValueError("spectral_orbits needs a model with a linear core and numpy hooks (ExternalSwimmer)")
+    rtol = check_rtol(rtol)
+    auto = isinstance(n_time, str)
+    if auto and n_time != "auto":
+        raise ValueError(f"n_time must be an even integer >= 16 or 'auto', got {n_time!r}")
+    cap = _check_n_time(max_n_time, "max_n_time") if auto else _check_n_time(n_time)
+    gaits = list(gaits)
+    G = len(gaits)
+    dQ, dphi = np.zeros((G, 2)), np.zeros(G)
+    tmax, res, rel_all = np.zeros(G), np.zeros(G), np.full(G, np.inf)
+    nt = np.zeros(G, dtype=int)
+    ok_all = np.zeros(G, dtype=bool)
+    todo = np.arange(G)
+    M = min(DEFAULT_TIME_SAMPLES, cap) if auto else cap
+    while todo.size:
+        t = np.arange(M) / M
+        nxt = []
+        for s in range(0, todo.size, int(batch)):
+            idx = todo[s:s + int(batch)]
+            u = np.stack([model.inputs(gaits[i], t) for i in idx])
+            r = _core_batch(model, u, M, phi_mean)
+            tq = _peaks(r["out"]["torque"])
+            for j, i in enumerate(idx):
+                ok, rel = verdict(r["e_dq"][j], r["e_dphi"][j], r["dQ"][j], r["dphi"][j], r["floor"][j], rtol)
+                dQ[i], dphi[i], tmax[i], res[i], rel_all[i], nt[i], ok_all[i] = (
+                    r["dQ"][j], r["dphi"][j], tq[j], r["res"][j], rel, M, ok)
+                if not ok:
+                    nxt.append(i)
+        if not auto or M >= cap:
+            break
+        todo = np.asarray(nxt, dtype=int)
+        M = min(cap, 2 * M)
+    if not (np.all(np.isfinite(dQ)) and np.all(np.isfinite(dphi))):
+        raise SolverError("spectral orbits produced non-finite values", status="nonfinite")
+    fl = floquet_linear_core(model)
+    return OrbitBatch(dQ=dQ, dphi=dphi, torque_max=tmax, residual=res, error_estimate=rel_all, n_time=nt,
+                      status=tuple("success" if o else "not_converged" for o in ok_all),
+                      floquet_multipliers=fl[0], neutral=fl[1], stable=fl[2])

@@ -12,12 +12,13 @@ periodic orbit's (the paper: "n ~ 3 for most simulations").
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import casadi as ca
 import numpy as np
 
+from swimoc.solvers.accuracy import DEFAULT_RTOL, ROUNDOFF, check_rtol, needed_by_order, not_converged_message, verdict
 from swimoc.solvers.collocation import CollocationScheme, collocation_residuals
 from swimoc.solvers.result import SolverError, Trajectory
 
@@ -35,7 +36,10 @@ class Simulation:
     ``dQ_per_cycle`` (periods, 2) the cargo displacement over each period
     (lab frame), ``dQ_cycle_frame`` the same expressed in the frame in which
     phi = 0 at the start of that cycle (the internal swimmer's Delta_0 Q),
-    ``dphi_per_cycle`` the rotation over each period.
+    ``dphi_per_cycle`` the rotation over each period.  ``error_estimate``
+    compares the last cycle with the same run at half the steps (Richardson,
+    conservative order d); ``status`` is 'not_converged' when it misses the
+    tolerance (``message`` names the steps needed).
     """
 
     trajectory: Trajectory
@@ -45,6 +49,20 @@ class Simulation:
     discretisation: Mapping[str, Any]
     model: Mapping[str, Any]
     wall_s: float
+    status: str = "success"
+    message: str = "converged"
+    error_estimate: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        """True when the error estimate of the last cycle meets the tolerance."""
+        return self.status == "success"
+
+    def raise_for_status(self) -> "Simulation":
+        """Return self if successful, else raise :class:`SolverError` with the status and message."""
+        if not self.success:
+            raise SolverError(self.message, status=self.status)
+        return self
 
 
 def _stepper(dae, scheme: CollocationScheme):
@@ -75,7 +93,7 @@ def _stepper(dae, scheme: CollocationScheme):
 
 
 def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEPS, degree: int = 3,
-             c0: np.ndarray | None = None, phi0: float = 0.0) -> Simulation:
+             c0: np.ndarray | None = None, phi0: float = 0.0, *, rtol: float = DEFAULT_RTOL) -> Simulation:
     """Integrate ``model`` under ``gait`` for ``periods`` periods from a given tail shape.
 
     Parameters
@@ -94,6 +112,8 @@ def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEP
         ``model.basis`` to project a shape.
     phi0 : float
         Initial cargo angle when phi is a state (torque drive, internal swimmer).
+    rtol : float
+        Relative tolerance of the error estimate on the last cycle's dQ and dphi.
 
     Raises
     ------
@@ -105,18 +125,9 @@ def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEP
         if isinstance(v, bool) or int(v) != v or v < 1:
             raise ValueError(f"{name} must be a positive integer, got {v!r}")
     periods, steps_per_period = int(periods), int(steps_per_period)
+    rtol = check_rtol(rtol)
     scheme = CollocationScheme(degree, "radau")
     dae = model.dae
-    cache = model.__dict__.setdefault("_timestep_cache", {})
-    n = periods * steps_per_period
-    key = (degree, n)
-    if key not in cache:
-        step = cache.get(("step", degree))
-        if step is None:
-            step = cache[("step", degree)] = _stepper(dae, scheme)
-        cache[key] = step.mapaccum("run", n, [0, 1], [0, 1])
-    run = cache[key]
-    h = 1.0 / steps_per_period
     x0 = np.zeros(dae.nx)
     if c0 is not None:
         c0 = np.asarray(c0, dtype=float).ravel()
@@ -125,17 +136,7 @@ def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEP
         x0[: model.nodes] = c0
     if "phi" in dae.x_names:
         x0[dae.x_names.index("phi")] = phi0
-    tk = np.arange(n) * h
-    t_stages = (tk[:, None] + h * scheme.tau[None, 1:]).ravel()
-    # column k*d + j is stage j of step k: the horizontal concatenation of the
-    # per-step (nu, d) input blocks that mapaccum expects
-    Ust = model.inputs(gait, t_stages)
-    z_init = np.zeros(dae.nz)
-    x1, z1, res = run(x0, z_init, Ust, h)
-    x1, z1, res = np.array(x1), np.array(z1), np.array(res).ravel()
-    if not np.all(np.isfinite(x1)) or np.max(res) > 1e-6:
-        bad = int(np.argmax(~np.isfinite(res) | (res > 1e-6)))
-        raise SolverError(f"Radau step {bad} failed (residual {res[bad]:.3g})", status="newton_failed")
+    x1, z1, tk, h = _run(model, gait, scheme, periods, steps_per_period, x0)
     t = np.concatenate([[0.0], tk + h])
     z0 = dae.algebraic_solution()(x0[:, None], model.inputs(gait, np.array([0.0])))
     x = np.hstack([x0[:, None], x1])
@@ -150,9 +151,64 @@ def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEP
     dQn = np.diff(Qn, axis=0)
     cs, sn = np.cos(phin[:-1]), np.sin(phin[:-1])
     dQ_frame = np.column_stack([cs * dQn[:, 0] + sn * dQn[:, 1], -sn * dQn[:, 0] + cs * dQn[:, 1]])
+    dphin = np.diff(phin)
+    # embedded estimate: the same run at half the steps per period
+    est = {"tol": rtol, "method": "Richardson: steps_per_period against half of it (order d assumed)"}
+    status, message = "success", "converged"
+    if steps_per_period >= 2:
+        sc = steps_per_period // 2
+        xc, _, _, _ = _run(model, gait, scheme, periods, sc, x0)
+        xq = np.hstack([x0[:, None], xc])[iQ][:, ::sc]
+        if "phi" in dae.x_names:
+            xc_phi = np.hstack([x0[:, None], xc])[dae.x_names.index("phi")][::sc]
+            ph = xc_phi[-1] - xc_phi[-2]
+        else:  # prescribed angle: no rotation per cycle
+            ph = dphin[-1]
+        fac = (steps_per_period / sc) ** degree - 1.0
+        e_dq = float(np.linalg.norm((xq[:, -1] - xq[:, -2]) - dQn[-1])) / fac
+        e_dphi = abs(float(ph) - float(dphin[-1])) / fac
+        qpeak = float(np.max(np.linalg.norm(outputs["Qdot"], axis=0)))
+        ok, rel = verdict(e_dq, e_dphi, dQn[-1], dphin[-1], ROUNDOFF * qpeak, rtol)
+        est.update({"dQ": e_dq, "dphi": e_dphi, "relative": rel})
+        if not ok:
+            need = needed_by_order(steps_per_period, rel, rtol, degree)
+            status = "not_converged"
+            message = not_converged_message("steps_per_period", steps_per_period, rel, rtol, need,
+                                            f"Richardson estimate, order {degree} assumed")
+    else:
+        est.update({"dQ": float("inf"), "dphi": float("inf"), "relative": float("inf")})
+        status, message = "not_converged", "not converged: steps_per_period=1 leaves no coarser run to estimate the error"
     return Simulation(
-        trajectory=traj, dQ_per_cycle=dQn, dQ_cycle_frame=dQ_frame, dphi_per_cycle=np.diff(phin),
+        trajectory=traj, dQ_per_cycle=dQn, dQ_cycle_frame=dQ_frame, dphi_per_cycle=dphin,
         discretisation={"nodes": model.nodes, "steps_per_period": steps_per_period, "degree": degree,
                         "scheme": "radau"},
         model=model.describe(), wall_s=time.perf_counter() - t_start,
+        status=status, message=message, error_estimate=est,
     )
+
+
+def _run(model, gait, scheme: CollocationScheme, periods: int, steps_per_period: int, x0: np.ndarray):
+    """All Radau steps of a run in one mapaccum call: ``(x (nx, n), z (nz, n), step starts, h)``."""
+    dae = model.dae
+    degree = scheme.degree
+    cache = model.__dict__.setdefault("_timestep_cache", {})
+    n = periods * steps_per_period
+    key = (degree, n)
+    if key not in cache:
+        step = cache.get(("step", degree))
+        if step is None:
+            step = cache[("step", degree)] = _stepper(dae, scheme)
+        cache[key] = step.mapaccum("run", n, [0, 1], [0, 1])
+    run = cache[key]
+    h = 1.0 / steps_per_period
+    tk = np.arange(n) * h
+    t_stages = (tk[:, None] + h * scheme.tau[None, 1:]).ravel()
+    # column k*d + j is stage j of step k: the horizontal concatenation of the
+    # per-step (nu, d) input blocks that mapaccum expects
+    Ust = model.inputs(gait, t_stages)
+    x1, z1, res = run(x0, np.zeros(dae.nz), Ust, h)
+    x1, z1, res = np.array(x1), np.array(z1), np.array(res).ravel()
+    if not np.all(np.isfinite(x1)) or np.max(res) > 1e-6:
+        bad = int(np.argmax(~np.isfinite(res) | (res > 1e-6)))
+        raise SolverError(f"Radau step {bad} failed (residual {res[bad]:.3g})", status="newton_failed")
+    return x1, z1, tk, h
