@@ -22,6 +22,24 @@ class CLIError(Exception):
     """Bad command-line input (exit status 2)."""
 
 
+def one_line(message: object) -> str:
+    """``message`` as one line (newlines and runs of blanks collapsed), for ``swimoc: error: ...``."""
+    text = " ".join(str(message).split())
+    return text or "unknown error"
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """An ``argparse.ArgumentParser`` whose usage errors raise :class:`CLIError` instead of printing usage.
+
+    Sub-parsers inherit the class, so every usage error of every subcommand ends
+    as the single line ``swimoc: error: <message>`` (exit status 2) printed by
+    :func:`main`.
+    """
+
+    def error(self, message: str):  # noqa: D102 - argparse hook
+        raise CLIError(message)
+
+
 def _finite(name: str):
     def conv(text: str) -> float:
         try:
@@ -72,7 +90,7 @@ def _add_simulate(sub) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``swimoc`` argument parser with all subcommands."""
-    parser = argparse.ArgumentParser(prog="swimoc", description="Optimal control of elastic flagellar microswimmers.")
+    parser = ArgumentParser(prog="swimoc", description="Optimal control of elastic flagellar microswimmers.")
     from swimoc import __version__
 
     parser.add_argument("--version", action="version", version=f"swimoc {__version__}")
@@ -194,20 +212,49 @@ def _run_simulate(args) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``swimoc`` console script (and ``python -m swimoc``)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def report_error(exc: BaseException) -> int:
+    """Print the one-line message for ``exc`` on stderr and return its exit status.
+
+    Usage and input errors (:class:`CLIError`, ``ValueError``, ``OSError``, ...)
+    give ``swimoc: error: <message>`` and 2; solver failures (``SolverError``)
+    ``swimoc: solver failed: <message>`` and 1; an interrupt 130; anything else
+    is an internal error, ``swimoc: error: internal error (<type>): <message>``
+    and 1 (set ``SWIMOC_DEBUG=1`` to get the traceback instead).
+    """
+    import os
+
     from swimoc.solvers.result import SolverError
 
-    try:
-        return int(args.func(args) or 0)
-    except (ValueError, CLIError, FileNotFoundError, OSError) as exc:
-        print(f"swimoc: error: {exc}", file=sys.stderr)
-        return 2
-    except SolverError as exc:
-        print(f"swimoc: solver failed: {exc}", file=sys.stderr)
+    if isinstance(exc, KeyboardInterrupt):
+        print("swimoc: error: interrupted", file=sys.stderr)
+        return 130
+    if isinstance(exc, SolverError):
+        print(f"swimoc: solver failed: {one_line(exc)}", file=sys.stderr)
         return 1
+    if isinstance(exc, (CLIError, ValueError, OSError, KeyError, OverflowError)):
+        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"swimoc: error: {one_line(msg)}", file=sys.stderr)
+        return 2
+    if os.environ.get("SWIMOC_DEBUG"):
+        raise exc
+    print(f"swimoc: error: internal error ({type(exc).__name__}): {one_line(exc)}", file=sys.stderr)
+    return 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``swimoc`` console script (and ``python -m swimoc``).
+
+    Returns the exit status: 0 success, 1 solver failure, 2 bad input (one
+    stderr line ``swimoc: error: <message>``), 130 interrupted.
+    """
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except SystemExit as exc:  # --help / --version (argparse exits 0); keep other codes
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+        return code
+    except BaseException as exc:  # noqa: BLE001 - one line per error, by kind
+        return report_error(exc)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -116,7 +116,9 @@ def add_atlas_parser(subparsers) -> argparse.ArgumentParser:
 
 def build_parser() -> argparse.ArgumentParser:
     """A stand-alone parser (``python -m swimoc.atlas``): ``swimoc-atlas atlas run|info|plot|assemble``."""
-    parser = argparse.ArgumentParser(prog="swimoc-atlas", description="swimoc motility atlases")
+    from swimoc.cli import ArgumentParser
+
+    parser = ArgumentParser(prog="swimoc", description="swimoc motility atlases")
     sub = parser.add_subparsers(dest="command", required=True)
     add_atlas_parser(sub)
     return parser
@@ -333,19 +335,18 @@ def run_atlas(args) -> int:
     mismatches give status 2, a sweep locked by another run status 1.
     """
     from swimoc.atlas.journal import SweepLocked
+    from swimoc.cli import one_line, report_error
 
     cmd = {"run": _cmd_run, "info": _cmd_info, "plot": _cmd_plot, "assemble": _cmd_assemble}[args.atlas_command]
     try:
         return int(cmd(args) or 0)
     except SweepLocked as exc:
-        print(f"swimoc atlas: {exc}", file=sys.stderr)
+        print(f"swimoc: error: {one_line(exc)}", file=sys.stderr)
         return 1
-    except (ValueError, OSError) as exc:
-        print(f"swimoc atlas: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("swimoc atlas: interrupted", file=sys.stderr)
-        return 130
+    except Exception as exc:  # noqa: BLE001 - one line per error (swimoc.cli.report_error)
+        return report_error(exc)
+    except KeyboardInterrupt as exc:
+        return report_error(exc)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -353,11 +354,17 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     Accepts both ``run FILE`` and ``atlas run FILE``.
     """
+    from swimoc.cli import report_error
+
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] != "atlas":
         argv = ["atlas"] + argv
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else 0
+    except Exception as exc:  # noqa: BLE001 - usage errors: one line, exit 2
+        return report_error(exc)
     return run_atlas(args)
 
 

@@ -169,8 +169,9 @@ def run_optimize(args) -> int:
     try:
         problem, method = _build(args)
     except ValueError as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"swimoc optimize: error: {msg}", file=sys.stderr)
+        from swimoc.cli import one_line
+
+        print(f"swimoc: error: {one_line(exc)}", file=sys.stderr)
         return 2
     res = problem.solve(method, start=args.start, verbose=args.verbose)
     if args.out is not None:
@@ -185,6 +186,8 @@ def run_optimize(args) -> int:
     else:
         print(_human(res))
     if not res.success:
-        print(f"swimoc optimize: solve failed: {res.return_status}: {res.message}", file=sys.stderr)
+        from swimoc.cli import one_line
+
+        print(f"swimoc: solver failed: {one_line(f'{res.return_status}: {res.message}')}", file=sys.stderr)
         return 1
     return 0
