@@ -4,7 +4,8 @@ Physics
 -------
 The elastic tail is hinged to the cargo and a motor prescribes the joint angle
 ``alpha(t)`` between the cargo axis ``e_phi`` and the tail axis ``e_theta``
-(``theta = phi + alpha``, ``|alpha| < pi/2``).  The cargo orientation ``phi``
+(``theta = phi + alpha``, ``|alpha| <= pi/2``; at ``|alpha| = pi/2`` the
+tail touches the cargo).  The cargo orientation ``phi``
 is free: at first order in the Machin number ``eps`` the rotation and the
 displacement per period are area integrals over the domain Omega enclosed by
 the curve ``t -> (alphadot(t), alpha(t))`` (paper, eqs. ``Dphi``, ``Dq_int``)::
@@ -19,12 +20,15 @@ the cycle-start points lie on a circle (eq. ``delta_n``).
 Questions (paper, Section 4.2)
 ------------------------------
 * Fig. 5: a sinusoid ``alpha = A sin(2 pi t)`` has Omega symmetric about the
-  psi axis: no net rotation, straight head-first swimming.  The paper writes
-  ``A = pi/2``, which touches ``|alpha| = pi/2``, outside the model's range
-  (the tail would fold onto the cargo; swimoc rejects it).  We use
-  ``A = 1.4`` (0.89 pi/2), just below.
+  psi axis: no net rotation, straight head-first swimming.  As in the paper
+  ``A = pi/2``: at the turning points the tail touches the cargo (the closed
+  bound ``|alpha| <= pi/2``, the paper's own limit case).  The model behaves
+  there: the orbit converges in the number of intervals (32..192 agree to 6
+  digits), the deflected tail stays outside the cargo sphere (it bends away
+  from it) and the first order agrees within 0.4 %.  The result carries the
+  validity note "the tail touches the cargo" (contact forces are not modelled).
 * Fig. 6: a velocity-modulated gait ``alpha = A sin(2 pi t + m cos 2 pi t)``
-  (same range, alphadot much larger for ``alpha < 0``) puts more of Omega
+  (``A = 1.4``, alphadot much larger for ``alpha < 0``) puts more of Omega
   where ``W > 0``: the swimmer turns counter-clockwise every period and swims
   along a circle.  The path is drawn over enough periods (about a quarter
   turn) to see it curve, with the circle through the period starts.
@@ -40,8 +44,8 @@ Run (from the project root; about 10 s)::
     python problems/paper_figures_internal.py              # compute + plot
     python problems/paper_figures_internal.py --plot-only  # redraw from results/paper/*.npz
 
-Expect: Fig. 5 ``Delta phi ~ 0``, ``Delta_0 Q ~ (-0.0051, +0.0003)`` (first order
-``(-0.0051, 0)``; the small e2 part scales like eps^2, a second-order effect); Fig. 6
+Expect: Fig. 5 ``Delta phi ~ 0``, ``Delta_0 Q ~ (-0.00655, +0.00043)`` (first order
+``(-0.00652, 0)``; the small e2 part scales like eps^2, a second-order effect); Fig. 6
 ``Delta phi ~ +9e-4`` rad per period (counter-clockwise; first order about
 0.6 of it at this large eps), circle radius ~ 7.6 tail lengths.
 """
@@ -58,6 +62,7 @@ from matplotlib.lines import Line2D
 from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
 from swimoc.products import figure_parser, options_to_dict, run_figures, selected_figures, stderr_logger
 from swimoc.io import load_arrays, save_arrays
+from swimoc.validity import indicators, orbit_warnings
 from swimoc.plotting import (OrbitData, field_from_samples, motility_map, new_figure, panel_label, plot_snapshots,
                              plot_time_series, plot_trajectory, savefig, style_context)
 from swimoc.plotting.layout import map_window, stacked_axes
@@ -71,7 +76,7 @@ except ImportError:  # pragma: no cover - depends on the sibling module
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ("fig5", "fig6")
 MAP_SAMPLES = 801
-ALPHA_EDGE = 0.5 * math.pi - 1e-6
+ALPHA_EDGE = 0.5 * math.pi  # the closed range: the touching tail included
 
 
 @dataclass(frozen=True)
@@ -84,7 +89,8 @@ class InternalFigureOptions:
     nodes: int = 10
     intervals: int = 128
     degree: int = 3
-    amplitude: float = 1.4
+    amplitude: float = 1.4  # Fig. 6
+    fig5_amplitude: float = 0.5 * math.pi  # the paper's (pi/2) sin 2 pi t, touching the cargo at the turns
     modulation: float = 0.7
     cycles_series: int = 3
     cycles_path: int = 10
@@ -104,18 +110,18 @@ log = stderr_logger("paper_figures_internal")
 
 
 # ----------------------------------------------------------------------------- compute
-def _compute(opts: InternalFigureOptions, figure: str, gait, description: str,
+def _compute(opts: InternalFigureOptions, figure: str, gait, description: str, amplitude: float, note: str,
              extra: dict[str, np.ndarray] | None = None) -> Path:
     p = opts.params()
     model = InternalSwimmer(p, drive="angle", nodes=opts.nodes)
     orbit = periodic_orbit(model, gait, method="collocation", intervals=opts.intervals, degree=opts.degree)
     data = OrbitData.from_orbit(orbit)
     arrays = {"params": np.array([p.eps, p.rho, p.gamma, p.eta, p.eta_rot]),
-              "amplitude": np.array(opts.amplitude), **data.to_arrays("gait_"), **(extra or {})}
+              "amplitude": np.array(amplitude), **data.to_arrays("gait_"), **(extra or {})}
     meta = {"figure": figure, "description": description, "options": opts.to_dict(), "params": p.to_dict(),
             "model": model.describe(), "gait": gait.to_dict(), "gait_spec": gait.spec(),
-            "solver": orbit.summary(),
-            "note": "alpha amplitude 1.4 < pi/2: the paper's pi/2 touches the edge |alpha| = pi/2 of the model"}
+            "solver": orbit.summary(), "note": note, "warnings": orbit_warnings(orbit),
+            "validity": indicators(orbit).to_dict()}
     if InternalTheory is not None:
         th = InternalTheory(p)
         y = np.linspace(-ALPHA_EDGE, ALPHA_EDGE, MAP_SAMPLES)
@@ -134,13 +140,17 @@ def _compute(opts: InternalFigureOptions, figure: str, gait, description: str,
 
 def compute_fig5(opts: InternalFigureOptions) -> Path:
     """Sinusoid alpha = A sin(2 pi t)."""
-    return _compute(opts, "fig5", Sinusoid(opts.amplitude), "internal swimmer, sinusoid alpha = A sin(2 pi t)")
+    a = opts.fig5_amplitude
+    note = ("the paper's amplitude pi/2: the tail touches the cargo at |alpha| = pi/2 (closed bound, accepted for "
+            "prescribed angles)" if abs(a - 0.5 * math.pi) < 1e-12 else f"alpha amplitude {a:g}")
+    return _compute(opts, "fig5", Sinusoid(a), "internal swimmer, sinusoid alpha = A sin(2 pi t)", a, note)
 
 
 def compute_fig6(opts: InternalFigureOptions) -> Path:
     """Velocity-modulated alpha = A sin(2 pi t + m cos 2 pi t), fast for alpha < 0."""
     gait = velocity_modulated(opts.amplitude, opts.modulation, 0.0)
     return _compute(opts, "fig6", gait, "internal swimmer, velocity-modulated alpha, fast for alpha < 0",
+                    opts.amplitude, f"alpha amplitude {opts.amplitude:g} < pi/2",
                     extra={"modulation": np.array(opts.modulation)})
 
 
@@ -243,8 +253,9 @@ def plot_fig5(opts: InternalFigureOptions) -> Path:
     arrays, _ = load_arrays(opts.out / "fig5.npz")
     a = float(arrays["amplitude"])
     with style_context():
-        fig = _figure(arrays, "Fig. 5: sinusoidal actuation", rf"$\alpha={a:g}\,\sin 2\pi t$ ($A<\pi/2$)", opts,
-                      curved=False)
+        label = (r"$\alpha=\frac{\pi}{2}\,\sin 2\pi t$ (tail touches the cargo at $|\alpha|=\pi/2$)"
+                 if abs(a - 0.5 * math.pi) < 1e-12 else rf"$\alpha={a:g}\,\sin 2\pi t$")
+        fig = _figure(arrays, "Fig. 5: sinusoidal actuation", label, opts, curved=False)
         return savefig(fig, opts.out / "fig5.png")
 
 
@@ -273,7 +284,7 @@ def summary(opts: InternalFigureOptions) -> str:
         line = f"{f}: dphi {float(a['gait_dphi']):+.4g} rad/period, dQ {_fmt_vec(a['gait_dQ'])}"
         if "dphi_first" in a:
             line += f" | first order dphi {float(a['dphi_first']):+.4g}, dQ {_fmt_vec(a['dQ_first'])}"
-        if meta.get("circle"):
+        if meta.get("circle") and abs(float(a["gait_dphi"])) > 1e-10:  # no circle for a round-off rotation
             line += f" | circle radius {meta['circle']['radius']:.3f}"
         lines.append(line)
     return "\n".join(lines)
@@ -285,13 +296,16 @@ def parse_args(argv: list[str] | None) -> tuple[InternalFigureOptions, bool, tup
     ap = figure_parser(__doc__.split("\n")[0], FIGURES, d.out)
     ap.add_argument("--nodes", type=int, default=d.nodes, help="tail modes")
     ap.add_argument("--intervals", type=int, default=d.intervals, help="collocation intervals per period")
-    ap.add_argument("--amplitude", type=float, default=d.amplitude, help="alpha amplitude (< pi/2)")
+    ap.add_argument("--amplitude", type=float, default=d.amplitude, help="alpha amplitude of Fig. 6 (<= pi/2)")
+    ap.add_argument("--fig5-amplitude", type=float, default=d.fig5_amplitude,
+                    help="alpha amplitude of Fig. 5 (default pi/2, the paper's; <= pi/2)")
     ap.add_argument("--modulation", type=float, default=d.modulation, help="velocity modulation m of Fig. 6")
     ap.add_argument("--cycles-curve", type=int, default=d.cycles_curve,
                     help="periods of the Fig. 6 path (0: about a quarter turn)")
     a = ap.parse_args(argv)
     figs = selected_figures(ap, a, FIGURES)
     opts = InternalFigureOptions(out=a.out, nodes=a.nodes, intervals=a.intervals, amplitude=a.amplitude,
+                                 fig5_amplitude=a.fig5_amplitude,
                                  modulation=a.modulation, cycles_curve=a.cycles_curve)
     return opts, a.plot_only, figs
 

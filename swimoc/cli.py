@@ -117,7 +117,9 @@ def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None =
     """Periodic orbit + first-order prediction as the JSON-ready dict printed by ``swimoc simulate``.
 
     Keys: ``swimmer, drive, gait, params, nodes, method, discretisation, dQ, dphi,
-    dQ_first_order, dphi_first_order, torque_max, residual, wall_s`` and, with
+    dQ_first_order, dphi_first_order, torque_max, residual, wall_s, warnings`` (model
+    validity, :mod:`swimoc.validity`), ``validity`` (its indicators),
+    ``provenance`` and, with
     ``cycles > 0``, ``path`` (cycle-start points) and ``circle``.
     """
     from swimoc.physics.external import ExternalSwimmer
@@ -173,6 +175,12 @@ def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None =
         "residual": float(orbit.residual),
         "wall_s": float(orbit.wall_s),
     }
+    from swimoc.provenance import provenance
+    from swimoc.validity import attach_warnings, indicators
+
+    out["warnings"] = attach_warnings(orbit)
+    out["validity"] = indicators(orbit).to_dict()
+    out["provenance"] = provenance()
     if cycles:
         out["path"] = orbit.path(cycles).tolist()
         circ = orbit.circle()
@@ -199,6 +207,10 @@ def _run_simulate(args) -> int:
     if args.json:
         print(json.dumps(out))
     else:
+        from swimoc.validity import format_warning
+
+        for w in out["warnings"]:
+            print(format_warning(w), file=sys.stderr)
         print(f"{args.swimmer} swimmer, {args.drive} drive, gait {out['gait']}")
         print(f"  rho={params.rho:g} eps={params.eps:g} gamma={params.gamma:.4f} eta={params.eta:.4f} "
               f"eta_rot={params.eta_rot:.4g}; nodes={out['nodes']}, {out['method']} {out['discretisation']}")

@@ -1,55 +1,22 @@
 """Storage of results: ``.npz`` arrays + ``.json`` metadata (never pickle).
 
-Every stored result carries provenance: swimoc version, git commit (if the
-code runs from a git checkout), package versions, date, and whatever the
-caller adds (parameters, solver stats).  Figures are redrawn from these files.
+Every stored result carries provenance (:func:`swimoc.provenance.provenance`:
+swimoc version, the package's own git commit and dirty flag or ``"unknown"``,
+package versions, date) and whatever the caller adds (parameters, solver
+stats).  Figures are redrawn from these files.
 """
 
 from __future__ import annotations
 
-import datetime as _dt
 import json
-import platform
-import subprocess
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
+from swimoc.provenance import provenance
+
 __all__ = ["provenance", "save_arrays", "load_arrays", "write_json", "read_json", "to_jsonable"]
-
-
-def _git_commit() -> str | None:
-    """HEAD of the git checkout holding this package, else of the working directory (scripts run from
-    the project root with swimoc installed non-editably), else None."""
-    for where in (Path(__file__).resolve().parent, Path.cwd()):
-        try:
-            out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True, timeout=5)
-        except (OSError, subprocess.SubprocessError):
-            continue
-        if out.returncode == 0 and out.stdout.strip():
-            return out.stdout.strip()
-    return None
-
-
-def provenance() -> dict[str, Any]:
-    """swimoc version, git commit, Python and package versions, UTC date."""
-    import casadi
-    import matplotlib
-    import scipy
-
-    from swimoc import __version__
-
-    return {
-        "swimoc": __version__,
-        "git_commit": _git_commit(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "casadi": casadi.__version__,
-        "matplotlib": matplotlib.__version__,
-        "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-    }
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -67,10 +34,17 @@ def to_jsonable(obj: Any) -> Any:
     return obj
 
 
-def write_json(path: str | Path, data: Mapping[str, Any]) -> Path:
-    """Write ``data`` as indented JSON (numpy values converted)."""
+def write_json(path: str | Path, data: Mapping[str, Any], *, with_provenance: bool = True) -> Path:
+    """Write ``data`` as indented JSON (numpy values converted).
+
+    Unless ``data`` has its own ``provenance`` entry or ``with_provenance`` is
+    False, the block of :func:`swimoc.provenance.provenance` is added first, so
+    every JSON file swimoc writes says which swimoc wrote it.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    if with_provenance and "provenance" not in data:
+        data = {"provenance": provenance(), **dict(data)}
     path.write_text(json.dumps(to_jsonable(data), indent=2, sort_keys=False) + "\n")
     return path
 
@@ -88,7 +62,7 @@ def save_arrays(path: str | Path, arrays: Mapping[str, np.ndarray], meta: Mappin
     path = Path(path).with_suffix(".npz")
     path.parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(path, **{k: np.asarray(v) for k, v in arrays.items()})
-    write_json(path.with_suffix(".json"), {"provenance": provenance(), **dict(meta or {})})
+    write_json(path.with_suffix(".json"), dict(meta or {}))
     return path
 
 

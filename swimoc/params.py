@@ -28,13 +28,26 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["Params", "PAPER_RF_OVER_L", "PAPER_LAMBDA_PAR", "PAPER_LAMBDA_PERP", "check_positive", "finite_float"]
+__all__ = ["Params", "PAPER_RF_OVER_L", "PAPER_LAMBDA_PAR", "PAPER_LAMBDA_PERP", "check_positive", "finite_float",
+           "RHO_MAX", "EPS_MAX"]
 
 #: Tail slenderness r_f / L used for all simulations of the paper.
 PAPER_RF_OVER_L = 1e-3
 #: Cox's cross-section constants used in the paper.
 PAPER_LAMBDA_PAR = -0.5
 PAPER_LAMBDA_PERP = 0.5
+
+#: Largest accepted cargo radius over tail length.  The model treats the tail by
+#: resistive-force theory with no hydrodynamic interaction with the cargo (valid
+#: for rho of order 1 or below; :mod:`swimoc.validity` warns from rho > 1); a cargo
+#: a hundred tail lengths across is no flagellar swimmer, and the numbers the
+#: model returns there (eta_rot ~ rho^3) are meaningless.
+RHO_MAX = 100.0
+#: Largest accepted Machin number.  The linear tail model already has the wrong
+#: sign of dQ from eps ~ 20 (against a nonlinear tail; :mod:`swimoc.validity`
+#: warns from eps > 1); at eps > 1e4 the tail is a string that stiffness no
+#: longer holds and the model is out of its physics by orders of magnitude.
+EPS_MAX = 1e4
 
 
 def finite_float(name: str, value) -> float:
@@ -56,6 +69,17 @@ def check_positive(name: str, value: float) -> float:
     if v <= 0.0:
         raise ValueError(f"{name} must be > 0, got {value!r}")
     return v
+
+
+def _check_physical(rho: float, eps: float) -> None:
+    """Refuse rho > RHO_MAX and eps > EPS_MAX with the reason (ValueError naming the parameter)."""
+    if rho > RHO_MAX:
+        raise ValueError(f"rho = {rho:g} is far outside the model (refused above {RHO_MAX:g}): rho = a/L is the "
+                         "cargo radius in tail lengths, and resistive-force theory without cargo-tail interaction "
+                         "needs rho of order 1 or below")
+    if eps > EPS_MAX:
+        raise ValueError(f"eps = {eps:g} is far outside the model (refused above {EPS_MAX:g}): the linear tail model "
+                         "already gives the wrong sign of dQ from eps ~ 20")
 
 
 def _log_factors(rf_over_L: float, lambda_par: float, lambda_perp: float) -> tuple[float, float]:
@@ -83,7 +107,10 @@ class Params:
     :meth:`from_slenderness` (any r_f/L and lambdas) or :meth:`from_dimensional`
     (SI inputs).  Direct construction is allowed for studies that vary gamma,
     eta or eta_rot independently.  Every value must be finite and > 0;
-    otherwise a ``ValueError`` names the offending parameter.
+    otherwise a ``ValueError`` names the offending parameter.  Values far
+    outside the model's physics are refused with the reason: ``rho >
+    RHO_MAX = 100`` and ``eps > EPS_MAX = 1e4`` (milder departures from the
+    model's assumptions give warnings, :mod:`swimoc.validity`).
     """
 
     eps: float
@@ -95,6 +122,7 @@ class Params:
     def __post_init__(self) -> None:
         for name in ("eps", "rho", "gamma", "eta", "eta_rot"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        _check_physical(self.rho, self.eps)
 
     # ----------------------------------------------------------------- builders
     @classmethod
@@ -114,6 +142,7 @@ class Params:
         """
         rho = check_positive("rho", rho)
         eps = check_positive("eps", eps)
+        _check_physical(rho, eps)
         f_par, f_perp = _log_factors(rf_over_L, lambda_par, lambda_perp)
         return cls(eps=eps, rho=rho, gamma=0.5 * f_perp / f_par, eta=1.5 * rho * f_perp, eta_rot=2.0 * rho**3 * f_perp)
 

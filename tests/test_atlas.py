@@ -229,8 +229,8 @@ def test_stored_atlas_contents_and_first_order(tmp_path):
     assert "0: pending" in ds["status"].attrs["legend"]
     assert json.loads(ds.attrs["definition_json"])["axes"][0]["name"] == "eps"
     assert "[axes]" in ds.attrs["definition_toml"]
-    for k in ("provenance_swimoc", "provenance_git_commit", "provenance_date", "provenance_casadi",
-              "provenance_xarray"):
+    for k in ("provenance_swimoc", "provenance_git_commit", "provenance_git_dirty", "provenance_date",
+              "provenance_casadi", "provenance_xarray"):
         assert k in ds.attrs, k
     # first order: eps C (2 pi)^2 A J1(A) (eq. Horiz)
     from swimoc.params import Params

@@ -40,6 +40,12 @@ def test_json_success(parser, capsys, tmp_path):
     assert "gait" in d["baseline"]
     assert d["success"] is True and d["ratio_vs_baseline"] > 1.2
     assert (tmp_path / "summary.json").exists() and (tmp_path / "optimal_gait.npz").exists()
+    from swimoc.provenance import provenance
+
+    commit = provenance()["git_commit"]  # the same block in stdout, summary.json and the npz side-car
+    assert d["provenance"]["git_commit"] == commit
+    assert json.loads((tmp_path / "summary.json").read_text())["provenance"]["git_commit"] == commit
+    assert json.loads((tmp_path / "optimal_gait.json").read_text())["provenance"]["git_commit"] == commit
 
 
 def test_failed_solve_exit_1(parser, capsys):

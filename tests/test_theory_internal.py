@@ -454,7 +454,9 @@ def test_period_argument(th):
 # ------------------------------------------------------------------------- rejection
 def test_rejects_large_alpha_and_bad_input(th):
     with pytest.raises(ValueError, match="alpha"):
-        th.dphi_first_order(sinus(0.0, math.pi / 2))
+        th.dphi_first_order(sinus(0.0, math.pi / 2 + 1e-6))
+    # the closed bound |alpha| <= pi/2 (the paper's Fig. 5, touching tail) is accepted; symmetric Omega, no rotation
+    assert abs(th.dphi_first_order(sinus(0.0, math.pi / 2))) < 1e-12
     with pytest.raises(ValueError, match="alpha"):
         th.dQ_first_order(sinus(0.3, 1.3), method="area")
     with pytest.raises(ValueError, match="alpha"):

@@ -197,9 +197,9 @@ def _orbit(defn: SweepDefinition, point: Mapping[str, Any], gait, guess=None):
 def _check_internal_range(defn: SweepDefinition, gait) -> None:
     if defn.swimmer == "internal" and defn.drive == "angle":
         amax = float(np.max(np.abs(gait(np.linspace(0.0, 1.0, 2049)))))
-        if amax >= 0.5 * math.pi:
-            raise _PointFailure("invalid_input", f"|alpha| reaches {amax:.4g} >= pi/2 (internal swimmer needs "
-                                                 "|offset| + amplitude < pi/2)")
+        if not amax <= 0.5 * math.pi + 1e-12:
+            raise _PointFailure("invalid_input", f"|alpha| reaches {amax:.4g} > pi/2 (internal swimmer needs "
+                                                 "|offset| + amplitude <= pi/2)")
 
 
 # ------------------------------------------------------------------------- the chunk

@@ -94,7 +94,7 @@ def internal_sinusoid_dphi_fo(table: WTable, eps: ArrayLike, amplitude: ArrayLik
     table : WTable
         ``W`` of the parameter set (eps enters only as the prefactor).
     eps, amplitude, offset : array_like
-        Broadcast together; points with ``|offset| + |A| >= pi/2`` give NaN.
+        Broadcast together; points with ``|offset| + |A| > pi/2`` give NaN.
     nodes : int
         Gauss-Chebyshev (second kind) nodes; W is analytic on ``|alpha| < pi/2``
         so 12 nodes are already at the ~1e-9 accuracy of the default table.
@@ -110,4 +110,4 @@ def internal_sinusoid_dphi_fo(table: WTable, eps: ArrayLike, amplitude: ArrayLik
     for si, wi in zip(s, w):
         acc += wi * table(o + a * si)
     out = eps * (2.0 * math.pi * a) ** 2 / math.pi * acc
-    return np.where(np.abs(o) + np.abs(a) < 0.5 * math.pi, out, np.nan)
+    return np.where(np.abs(o) + np.abs(a) <= 0.5 * math.pi + 1e-12, out, np.nan)  # closed: touching tail

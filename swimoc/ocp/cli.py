@@ -182,7 +182,9 @@ def run_optimize(args) -> int:
         if res.success and not args.no_figures:
             plot_result(args.out)
     if args.json:
-        print(json.dumps(res.to_dict(), allow_nan=False))
+        from swimoc.provenance import provenance
+
+        print(json.dumps({**res.to_dict(), "provenance": provenance()}, allow_nan=False))
     else:
         print(_human(res))
     if not res.success:

@@ -27,7 +27,7 @@ from typing import Iterable
 
 import numpy as np
 
-from swimoc.io import load_arrays, save_arrays, write_json
+from swimoc.io import load_arrays, provenance, save_arrays, write_json
 
 __all__ = ["save_result", "plot_result", "write_table", "table_row", "run_problem", "TABLE_COLUMNS", "PROBLEM_NAMES"]
 
@@ -69,6 +69,7 @@ def save_result(res, out_dir: str | Path, name: str) -> dict[str, Path]:
     out.mkdir(parents=True, exist_ok=True)
     summary = res.to_dict()
     summary["name"] = name
+    summary["provenance"] = provenance()
     paths = {"summary": write_json(out / "summary.json", summary)}
     if not res.success:
         return paths

@@ -27,7 +27,9 @@ and the weak form with v = 1 and v = x gives the cargo's shear and moment
 
 The model is bilinear (u^x multiplies the tail state), so its periodic orbit is
 found by the collocation/Newton solver.  The physically meaningful range is
-|alpha| < pi/2; gaits leaving it are rejected.
+|alpha| <= pi/2 (closed: at |alpha| = pi/2 the tail touches the cargo, the
+paper's own limit case of Fig. 5); gaits leaving it are rejected.  Optimal
+control keeps the strict bound |alpha| < pi/2 (swimoc.ocp).
 """
 
 from __future__ import annotations
@@ -43,8 +45,16 @@ __all__ = ["InternalSwimmer", "DRIVES", "DEFAULT_MODES", "ALPHA_LIMIT"]
 #: Default number of tail modes of the internal swimmer.
 DEFAULT_MODES = 8
 
-#: |alpha| must stay below this (the tail would fold back onto the cargo).
+#: |alpha| must not exceed this (beyond, the tail would fold back into the cargo); the bound itself, where the
+#: tail touches the cargo, is allowed for prescribed angles (the paper's Fig. 5 gait (pi/2) sin 2 pi t).
 ALPHA_LIMIT = np.pi / 2
+#: Round-off slack on the closed bound (a gait evaluating to pi/2 (1 + 1e-16) is on it).
+_ALPHA_SLACK = 1e-12
+
+
+def _beyond_limit(amax: float) -> bool:
+    """True if ``amax`` exceeds the closed bound ``|alpha| <= pi/2`` (beyond round-off)."""
+    return not amax <= ALPHA_LIMIT + _ALPHA_SLACK
 
 
 class InternalSwimmer(SwimmerModel):
@@ -127,25 +137,25 @@ class InternalSwimmer(SwimmerModel):
                           z_names=z_names, u_names=u_names, outputs=outputs, periodic=periodic, core=None)
 
     def check_gait(self, gait) -> None:
-        """Angle drive: reject gaits with max |alpha| >= pi/2 (ValueError naming alpha)."""
+        """Angle drive: reject gaits with max |alpha| > pi/2 (ValueError naming alpha)."""
         if self.drive == "angle":
             amax = float(np.max(np.abs(gait(np.linspace(0.0, 1.0, 2049)))))
-            if amax >= ALPHA_LIMIT:
-                raise ValueError(f"alpha must stay in |alpha| < pi/2 for the internal swimmer; "
+            if _beyond_limit(amax):
+                raise ValueError(f"alpha must stay in |alpha| <= pi/2 for the internal swimmer; "
                                  f"the gait reaches |alpha| = {amax:.4g}")
 
     def check_orbit(self, orbit) -> None:
-        """Torque drive: the realised alpha(t) must stay in |alpha| < pi/2."""
+        """Torque drive: the realised alpha(t) must stay in |alpha| <= pi/2."""
         amax = float(np.max(np.abs(orbit.sample("alpha"))))
-        if amax >= ALPHA_LIMIT:
-            raise ValueError(f"alpha must stay in |alpha| < pi/2 for the internal swimmer; the torque "
+        if _beyond_limit(amax):
+            raise ValueError(f"alpha must stay in |alpha| <= pi/2 for the internal swimmer; the torque "
                              f"drives it to |alpha| = {amax:.4g}: lower the torque")
 
     def inputs(self, gait, t: np.ndarray) -> np.ndarray:
-        """Drive inputs at times ``t`` (checks |alpha| < pi/2 for the angle drive)."""
+        """Drive inputs at times ``t`` (checks |alpha| <= pi/2 for the angle drive)."""
         u = super().inputs(gait, t)
-        if self.drive == "angle" and np.max(np.abs(u[0])) >= ALPHA_LIMIT:
-            raise ValueError(f"alpha must stay in |alpha| < pi/2 for the internal swimmer; "
+        if self.drive == "angle" and _beyond_limit(float(np.max(np.abs(u[0])))):
+            raise ValueError(f"alpha must stay in |alpha| <= pi/2 for the internal swimmer; "
                              f"the gait reaches |alpha| = {np.max(np.abs(u[0])):.4g}")
         return u
 

@@ -49,4 +49,8 @@ def periodic_orbit(model, gait, method: str = "auto", *, n_time: int = DEFAULT_T
         result = collocation_orbit(model, gait, intervals=intervals, degree=degree, phi_start=phi_start,
                                    phi_mean=phi_mean, guess=guess)
     model.check_orbit(result)
+    if isinstance(getattr(result, "warnings", None), list):
+        from swimoc.validity import attach_warnings
+
+        attach_warnings(result)  # model-validity warnings (eps, rho, tail deflection), never errors
     return result

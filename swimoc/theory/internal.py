@@ -96,7 +96,8 @@ from swimoc.params import Params
 
 __all__ = ["InternalTheory", "check_alpha", "ALPHA_MAX"]
 
-#: The theory is restricted to ``|alpha| < ALPHA_MAX = pi/2`` (paper, Section 4).
+#: The theory is restricted to ``|alpha| <= ALPHA_MAX = pi/2`` (paper, Section 4; the bound itself, where the
+#: tail touches the cargo, is the paper's Fig. 5 case and W, V are analytic up to it).
 ALPHA_MAX = 0.5 * math.pi
 
 Gait = Callable[..., Any]
@@ -104,7 +105,7 @@ Gait = Callable[..., Any]
 
 # --------------------------------------------------------------------------- validation
 def check_alpha(alpha: Any, name: str = "alpha") -> np.ndarray:
-    """Return ``alpha`` as a float array, checking it is finite with ``|alpha| < pi/2``.
+    """Return ``alpha`` as a float array, checking it is finite with ``|alpha| <= pi/2``.
 
     Parameters
     ----------
@@ -116,8 +117,8 @@ def check_alpha(alpha: Any, name: str = "alpha") -> np.ndarray:
     Raises
     ------
     ValueError
-        If an entry is not finite or ``|alpha| >= pi/2`` (the internal swimmer's
-        physical range, paper Section 4).
+        If an entry is not finite or ``|alpha| > pi/2`` (the internal swimmer's
+        physical range, paper Section 4; round-off of 1e-12 on the bound is accepted).
     """
     a = np.asarray(alpha, dtype=float)
     if a.size == 0:
@@ -125,8 +126,8 @@ def check_alpha(alpha: Any, name: str = "alpha") -> np.ndarray:
     amax = float(np.max(np.abs(a)))
     if not math.isfinite(amax):
         raise ValueError(f"{name} must be finite")
-    if amax >= ALPHA_MAX:
-        raise ValueError(f"{name} must satisfy |{name}| < pi/2 (internal swimmer, paper Sec. 4); got max |{name}| = {amax:.6g}")
+    if not amax <= ALPHA_MAX + 1e-12:
+        raise ValueError(f"{name} must satisfy |{name}| <= pi/2 (internal swimmer, paper Sec. 4); got max |{name}| = {amax:.6g}")
     return a
 
 
