@@ -16,7 +16,8 @@ For two gaits of the same amplitude -- the sinusoid ``phi = sin(2 pi t)`` and
 the velocity-modulated ``phi = sin(2 pi t + m cos 2 pi t)`` (slow for
 ``phi > 0``, fast for ``phi < 0``) -- it computes the periodic orbit of the
 Legendre-Galerkin tail model (spectral harmonic balance, no transient) and the
-first-order prediction, then writes into ``--out`` (default ``results/demo``):
+first-order prediction, then writes into ``--out`` (default ``results/demo``,
+which git ignores: running the demo leaves the work tree clean):
 
 * ``demo.npz`` / ``demo.json``  the two orbits as arrays (+ metadata);
 * ``summary.json``              dQ numerical and first order, dphi, torque_max,
