@@ -53,6 +53,19 @@ def _finite(name: str):
     return conv
 
 
+#: Upper bounds on resolution arguments (memory and time grow with them; far above any converged need).
+RESOLUTION_BOUNDS = {"nodes": 200, "n_time": 2**20, "intervals": 20_000, "degree": 9, "cycles": 100_000}
+
+
+def check_bounded(name: str, value, upper: int, lower: int = 0) -> None:
+    """Raise :class:`CLIError` naming ``name`` if the integer ``value`` is outside ``[lower, upper]``.
+
+    Non-integers (e.g. ``"auto"``) and None are left to the callee.
+    """
+    if isinstance(value, int) and not isinstance(value, bool) and not lower <= value <= upper:
+        raise CLIError(f"{name} must be in [{lower}, {upper}], got {value}")
+
+
 def _add_params_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rho", type=_finite("rho"), required=True, help="cargo radius / tail length a/L (> 0)")
     p.add_argument("--eps", type=_finite("eps"), required=True, help="Machin number xi_perp omega L^4 / B (> 0)")
@@ -201,6 +214,8 @@ def _run_simulate(args) -> int:
     gait = parse_gait_spec(args.gait)
     if args.cycles < 0:
         raise CLIError(f"cycles must be >= 0, got {args.cycles}")
+    for name in RESOLUTION_BOUNDS:
+        check_bounded(name, getattr(args, name, None), RESOLUTION_BOUNDS[name])
     out = simulate_summary(args.swimmer, params, args.drive, gait, nodes=args.nodes, method=args.method,
                            n_time=args.n_time, intervals=args.intervals, degree=args.degree,
                            phi_mean=args.phi_mean, cycles=args.cycles)

@@ -83,6 +83,8 @@ def add_atlas_parser(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     r.add_argument("--keep-journal", action="store_true", help="keep the journal after a complete run")
     r.add_argument("--verbose-log", action="store_true", help="log one line per point (default: failures only)")
+    r.add_argument("--force", action="store_true",
+                   help="run even if the estimated memory / time / disk use is above the limits (refused otherwise)")
     r.add_argument("--throttle", type=_nonneg_float, default=0.0, metavar="SECONDS",
                    help=argparse.SUPPRESS)  # testing aid: sleep after each chunk
 
@@ -135,7 +137,8 @@ def _cmd_run(args) -> int:
     defn = load_definition(args.file)
     out = Path(args.out) if args.out else default_output(defn)
     opts = RunOptions(workers=args.workers, scheduler=args.scheduler, progress=args.progress,
-                      keep_journal=args.keep_journal, verbose_log=args.verbose_log, throttle=args.throttle)
+                      keep_journal=args.keep_journal, verbose_log=args.verbose_log, throttle=args.throttle,
+                      force=args.force)
     old = None
     try:
         old = signal.signal(signal.SIGTERM, _sigterm_to_interrupt)
@@ -194,6 +197,10 @@ def _resolve(path: str, out: str | None = None):
     if ds is None:
         if defn is None:
             raise ValueError(f"no atlas at {nc} (and no journal {journal.dir})")
+        from swimoc.atlas.budget import Limits, check, default_limits
+
+        # describing an unstarted sweep allocates its arrays: the memory limit applies
+        check(defn, None, limits=Limits(memory=default_limits().memory, time=float("inf"), disk=float("inf")))
         ds = assemble(defn, [])
         state = "not started"
     return ds, defn, nc, state

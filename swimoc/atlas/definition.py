@@ -76,6 +76,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from swimoc.atlas.budget import MAX_DEFINITION_BYTES, check_axis_length
+
 __all__ = [
     "Axis",
     "Physics",
@@ -181,6 +183,7 @@ def _expand_axis(name: str, spec: Any) -> tuple:
     if isinstance(spec, list):
         if not spec:
             _fail(key, "must not be empty")
+        check_axis_length(key, len(spec))
         vals = [_check_param(f"{key}[{i}]", name, v) for i, v in enumerate(spec)]
     elif isinstance(spec, Mapping):
         allowed = ("start", "stop", "num", "step", "spacing")
@@ -197,7 +200,7 @@ def _expand_axis(name: str, spec: Any) -> tuple:
         if ("num" in spec) == ("step" in spec):
             _fail(key, "give exactly one of 'num' or 'step'")
         if "num" in spec:
-            num = _int(f"{key}.num", spec["num"], 1)
+            num = check_axis_length(f"{key}.num", _int(f"{key}.num", spec["num"], 1))
             if spacing == "log":
                 if start <= 0 or stop <= 0:
                     _fail(key, "log spacing needs start > 0 and stop > 0")
@@ -210,7 +213,9 @@ def _expand_axis(name: str, spec: Any) -> tuple:
             step = _real(f"{key}.step", spec["step"])
             if step == 0 or (stop - start) / step < 0:
                 _fail(f"{key}.step", f"must be nonzero and point from start to stop, got {step!r}")
-            n = int(math.floor((stop - start) / step + 1e-9)) + 1
+            span = (stop - start) / step
+            check_axis_length(f"{key}.step", span + 1)  # before anything is generated
+            n = int(math.floor(span + 1e-9)) + 1
             arr = start + step * np.arange(n)
         if spacing == "linear":
             arr = np.round(arr, 12)  # 0.30000000000000004 -> 0.3 (exact grid values, easy to select)
@@ -708,6 +713,9 @@ def load_definition(path: str | Path) -> SweepDefinition:
     """
     path = Path(path)
     try:
+        size = path.stat().st_size
+        if size > MAX_DEFINITION_BYTES:
+            raise ValueError(f"{path}: a sweep definition of {size:,} bytes is above {MAX_DEFINITION_BYTES:,}")
         text = path.read_text()
     except OSError as e:
         raise ValueError(f"cannot read sweep definition {str(path)!r}: {e.strerror}") from None

@@ -64,6 +64,9 @@ class RunOptions:
         Seconds each chunk sleeps after its work (testing aid, default 0).
     max_in_flight : int or None
         Chunks submitted ahead (default ``4 * workers``).
+    force : bool
+        Run even if the estimated memory, time or disk use is above the
+        limits of :mod:`swimoc.atlas.budget` (default: refuse before allocating).
     """
 
     workers: int | None = None
@@ -73,6 +76,7 @@ class RunOptions:
     verbose_log: bool = False
     throttle: float = 0.0
     max_in_flight: int | None = None
+    force: bool = False
 
     def __post_init__(self) -> None:
         if self.workers is not None and (isinstance(self.workers, bool) or int(self.workers) != self.workers
@@ -306,6 +310,8 @@ def run_sweep(defn: SweepDefinition, out: str | Path, options: RunOptions | None
         If another process is running the same output.
     ValueError
         If an evaluator is unavailable (e.g. ``optimal`` without :mod:`swimoc.ocp`).
+    swimoc.atlas.budget.BudgetExceeded
+        If the sweep's estimated resources are above the limits (unless ``options.force``).
     """
     from tqdm import tqdm
 
@@ -321,6 +327,9 @@ def run_sweep(defn: SweepDefinition, out: str | Path, options: RunOptions | None
 
         check_available(defn)
     workers = options.workers if options.workers is not None else (os.cpu_count() or 1)
+    from swimoc.atlas.budget import check as check_budget
+
+    check_budget(defn, workers, force=options.force)  # refuse a sweep above the limits before allocating
     backend = _backend_name(options, workers)
     run_id = f"{_dt.datetime.now(_dt.timezone.utc).strftime('%Y%m%dT%H%M%SZ')}-{uuid.uuid4().hex[:8]}"
     out.parent.mkdir(parents=True, exist_ok=True)

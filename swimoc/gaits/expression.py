@@ -43,7 +43,12 @@ _BINARY = {
     ast.Pow: lambda a, b: a**b,
 }
 _UNARY = {ast.UAdd: lambda a: a, ast.USub: lambda a: -a}
+#: Bounds on an expression: characters, syntax-tree nodes (the CasADi graph and its derivatives grow with
+#: them) and nesting depth.  Error messages quote at most ``_QUOTE`` characters of the text.
 _MAX_LENGTH = 10_000
+_MAX_NODES = 4_000
+_MAX_DEPTH = 200
+_QUOTE = 80
 _CHECK_POINTS = 1024
 _PERIODIC_RTOL = 1e-9
 _MAP_CACHE_SIZE = 32
@@ -115,13 +120,32 @@ def build_sx(text: str, t: ca.SX) -> ca.SX:
     try:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as exc:
-        raise ValueError(f"expression: invalid syntax in {text!r}: {exc.msg}") from None
+        raise ValueError(f"expression: invalid syntax in {_quote(text)}: {exc.msg}") from None
     except (ValueError, RecursionError, MemoryError):
-        raise ValueError(f"expression: cannot parse {text!r}") from None
+        raise ValueError(f"expression: cannot parse {_quote(text)}") from None
+    _check_size(tree)
     try:
         return _walk(tree.body, text.strip(), t)
     except RecursionError:
         raise ValueError("expression is too deeply nested") from None
+
+
+def _quote(text: str) -> str:
+    """``repr`` of ``text``, shortened to about ``_QUOTE`` characters (error messages stay one short line)."""
+    return repr(text) if len(text) <= _QUOTE else repr(text[:_QUOTE]) + f"... ({len(text)} characters)"
+
+
+def _check_size(tree: ast.AST) -> None:
+    """Refuse syntax trees with more than ``_MAX_NODES`` nodes or deeper than ``_MAX_DEPTH`` (iteratively)."""
+    count, stack = 0, [(tree, 0)]
+    while stack:
+        node, depth = stack.pop()
+        count += 1
+        if count > _MAX_NODES:
+            raise ValueError(f"expression is too large (more than {_MAX_NODES} syntax nodes)")
+        if depth > _MAX_DEPTH:
+            raise ValueError(f"expression is too deeply nested (more than {_MAX_DEPTH} levels)")
+        stack.extend((child, depth + 1) for child in ast.iter_child_nodes(node))
 
 
 def constant_value(text: str) -> float:
@@ -129,10 +153,10 @@ def constant_value(text: str) -> float:
     t = ca.SX.sym("t")
     expr = build_sx(text, t)
     if ca.depends_on(expr, t):
-        raise ValueError(f"expected a constant, got an expression of t: {text!r}")
+        raise ValueError(f"expected a constant, got an expression of t: {_quote(text)}")
     value = float(ca.Function("c", [t], [expr])(0.0))
     if not math.isfinite(value):
-        raise ValueError(f"constant {text!r} is not finite")
+        raise ValueError(f"constant {_quote(text)} is not finite")
     return value
 
 
@@ -180,7 +204,7 @@ class Expression(Gait):
             if np.any(bad):
                 what = "value" if k == 0 else f"derivative {k}"
                 raise ValueError(
-                    f"expression {self.text!r}: {what} is not finite at t={float(grid[np.argmax(bad)])!r}"
+                    f"expression {_quote(self.text)}: {what} is not finite at t={float(grid[np.argmax(bad)])!r}"
                 )
             if k <= 2:
                 scale = float(np.max(np.abs(vals)))
@@ -188,7 +212,7 @@ class Expression(Gait):
                     name = "f" + "'" * k
                     raise ValueError(
                         f"expression is not 1-periodic: {name}(0)={float(vals[0])!r} != {name}(1)={float(vals[-1])!r} "
-                        f"in {self.text!r}"
+                        f"in {_quote(self.text)}"
                     )
 
     def _eval(self, t: np.ndarray, derivative: int) -> np.ndarray:

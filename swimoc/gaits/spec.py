@@ -13,6 +13,7 @@ Spec syntax (``kind:body``; numbers may be constant expressions such as ``pi/2``
 from __future__ import annotations
 
 import math
+import os
 import re
 from collections.abc import Mapping
 
@@ -30,6 +31,17 @@ __all__ = ["parse_gait_spec", "gait_from_dict", "GAIT_KINDS"]
 GAIT_KINDS = ("sine", "fourier", "expr", "file", "spline", "transform")
 _CSV_SUFFIXES = (".csv", ".txt", ".dat", ".tsv")
 _FILE_OPTION = re.compile(r",\s*(degree|t_key|value_key)\s*=\s*([^,]*)$")
+#: Size bounds of a spec: characters, numbers in one list (harmonics, spline samples), nested transforms,
+#: bytes of a gait file.
+MAX_SPEC_LENGTH = 100_000
+MAX_LIST_NUMBERS = 10_000
+MAX_TRANSFORM_DEPTH = 16
+MAX_FILE_BYTES = 64 * 1024**2
+
+
+def _short(text: str, n: int = 80) -> str:
+    """``repr`` of ``text`` cut to about ``n`` characters (one-line errors stay short)."""
+    return repr(text) if len(text) <= n else repr(text[:n]) + f"... ({len(text)} characters)"
 
 
 def _number(kind: str, key: str, text: str) -> float:
@@ -42,14 +54,17 @@ def _number(kind: str, key: str, text: str) -> float:
         try:
             value = constant_value(text)
         except ValueError:
-            raise ValueError(f"gait spec '{kind}': bad number for '{key}': {text!r}") from None
+            raise ValueError(f"gait spec '{kind}': bad number for '{key}': {_short(text)}") from None
     if not math.isfinite(value):
-        raise ValueError(f"gait spec '{kind}': '{key}' must be finite, got {text!r}")
+        raise ValueError(f"gait spec '{kind}': '{key}' must be finite, got {_short(text)}")
     return value
 
 
 def _numbers(kind: str, key: str, text: str) -> tuple[float, ...]:
-    return tuple(_number(kind, key, item) for item in text.split(";"))
+    items = text.split(";")
+    if len(items) > MAX_LIST_NUMBERS:
+        raise ValueError(f"gait spec '{kind}': '{key}' has {len(items)} numbers, more than {MAX_LIST_NUMBERS}")
+    return tuple(_number(kind, key, item) for item in items)
 
 
 def _degree(kind: str, text: str) -> int:
@@ -93,6 +108,16 @@ def _parse_fourier(body: str) -> Gait:
     return Fourier(a0=a0, cos=cos, sin=sin)
 
 
+def _check_file_size(path: str) -> None:
+    """Refuse a gait file above ``MAX_FILE_BYTES`` (a missing file is left to the reader's error)."""
+    try:
+        size = os.stat(path).st_size
+    except OSError:
+        return
+    if size > MAX_FILE_BYTES:
+        raise ValueError(f"gait spec 'file': {path!r} has {size:,} bytes, more than {MAX_FILE_BYTES:,}")
+
+
 def _parse_file(body: str) -> Gait:
     path, options = body, {}
     while (match := _FILE_OPTION.search(path)) is not None:
@@ -108,12 +133,14 @@ def _parse_file(body: str) -> Gait:
     suffix = path[path.rfind(".") :].lower() if "." in path else ""
     try:
         if suffix == ".npz":
+            _check_file_size(path)
             return PeriodicSpline.from_npz(
                 path, t_key=options.get("t_key", "t"), value_key=options.get("value_key"), degree=degree
             )
         if suffix in _CSV_SUFFIXES:
             if "t_key" in options or "value_key" in options:
                 raise ValueError("gait spec 'file': t_key/value_key only apply to .npz files")
+            _check_file_size(path)
             return PeriodicSpline.from_csv(path, degree=degree)
     except OSError as exc:
         raise ValueError(f"gait spec 'file': cannot read {path!r}: {exc.strerror or exc}") from None
@@ -136,6 +163,8 @@ def _parse_transform(body: str) -> Gait:
     head, inner = body.split("|", 1)
     kv = _key_values("transform", head, ("scale", "shift", "offset"))
     params = {k: _number("transform", k, v) for k, v in kv.items()}
+    if inner.count("transform:") >= MAX_TRANSFORM_DEPTH:
+        raise ValueError(f"gait spec 'transform': more than {MAX_TRANSFORM_DEPTH} nested transforms")
     return Transformed(parse_gait_spec(inner), **params)
 
 
@@ -160,13 +189,15 @@ def parse_gait_spec(spec: str) -> Gait:
     """
     if not isinstance(spec, str):
         raise ValueError(f"gait spec must be a string, got {type(spec).__name__}")
+    if len(spec) > MAX_SPEC_LENGTH:
+        raise ValueError(f"gait spec is too long ({len(spec):,} > {MAX_SPEC_LENGTH:,} characters)")
     kind, sep, body = spec.strip().partition(":")
     kind = kind.strip().lower()
     if not sep:
-        raise ValueError(f"gait spec must look like 'kind:...' with kind in {', '.join(GAIT_KINDS)}; got {spec!r}")
+        raise ValueError(f"gait spec must look like 'kind:...' with kind in {', '.join(GAIT_KINDS)}; got {_short(spec)}")
     parser = _PARSERS.get(kind)
     if parser is None:
-        raise ValueError(f"unknown gait kind {kind!r} (known: {', '.join(GAIT_KINDS)})")
+        raise ValueError(f"unknown gait kind {_short(kind)} (known: {', '.join(GAIT_KINDS)})")
     return parser(body)
 
 

@@ -126,6 +126,10 @@ def _build(args):
         raise _BadInput("--alpha-max applies to the internal swimmer only")
     if args.swimmer == "internal" and args.phi_max is not None:
         raise _BadInput("--phi-max applies to the external swimmer only")
+    for name, upper in (("intervals", 5_000), ("nodes", 100), ("degree", 9), ("max_iter", 100_000)):
+        v = getattr(args, name)
+        if not 1 <= v <= upper:
+            raise _BadInput(f"--{name.replace('_', '-')} must be in [1, {upper}], got {v}")
     if args.start not in START_NAMES:
         raise _BadInput(f"--start must be one of {', '.join(START_NAMES)}, got {args.start!r}")
     p = Params.paper(rho, eps)
