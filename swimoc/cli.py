@@ -36,12 +36,32 @@ def _finite(name: str):
 
 
 def _add_params_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--rho", type=_finite("rho"), required=True, help="cargo radius / tail length a/L (> 0)")
-    p.add_argument("--eps", type=_finite("eps"), required=True, help="Machin number xi_perp omega L^4 / B (> 0)")
-    p.add_argument("--rf-over-L", dest="rf_over_L", type=_finite("rf_over_L"), default=1e-3,
+    p.add_argument("--rho", type=_finite("rho"), default=None,
+                   help="cargo radius / tail length a/L (> 0; required unless --swimmer)")
+    p.add_argument("--eps", type=_finite("eps"), default=None,
+                   help="Machin number xi_perp omega L^4 / B (> 0; required unless --swimmer)")
+    p.add_argument("--rf-over-L", dest="rf_over_L", type=_finite("rf_over_L"), default=None,
                    help="tail slenderness r_f/L (default 1e-3, the paper's)")
-    p.add_argument("--lambda-par", type=_finite("lambda_par"), default=-0.5, help="Cox constant (default -0.5)")
-    p.add_argument("--lambda-perp", type=_finite("lambda_perp"), default=0.5, help="Cox constant (default 0.5)")
+    p.add_argument("--lambda-par", type=_finite("lambda_par"), default=None, help="Cox constant (default -0.5)")
+    p.add_argument("--lambda-perp", type=_finite("lambda_perp"), default=None, help="Cox constant (default 0.5)")
+    add_swimmer_file_arg(p)
+
+
+def add_swimmer_file_arg(p: argparse.ArgumentParser) -> None:
+    """Add ``--swimmer FILE.toml`` (a dimensional ``[swimmer]`` table, :mod:`swimoc.units`) to a subcommand."""
+    p.add_argument("--swimmer", dest="swimmer_file", metavar="FILE.toml", default=None,
+                   help="physical swimmer description ([swimmer] table: tail_length = \"20 um\", ...); fixes "
+                        "rho, eps, r_f/L and the Cox constants, and adds a 'dimensional' block to the output")
+
+
+def swimmer_from_args(args):
+    """The :class:`~swimoc.units.DimensionalSwimmer` of ``--swimmer`` (None without it)."""
+    path = getattr(args, "swimmer_file", None)
+    if path is None:
+        return None
+    from swimoc.units import DimensionalSwimmer
+
+    return DimensionalSwimmer.from_toml(path)
 
 
 def _add_simulate(sub) -> None:
@@ -95,12 +115,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None = None, method: str = "auto",
                      n_time: int | None = None, intervals: int | None = None, degree: int = 3,
-                     phi_mean: float = 0.0, cycles: int = 0) -> dict:
+                     phi_mean: float = 0.0, cycles: int = 0, dimensional=None) -> dict:
     """Periodic orbit + first-order prediction as the JSON-ready dict printed by ``swimoc simulate``.
 
     Keys: ``swimmer, drive, gait, params, nodes, method, discretisation, dQ, dphi,
     dQ_first_order, dphi_first_order, torque_max, residual, wall_s`` and, with
-    ``cycles > 0``, ``path`` (cycle-start points) and ``circle``.
+    ``cycles > 0``, ``path`` (cycle-start points) and ``circle``.  With
+    ``dimensional`` (a :class:`~swimoc.units.DimensionalSwimmer`): ``dimensional``
+    (:func:`swimoc.dimensional.dimensional_block`), ``swimmer_table`` and
+    ``dimensional_warnings``.
     """
     from swimoc.physics.external import ExternalSwimmer
     from swimoc.physics.internal import InternalSwimmer
@@ -155,6 +178,12 @@ def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None =
         "residual": float(orbit.residual),
         "wall_s": float(orbit.wall_s),
     }
+    if dimensional is not None:
+        from swimoc.dimensional import dimensional_block
+
+        out["dimensional"] = dimensional_block(dimensional, orbit)
+        out["swimmer_table"] = dimensional.to_table()
+        out["dimensional_warnings"] = dimensional.validity_warnings()
     if cycles:
         out["path"] = orbit.path(cycles).tolist()
         circ = orbit.circle()
@@ -165,7 +194,18 @@ def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None =
 def _params_from(args):
     from swimoc.params import Params
 
-    return Params.from_slenderness(args.rho, args.eps, args.rf_over_L, args.lambda_par, args.lambda_perp)
+    given = [n for n in ("rho", "eps", "rf_over_L", "lambda_par", "lambda_perp") if getattr(args, n) is not None]
+    sw = swimmer_from_args(args)
+    if sw is not None:
+        if given:
+            raise CLIError(f"--swimmer fixes the physical parameters; drop --{given[0].replace('_', '-')}")
+        return sw.params
+    for n in ("rho", "eps"):
+        if getattr(args, n) is None:
+            raise CLIError(f"--{n} is required (or give a physical description with --swimmer FILE.toml)")
+    d = {"rf_over_L": 1e-3, "lambda_par": -0.5, "lambda_perp": 0.5}
+    d.update({n: getattr(args, n) for n in d if getattr(args, n) is not None})
+    return Params.from_slenderness(args.rho, args.eps, d["rf_over_L"], d["lambda_par"], d["lambda_perp"])
 
 
 def _run_simulate(args) -> int:
@@ -177,7 +217,9 @@ def _run_simulate(args) -> int:
         raise CLIError(f"cycles must be >= 0, got {args.cycles}")
     out = simulate_summary(args.swimmer, params, args.drive, gait, nodes=args.nodes, method=args.method,
                            n_time=args.n_time, intervals=args.intervals, degree=args.degree,
-                           phi_mean=args.phi_mean, cycles=args.cycles)
+                           phi_mean=args.phi_mean, cycles=args.cycles, dimensional=swimmer_from_args(args))
+    for w in out.get("dimensional_warnings", []):
+        print(f"swimoc: warning: {w}", file=sys.stderr)
     if args.json:
         print(json.dumps(out))
     else:
@@ -188,6 +230,10 @@ def _run_simulate(args) -> int:
               f"({out['dQ_first_order'][0]: .6e}, {out['dQ_first_order'][1]: .6e})")
         print(f"  dphi = {out['dphi']: .6e}   first order {out['dphi_first_order']: .6e}")
         print(f"  max |tau~| = {out['torque_max']:.6g}   residual {out['residual']:.2e}   {out['wall_s']*1e3:.1f} ms")
+        if "dimensional" in out:
+            from swimoc.dimensional import format_block
+
+            print(format_block(out["dimensional"]))
         if args.cycles and out.get("circle"):
             print(f"  path circle: centre ({out['circle']['centre'][0]:.4g}, {out['circle']['centre'][1]:.4g}), "
                   f"radius {out['circle']['radius']:.4g}")

@@ -136,14 +136,23 @@ class Params:
         lambda_par: float = PAPER_LAMBDA_PAR,
         lambda_perp: float = PAPER_LAMBDA_PERP,
     ) -> "Params":
-        """Parameters from SI inputs.
+        """Parameters from SI inputs (or strings with units, e.g. ``L="20 um"``, parsed by :mod:`swimoc.units`).
 
         ``L`` tail length [m], ``a`` cargo radius [m], ``r_f`` tail radius [m],
-        ``mu`` viscosity [Pa s], ``omega`` angular frequency [rad/s], and either
+        ``mu`` viscosity [Pa s], ``omega`` the inverse time unit [1/s], and either
         the bending stiffness ``B`` [N m^2] or the Young modulus ``E`` [Pa]
         (then ``B = pi E r_f**4 / 4``).  The Machin number is
-        ``eps = xi_perp omega L**4 / B``.
+        ``eps = xi_perp omega L**4 / B``.  swimoc's gaits have period 1 in units
+        of ``1/omega``, so ``omega`` is the beat frequency ``f`` in cycles per
+        second (not ``2 pi f``); a string such as ``omega="10 Hz"`` or
+        ``"62.8 rad/s"`` is read as 10 cycles per second.  For a full physical
+        description with dimensional outputs see
+        :class:`swimoc.units.DimensionalSwimmer`.
         """
+        if any(isinstance(v, str) or hasattr(v, "magnitude") for v in (L, a, r_f, mu, omega, B, E)):
+            from swimoc.units import si_arguments
+
+            L, a, r_f, mu, omega, B, E = si_arguments(L=L, a=a, r_f=r_f, mu=mu, omega=omega, B=B, E=E)
         L = check_positive("L", L)
         a = check_positive("a", a)
         r_f = check_positive("r_f", r_f)

@@ -94,6 +94,9 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true", help="with --out: skip the figures")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--verbose", action="store_true", help="progress messages on stderr")
+    from swimoc.cli import add_swimmer_file_arg
+
+    add_swimmer_file_arg(p)
     p.set_defaults(func=run_optimize)
     return p
 
@@ -129,6 +132,12 @@ def _build(args):
     if args.start not in START_NAMES:
         raise _BadInput(f"--start must be one of {', '.join(START_NAMES)}, got {args.start!r}")
     p = Params.paper(rho, eps)
+    if getattr(args, "swimmer_file", None) is not None:
+        if args.rho is not None or args.eps is not None:
+            raise _BadInput(f"--swimmer fixes the physical parameters; drop --{'rho' if args.rho is not None else 'eps'}")
+        from swimoc.units import DimensionalSwimmer
+
+        p = DimensionalSwimmer.from_toml(args.swimmer_file).params
     tmax = args.torque_max if args.torque_max is not None else reference_torque(args.swimmer, p)
     problem = GaitOCP(swimmer=args.swimmer, params=p, objective=objective, tau_max=tmax, phi_max=args.phi_max,
                       alpha_max=args.alpha_max, phi_mean=args.phi_mean if args.swimmer == "external" else 0.0,
@@ -180,10 +189,22 @@ def run_optimize(args) -> int:
         save_result(res, args.out, name)
         if res.success and not args.no_figures:
             plot_result(args.out)
+    extra = {}
+    if getattr(args, "swimmer_file", None) is not None:
+        from swimoc.dimensional import dimensional_block, format_block
+        from swimoc.units import DimensionalSwimmer
+
+        sw = DimensionalSwimmer.from_toml(args.swimmer_file)
+        extra = {"dimensional": dimensional_block(sw, res if res.success else None),
+                 "swimmer_table": sw.to_table(), "dimensional_warnings": sw.validity_warnings()}
+        for w in extra["dimensional_warnings"]:
+            print(f"swimoc optimize: warning: {w}", file=sys.stderr)
     if args.json:
-        print(json.dumps(res.to_dict(), allow_nan=False))
+        print(json.dumps({**res.to_dict(), **extra}, allow_nan=False))
     else:
         print(_human(res))
+        if extra:
+            print(format_block(extra["dimensional"]))
     if not res.success:
         print(f"swimoc optimize: solve failed: {res.return_status}: {res.message}", file=sys.stderr)
         return 1

@@ -1,0 +1,408 @@
+"""Physical units in: a swimmer described in micrometres, hertz and pascal-seconds.
+
+A :class:`DimensionalSwimmer` holds the physical description of a swimmer (SI
+floats, parsed from strings with units by `pint <https://pint.readthedocs.io>`_)
+and turns it into the five non-dimensional numbers of :class:`swimoc.Params`
+and the scales needed to bring results back into physical units
+(:mod:`swimoc.dimensional`).
+
+The ``[swimmer]`` table (TOML) -- every value a string with its unit::
+
+    [swimmer]
+    tail_length = "20 um"            # L
+    cargo_radius = "3 um"            # a
+    filament_radius = "20 nm"        # r_f (Cox drag and B = pi E r_f^4 / 4)
+    youngs_modulus = "100 GPa"       # E, or bending_stiffness = "1.26e-20 N*m^2" (B)
+    viscosity = "1 mPa*s"            # mu
+    frequency = "10 Hz"              # beat frequency f (cycles per second)
+    temperature = "20 degC"          # for the Brownian diffusion of the cargo (optional)
+    # optional: lambda_par = -0.5, lambda_perp = 0.5 (Cox constants, plain numbers),
+    #           drag_par / drag_perp = "... Pa*s" (resistive-force coefficients instead of Cox's),
+    #           fluid_density = "998 kg/m^3" (for the Reynolds number)
+
+Time: swimoc's gaits have period 1 in units of ``1/omega``, so ``omega`` *is*
+the beat frequency ``f`` (one period per time unit), and the Machin number is
+``eps = xi_perp f L^4 / B``.  A frequency given in angular units (``rad/s``,
+``rpm``) is converted to cycles per second (``62.83 rad/s`` -> 10 Hz), never
+read as ``2 pi f``.  The Sperm number uses the angular frequency, as the
+literature does: ``Sp = L (xi_perp 2 pi f / B)^(1/4) = (2 pi eps)^(1/4)``.
+
+Bad input (a missing key, an unknown unit, a dimension that does not fit) raises
+a one-line ``ValueError`` naming the key.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+from swimoc.params import PAPER_LAMBDA_PAR, PAPER_LAMBDA_PERP, Params
+
+__all__ = ["DimensionalSwimmer", "parse_quantity", "si_arguments", "unit_registry", "load_swimmer", "resolve_swimmer_table",
+           "QUANTITY_KEYS", "NUMBER_KEYS"]
+
+#: Dimensional keys of the ``[swimmer]`` table: (pint dimension, SI unit, example, required).
+QUANTITY_KEYS: dict[str, tuple[str, str, str, bool]] = {
+    "tail_length": ("[length]", "m", "20 um", True),
+    "cargo_radius": ("[length]", "m", "3 um", True),
+    "filament_radius": ("[length]", "m", "20 nm", False),
+    "bending_stiffness": ("[mass] * [length] ** 3 / [time] ** 2", "N*m**2", "1.3e-20 N*m^2", False),
+    "youngs_modulus": ("[mass] / [length] / [time] ** 2", "Pa", "100 GPa", False),
+    "viscosity": ("[mass] / [length] / [time]", "Pa*s", "1 mPa*s", True),
+    "frequency": ("1 / [time]", "Hz", "10 Hz", True),
+    "temperature": ("[temperature]", "K", "20 degC", False),
+    "drag_par": ("[mass] / [length] / [time]", "Pa*s", "1.0e-3 Pa*s", False),
+    "drag_perp": ("[mass] / [length] / [time]", "Pa*s", "1.7e-3 Pa*s", False),
+    "fluid_density": ("[mass] / [length] ** 3", "kg/m**3", "998 kg/m^3", False),
+}
+#: Plain-number keys (Cox's cross-section constants).
+NUMBER_KEYS = ("lambda_par", "lambda_perp")
+
+_REGISTRY = None
+
+
+def unit_registry():
+    """The shared pint ``UnitRegistry`` (created on first use; offset units such as degC allowed)."""
+    global _REGISTRY
+    if _REGISTRY is None:
+        import pint
+
+        _REGISTRY = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    return _REGISTRY
+
+
+def parse_quantity(key: str, value: Any, unit: str | None = None, *, where: str = "[swimmer]",
+                   name: str | None = None) -> float:
+    """The SI magnitude of ``value`` (a string with a unit, or a pint Quantity), checked against ``key``'s dimension.
+
+    Parameters
+    ----------
+    key : str
+        One of :data:`QUANTITY_KEYS` (gives the expected dimension and SI unit), or
+        any name when ``unit`` is given.
+    value : str or pint.Quantity
+        E.g. ``"20 um"``, ``"1 mPa*s"``, ``"20 degC"``.
+    unit : str, optional
+        Target unit (default: the key's SI unit).
+    where : str
+        Prefix of the key in error messages (the TOML table).
+    name : str, optional
+        Name used in error messages instead of ``where.key``.
+
+    Returns
+    -------
+    float
+        The magnitude in ``unit``.  Frequencies in angular units are converted
+        to cycles per second (see the module docstring).
+
+    Raises
+    ------
+    ValueError
+        One line naming ``where.key``: no unit, unknown unit, wrong dimension, not finite.
+    """
+    import pint
+
+    if name is None:
+        name = f"{where}.{key}" if where else key
+    ureg = unit_registry()
+    target = unit or QUANTITY_KEYS[key][1]
+    example = QUANTITY_KEYS[key][2] if key in QUANTITY_KEYS else f"1 {target}"
+    if isinstance(value, bool) or isinstance(value, (int, float)):
+        raise ValueError(f"{name} needs a unit: give a string such as {example!r}, got {value!r}")
+    if isinstance(value, str):
+        try:
+            q = ureg.Quantity(value.strip())
+        except (pint.PintError, ValueError, TypeError, SyntaxError, AttributeError) as exc:
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise ValueError(f"{name}: cannot read {value!r} as a quantity with a unit ({msg})") from None
+    elif hasattr(value, "to") and hasattr(value, "magnitude"):
+        q = ureg.Quantity(value.magnitude, str(value.units))
+    else:
+        raise ValueError(f"{name} must be a string with a unit such as {example!r}, got {value!r}")
+    want = ureg.get_dimensionality(target)
+    if q.dimensionality != want:
+        got = "dimensionless" if q.dimensionless else str(q.dimensionality)
+        raise ValueError(f"{name}: {value!r} has dimension {got}, expected {want} (e.g. {example!r})")
+    angular = key == "frequency" and "radian" in dict(q.to_root_units().unit_items())
+    try:
+        mag = float((q.to("turn / s") if angular else q.to(target)).magnitude)
+    except (pint.PintError, TypeError, ValueError) as exc:  # pragma: no cover - dimensions already checked
+        raise ValueError(f"{name}: cannot convert {value!r} to {target} ({exc})") from None
+    if not math.isfinite(mag):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return mag
+
+
+#: ``Params.from_dimensional`` argument -> key of :data:`QUANTITY_KEYS`.
+_FROM_DIMENSIONAL = {"L": "tail_length", "a": "cargo_radius", "r_f": "filament_radius", "mu": "viscosity",
+                     "omega": "frequency", "B": "bending_stiffness", "E": "youngs_modulus"}
+
+
+def si_arguments(**kwargs: Any) -> tuple:
+    """SI floats for :meth:`swimoc.Params.from_dimensional`'s arguments (strings with units parsed, numbers kept).
+
+    Keyword names ``L, a, r_f, mu, omega, B, E``; returns their values in that order.
+    """
+    out = []
+    for arg, key in _FROM_DIMENSIONAL.items():
+        v = kwargs.get(arg)
+        out.append(parse_quantity(key, v, where="", name=arg) if isinstance(v, str) or hasattr(v, "magnitude")
+                   else v)
+    return tuple(out)
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
+        raise ValueError(f"{name} must be a finite plain number (a Cox constant), got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class DimensionalSwimmer:
+    """A swimmer in physical units (SI floats; build it with :meth:`from_mapping` / :meth:`from_toml`).
+
+    Attributes
+    ----------
+    tail_length, cargo_radius : float
+        ``L`` and ``a`` [m].
+    bending_stiffness : float
+        ``B`` [N m^2] (given, or ``pi E r_f^4 / 4`` from ``youngs_modulus``).
+    viscosity, frequency : float
+        ``mu`` [Pa s] and beat frequency ``f`` [Hz].
+    filament_radius : float or None
+        ``r_f`` [m]; needed for Cox's drag and for ``youngs_modulus``.
+    youngs_modulus : float or None
+        ``E`` [Pa], if that is how the stiffness was given.
+    temperature : float or None
+        [K]; without it no Brownian diffusion is reported.
+    lambda_par, lambda_perp : float
+        Cox's constants (default the paper's -0.5, 0.5).
+    drag_par, drag_perp : float or None
+        Resistive-force coefficients [Pa s] given directly (else Cox's).
+    fluid_density : float or None
+        [kg/m^3], for the oscillatory Reynolds number ``rho_f f L^2 / mu``.
+    """
+
+    tail_length: float
+    cargo_radius: float
+    bending_stiffness: float
+    viscosity: float
+    frequency: float
+    filament_radius: float | None = None
+    youngs_modulus: float | None = None
+    temperature: float | None = None
+    lambda_par: float = PAPER_LAMBDA_PAR
+    lambda_perp: float = PAPER_LAMBDA_PERP
+    drag_par: float | None = None
+    drag_perp: float | None = None
+    fluid_density: float | None = None
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if v is None or f.name in NUMBER_KEYS:
+                continue
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{f.name} must be a finite number > 0 (SI units), got {v!r}")
+        if (self.drag_par is None) != (self.drag_perp is None):
+            raise ValueError("give both drag_par and drag_perp, or neither (then Cox's drag from filament_radius)")
+        if self.drag_perp is None and self.filament_radius is None:
+            raise ValueError("filament_radius is required (Cox's drag), unless drag_par and drag_perp are given")
+        if self.filament_radius is not None and self.filament_radius >= self.tail_length:
+            raise ValueError(f"filament_radius ({self.filament_radius:g} m) must be smaller than tail_length "
+                             f"({self.tail_length:g} m)")
+
+    # ------------------------------------------------------------ constructors
+    @classmethod
+    def from_mapping(cls, table: Mapping[str, Any], where: str = "[swimmer]") -> "DimensionalSwimmer":
+        """Parse a ``[swimmer]`` table (strings with units; see the module docstring).
+
+        Exactly one of ``bending_stiffness`` and ``youngs_modulus`` must be given;
+        ``youngs_modulus`` needs ``filament_radius`` (``B = pi E r_f^4 / 4``).
+        Unknown keys, missing keys and wrong dimensions raise ``ValueError``
+        naming the key.
+        """
+        if not isinstance(table, Mapping):
+            raise ValueError(f"{where} must be a table of quantities, got {type(table).__name__}")
+        known = set(QUANTITY_KEYS) | set(NUMBER_KEYS)
+        for k in table:
+            if k not in known:
+                raise ValueError(f"{where}: unknown key {k!r}; allowed: {', '.join(sorted(known))}")
+        for k, (_, _, example, required) in QUANTITY_KEYS.items():
+            if required and k not in table:
+                raise ValueError(f"{where}.{k} is required (e.g. {k} = {example!r})")
+        if ("bending_stiffness" in table) == ("youngs_modulus" in table):
+            raise ValueError(f"{where}: give exactly one of bending_stiffness (B) or youngs_modulus (E)")
+        vals: dict[str, Any] = {k: parse_quantity(k, v, where=where) for k, v in table.items()
+                                if k in QUANTITY_KEYS}
+        for k in NUMBER_KEYS:
+            if k in table:
+                vals[k] = _number(f"{where}.{k}", table[k])
+        if "youngs_modulus" in vals:
+            if "filament_radius" not in vals:
+                raise ValueError(f"{where}.youngs_modulus needs {where}.filament_radius (B = pi E r_f^4 / 4)")
+            vals["bending_stiffness"] = math.pi * vals["youngs_modulus"] * vals["filament_radius"] ** 4 / 4.0
+        for k, v in vals.items():
+            if k not in NUMBER_KEYS and v <= 0:
+                raise ValueError(f"{where}.{k} must be > 0, got {table[k]!r}")
+        try:
+            return cls(**vals)
+        except ValueError as exc:
+            raise ValueError(f"{where}: {exc}") from None
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "DimensionalSwimmer":
+        """Read the ``[swimmer]`` table of a TOML file (or its top level if it has no such table)."""
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except FileNotFoundError:
+            raise FileNotFoundError(f"swimmer file not found: {path}") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"{path}: not valid TOML ({exc})") from None
+        table = data.get("swimmer", data)
+        if not isinstance(table, Mapping) or not table:
+            raise ValueError(f"{path}: no [swimmer] table")
+        return cls.from_mapping(table, where=f"{path.name}: [swimmer]" if "swimmer" in data else path.name)
+
+    # --------------------------------------------------------------- derived
+    @property
+    def log_factors(self) -> tuple[float, float] | None:
+        """``(log(L/r_f) + lambda_par, log(L/r_f) + lambda_perp)`` (None without ``filament_radius``)."""
+        if self.filament_radius is None:
+            return None
+        lg = math.log(self.tail_length / self.filament_radius)
+        return lg + self.lambda_par, lg + self.lambda_perp
+
+    @property
+    def xi_par(self) -> float:
+        """Tangential drag per length [Pa s]: given, or Cox's ``2 pi mu / (log(L/r_f) + lambda_par)``."""
+        if self.drag_par is not None:
+            return self.drag_par
+        return 2.0 * math.pi * self.viscosity / self._log_factor(0)
+
+    @property
+    def xi_perp(self) -> float:
+        """Normal drag per length [Pa s]: given, or Cox's ``4 pi mu / (log(L/r_f) + lambda_perp)``."""
+        if self.drag_perp is not None:
+            return self.drag_perp
+        return 4.0 * math.pi * self.viscosity / self._log_factor(1)
+
+    def _log_factor(self, i: int) -> float:
+        f = self.log_factors[i]
+        if f <= 0:
+            name = ("lambda_par", "lambda_perp")[i]
+            raise ValueError(f"log(L/r_f) + {name} must be > 0 (got {f:g}); check filament_radius and {name}")
+        return f
+
+    @property
+    def machin(self) -> float:
+        """Machin number ``eps = xi_perp f L^4 / B`` (f the beat frequency: the gaits have period 1)."""
+        return self.xi_perp * self.frequency * self.tail_length**4 / self.bending_stiffness
+
+    @property
+    def sperm(self) -> float:
+        """Sperm number ``L (xi_perp 2 pi f / B)^(1/4) = (2 pi eps)^(1/4)`` (angular frequency, as in the literature)."""
+        return (2.0 * math.pi * self.machin) ** 0.25
+
+    @property
+    def reynolds(self) -> float | None:
+        """Oscillatory Reynolds number ``rho_f f L^2 / mu`` (None without ``fluid_density``)."""
+        if self.fluid_density is None:
+            return None
+        return self.fluid_density * self.frequency * self.tail_length**2 / self.viscosity
+
+    @property
+    def params(self) -> Params:
+        """The non-dimensional :class:`~swimoc.Params` of this swimmer."""
+        rho, eps = self.cargo_radius / self.tail_length, self.machin
+        if self.drag_perp is None:
+            return Params.from_slenderness(rho, eps, self.filament_radius / self.tail_length,
+                                           self.lambda_par, self.lambda_perp)
+        mu, a, L = self.viscosity, self.cargo_radius, self.tail_length
+        return Params(eps=eps, rho=rho, gamma=self.drag_par / self.drag_perp,
+                      eta=6.0 * math.pi * mu * a / (self.drag_perp * L),
+                      eta_rot=8.0 * math.pi * mu * a**3 / (self.drag_perp * L**3))
+
+    def scales(self) -> dict[str, float]:
+        """SI scales of the non-dimensional variables.
+
+        ``length`` L [m]; ``time`` 1/f [s] (one period); ``velocity`` L f [m/s];
+        ``force`` B/L^2 [N]; ``moment`` B/L [N m]; ``torque`` eps B/L = xi_perp f L^3
+        [N m] (the unit of swimoc's ``tau~ = tau / eps``); ``power`` eps B f / L =
+        xi_perp f^2 L^3 [W] (unit of ``tau~ x angular rate``).
+        """
+        L, f, B, eps = self.tail_length, self.frequency, self.bending_stiffness, self.machin
+        return {"length": L, "time": 1.0 / f, "velocity": L * f, "force": B / L**2, "moment": B / L,
+                "torque": eps * B / L, "power": eps * B * f / L}
+
+    def diffusion(self) -> dict[str, float] | None:
+        """Brownian diffusion of the cargo (a sphere) at :attr:`temperature` (None without it).
+
+        ``D_r = kT / (8 pi mu a^3)`` [rad^2/s], ``D_t = kT / (6 pi mu a)`` [m^2/s]
+        (Stokes-Einstein), from :mod:`swimoc.physics.brownian`.
+        """
+        if self.temperature is None:
+            return None
+        from swimoc.physics import brownian
+
+        return {"rotational": brownian.rotational_diffusion(self.temperature, self.viscosity, self.cargo_radius),
+                "translational": brownian.translational_diffusion(self.temperature, self.viscosity,
+                                                                  self.cargo_radius)}
+
+    def validity_warnings(self) -> list[str]:
+        """Where this swimmer leaves the model's assumptions (one sentence each; empty if none)."""
+        out = []
+        eps = self.machin
+        if eps > 1.0:
+            out.append(f"Machin number eps = {eps:.3g} > 1: outside the small-compliance regime of the paper's "
+                       "model (first-order theory unreliable; linearised tail questionable)")
+        if self.filament_radius is not None and self.tail_length / self.filament_radius < 20:
+            out.append(f"L/r_f = {self.tail_length / self.filament_radius:.3g} < 20: the tail is not slender, "
+                       "Cox's resistive-force coefficients are poor")
+        if self.cargo_radius >= self.tail_length:
+            out.append(f"a/L = {self.cargo_radius / self.tail_length:.3g} >= 1: the cargo is larger than the tail")
+        re = self.reynolds
+        if re is not None and re > 0.1:
+            out.append(f"Reynolds number rho_f f L^2 / mu = {re:.3g} > 0.1: inertia is not negligible (Stokes flow "
+                       "assumed)")
+        return out
+
+    def to_table(self) -> dict[str, Any]:
+        """The ``[swimmer]`` table in SI (strings with units; round-trips through :meth:`from_mapping`)."""
+        out: dict[str, Any] = {}
+        for k, (_, unit, _, _) in QUANTITY_KEYS.items():
+            v = getattr(self, k)
+            if v is None or (k == "bending_stiffness" and self.youngs_modulus is not None):
+                continue
+            out[k] = f"{v!r} {unit}"
+        out["lambda_par"], out["lambda_perp"] = self.lambda_par, self.lambda_perp
+        return out
+
+
+def load_swimmer(source: str | Path | Mapping[str, Any] | DimensionalSwimmer) -> DimensionalSwimmer:
+    """A :class:`DimensionalSwimmer` from a TOML path, a ``[swimmer]`` mapping, or itself."""
+    if isinstance(source, DimensionalSwimmer):
+        return source
+    if isinstance(source, Mapping):
+        return DimensionalSwimmer.from_mapping(source)
+    return DimensionalSwimmer.from_toml(source)
+
+
+def resolve_swimmer_table(table: Mapping[str, Any], where: str = "[swimmer]") -> dict[str, Any]:
+    """Resolve a ``[swimmer]`` table of an atlas or plan definition into its physics values.
+
+    Returns ``{"rho", "eps", "rf_over_L", "lambda_par", "lambda_perp", "swimmer"}`` where
+    ``swimmer`` is the parsed :class:`DimensionalSwimmer` (for the dimensional
+    outputs).  Drag coefficients given directly cannot be expressed through
+    ``rf_over_L`` and are refused here (use the API).
+    """
+    sw = DimensionalSwimmer.from_mapping(table, where=where)
+    if sw.drag_perp is not None:
+        raise ValueError(f"{where}: drag_par/drag_perp are not supported in definitions; give filament_radius")
+    return {"rho": sw.cargo_radius / sw.tail_length, "eps": sw.machin,
+            "rf_over_L": sw.filament_radius / sw.tail_length, "lambda_par": sw.lambda_par,
+            "lambda_perp": sw.lambda_perp, "swimmer": sw}
