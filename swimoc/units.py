@@ -268,6 +268,17 @@ class DimensionalSwimmer:
             raise ValueError(f"{path}: no [swimmer] table")
         return cls.from_mapping(table, where=f"{path.name}: [swimmer]" if "swimmer" in data else path.name)
 
+    def replace(self, **changes: Any) -> "DimensionalSwimmer":
+        """A copy with some values changed: SI floats, or strings with units (``frequency="20 Hz"``)."""
+        import dataclasses
+
+        si = {k: parse_quantity(k, v) if k in QUANTITY_KEYS and (isinstance(v, str) or hasattr(v, "magnitude"))
+              else v for k, v in changes.items()}
+        if "youngs_modulus" in si and "bending_stiffness" not in si:
+            si["bending_stiffness"] = math.pi * si["youngs_modulus"] * (si.get("filament_radius")
+                                                                       or self.filament_radius) ** 4 / 4.0
+        return dataclasses.replace(self, **si)
+
     # --------------------------------------------------------------- derived
     @property
     def log_factors(self) -> tuple[float, float] | None:
@@ -378,7 +389,7 @@ class DimensionalSwimmer:
             v = getattr(self, k)
             if v is None or (k == "bending_stiffness" and self.youngs_modulus is not None):
                 continue
-            out[k] = f"{v!r} {unit}"
+            out[k] = f"{float(v)!r} {unit}"
         out["lambda_par"], out["lambda_perp"] = self.lambda_par, self.lambda_perp
         return out
 
