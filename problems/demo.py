@@ -90,7 +90,7 @@ def compute(opts: DemoOptions) -> dict:
     t_all = time.perf_counter()
     p = Params.paper(rho=opts.rho, eps=opts.eps)
     t0 = time.perf_counter()
-    model = ExternalSwimmer(p, drive="angle", nodes=opts.nodes)
+    model = ExternalSwimmer(p, drive="angle", modes=opts.nodes)
     timings = {"model_build_s": time.perf_counter() - t0}
     y = np.linspace(-3.5, 3.5, 701)
     arrays = {"params": np.array([p.eps, p.rho, p.gamma, p.eta, p.eta_rot]), "map_y": y,

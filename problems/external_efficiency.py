@@ -36,7 +36,7 @@ from pathlib import Path
 
 from swimoc import Params
 from swimoc.ocp import GaitOCP
-from swimoc.ocp.cli import reference_torque
+from swimoc.registry import reference_torque
 from swimoc.ocp.report import script_main
 
 ROOT = Path(__file__).resolve().parents[1]

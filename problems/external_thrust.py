@@ -44,7 +44,7 @@ from pathlib import Path
 from swimoc import Params
 from swimoc.io import write_json
 from swimoc.ocp import GaitOCP
-from swimoc.ocp.cli import reference_torque
+from swimoc.registry import reference_torque
 from swimoc.ocp.report import mesh_convergence, plot_mesh_convergence, script_main
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -117,7 +117,7 @@ def _base_meta(opts: ExternalFigureOptions, p: Params, model, figure: str, descr
 def compute_fig2(opts: ExternalFigureOptions) -> Path:
     """Sinusoid phi = A sin(2 pi t): one periodic orbit, stored as fig2.npz/.json."""
     p = opts.params()
-    model = ExternalSwimmer(p, drive="angle", nodes=opts.nodes)
+    model = ExternalSwimmer(p, drive="angle", modes=opts.nodes)
     gait = Sinusoid(opts.amplitude)
     orbit = periodic_orbit(model, gait, n_time=opts.n_time)
     fo = dQ_first_order(p, gait)
@@ -132,7 +132,7 @@ def compute_fig2(opts: ExternalFigureOptions) -> Path:
 def compute_fig3(opts: ExternalFigureOptions) -> Path:
     """Velocity-modulated gait and its mirror -phi: two orbits, stored as fig3.npz/.json."""
     p = opts.params()
-    model = ExternalSwimmer(p, drive="angle", nodes=opts.nodes)
+    model = ExternalSwimmer(p, drive="angle", modes=opts.nodes)
     gaits = {"vm": velocity_modulated(opts.amplitude, opts.modulation), "mirror": -velocity_modulated(
         opts.amplitude, opts.modulation)}
     arrays = {**_common_arrays(p, 3.5), "modulation": np.array(opts.modulation)}
@@ -156,7 +156,7 @@ def compute_fig3(opts: ExternalFigureOptions) -> Path:
 def compute_fig4(opts: ExternalFigureOptions) -> Path:
     """Amplitude sweep of the sinusoid: dQ.e1(A) numerical vs first order, switch amplitudes, insets."""
     p = opts.params()
-    model = ExternalSwimmer(p, drive="angle", nodes=opts.nodes)
+    model = ExternalSwimmer(p, drive="angle", modes=opts.nodes)
 
     def dqx(a: float) -> float:
         """Numerical Delta Q . e1 for the sinusoid of amplitude a."""

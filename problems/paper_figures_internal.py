@@ -107,7 +107,7 @@ log = stderr_logger("paper_figures_internal")
 def _compute(opts: InternalFigureOptions, figure: str, gait, description: str,
              extra: dict[str, np.ndarray] | None = None) -> Path:
     p = opts.params()
-    model = InternalSwimmer(p, drive="angle", nodes=opts.nodes)
+    model = InternalSwimmer(p, drive="angle", modes=opts.nodes)
     orbit = periodic_orbit(model, gait, method="collocation", intervals=opts.intervals, degree=opts.degree)
     data = OrbitData.from_orbit(orbit)
     arrays = {"params": np.array([p.eps, p.rho, p.gamma, p.eta, p.eta_rot]),

@@ -15,6 +15,8 @@ from typing import Sequence
 
 import numpy as np
 
+from swimoc.registry import DRIVES, swimmer_names
+
 __all__ = ["main", "build_parser", "simulate_summary"]
 
 
@@ -48,15 +50,16 @@ def _add_simulate(sub) -> None:
     p = sub.add_parser("simulate", help="periodic orbit of a swimmer under a periodic gait",
                        description="Find the periodic regime directly and report the per-cycle displacement "
                                    "and rotation, numerically and by the first-order (small eps) theory.")
-    p.add_argument("swimmer", choices=("external", "internal"))
+    p.add_argument("swimmer", choices=swimmer_names())
     _add_params_args(p)
-    p.add_argument("--drive", choices=("angle", "torque"), default="angle",
+    p.add_argument("--drive", choices=DRIVES, default="angle",
                    help="prescribed angle (phi or alpha) or prescribed torque tau~ (default angle)")
     p.add_argument("--gait", required=True,
                    help="gait SPEC: sine:amplitude=A[,offset=O,phase=P] | expr:<f(t)> | "
                         "fourier:a0=..,cos=c1;c2,sin=s1;s2 | file:<path.csv|.npz>; for --drive torque the "
                         "SPEC is tau~(t)")
-    p.add_argument("--nodes", type=int, default=None, help="tail modes (default 10 external, 8 internal)")
+    p.add_argument("--modes", "--nodes", dest="modes", type=int, default=None,
+                   help="tail modes (default: the swimmer's, 10 external, 8 internal; --nodes is the old name)")
     p.add_argument("--method", choices=("auto", "spectral", "collocation"), default="auto",
                    help="periodic-orbit solver (auto: spectral for external, collocation for internal)")
     p.add_argument("--n-time", type=int, default=None, help="time samples per period (spectral)")
@@ -93,57 +96,50 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def simulate_summary(swimmer: str, params, drive: str, gait, nodes: int | None = None, method: str = "auto",
+def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None = None, method: str = "auto",
                      n_time: int | None = None, intervals: int | None = None, degree: int = 3,
-                     phi_mean: float = 0.0, cycles: int = 0) -> dict:
+                     phi_mean: float = 0.0, cycles: int = 0, *, nodes: int | None = None) -> dict:
     """Periodic orbit + first-order prediction as the JSON-ready dict printed by ``swimoc simulate``.
 
-    Keys: ``swimmer, drive, gait, params, nodes, method, discretisation, dQ, dphi,
-    dQ_first_order, dphi_first_order, torque_max, residual, wall_s`` and, with
-    ``cycles > 0``, ``path`` (cycle-start points) and ``circle``.
+    Keys: ``swimmer, drive, gait, params, modes (and its old name nodes), method,
+    discretisation, dQ, dphi, dQ_first_order, dphi_first_order, torque_max,
+    residual, wall_s`` and, with ``cycles > 0``, ``path`` (cycle-start points)
+    and ``circle``.  ``nodes=`` is the deprecated name of ``modes=``.
     """
-    from swimoc.physics.external import ExternalSwimmer
-    from swimoc.physics.internal import InternalSwimmer
+    if nodes is not None:
+        import warnings
+
+        warnings.warn("simulate_summary(nodes=...) is deprecated; use modes=", DeprecationWarning, stacklevel=2)
+        modes = nodes if modes is None else modes
+    from swimoc.registry import swimmer as family_of
     from swimoc.solvers.orbit import periodic_orbit
 
-    mkw = {} if nodes is None else {"nodes": nodes}
+    try:
+        fam = family_of(swimmer)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
     kw = {}
     if n_time is not None:
         kw["n_time"] = n_time
     if intervals is not None:
         kw["intervals"] = intervals
-    if swimmer == "external":
-        model = ExternalSwimmer(params, drive, **mkw)
-        orbit = periodic_orbit(model, gait, method=method, degree=degree, phi_mean=phi_mean, **kw)
-        from swimoc.theory import external as th
-
-        dq_fo = th.dQ_first_order(params, gait, drive=drive, phi_mean=phi_mean) if drive == "torque" else \
-            th.dQ_first_order(params, gait, drive="angle")
-        dphi_fo = 0.0
-        fo_note = "torque drive: evaluated on phi0 = phi_in + T0^-1 int tau~" if drive == "torque" else "angle drive"
-    elif swimmer == "internal":
-        model = InternalSwimmer(params, drive, **mkw)
-        orbit = periodic_orbit(model, gait, method=method, degree=degree, **kw)
-        from swimoc.theory.internal import InternalTheory
-
-        theory = InternalTheory(params)
-        if drive == "angle":
-            fo_gait, fo_note = gait, "angle drive"
-        else:
-            alpha_mean = float(np.mean(orbit.sample("alpha")[:-1]))
-            fo_gait = theory.alpha0_from_torque(gait, alpha_mean=alpha_mean)
-            fo_note = ("torque drive: evaluated on the leading-order alpha0 of the torque "
-                       f"(its free mean set to the orbit's, {alpha_mean:.4g})")
-        dq_fo = theory.dQ_first_order(fo_gait)
-        dphi_fo = float(theory.dphi_first_order(fo_gait))
+    if fam.angle == "phi":  # the actuated angle is the orientation: its cycle mean anchors a torque drive
+        kw["phi_mean"] = phi_mean
+    model = fam.make_model(params, drive, modes)
+    orbit = periodic_orbit(model, gait, method=method, degree=degree, **kw)
+    if drive == "torque" and fam.angle != "phi":
+        angle_mean = float(np.mean(orbit.sample(fam.angle)[:-1]))  # free at leading order: take the orbit's
     else:
-        raise CLIError(f"swimmer must be 'external' or 'internal', got {swimmer!r}")
+        angle_mean = phi_mean if drive == "torque" else 0.0
+    pred = fam.theory(params).predict(gait, drive=drive, angle_mean=angle_mean)
+    dq_fo, dphi_fo, fo_note = pred.dQ, pred.dphi, pred.note
     out = {
         "swimmer": swimmer,
         "drive": drive,
         "gait": gait.spec(),
         "params": params.to_dict(),
-        "nodes": model.nodes,
+        "nodes": model.modes,
+        "modes": model.modes,
         "method": orbit.method,
         "discretisation": dict(orbit.discretisation),
         "dQ": [float(v) for v in orbit.dQ],
@@ -175,7 +171,7 @@ def _run_simulate(args) -> int:
     gait = parse_gait_spec(args.gait)
     if args.cycles < 0:
         raise CLIError(f"cycles must be >= 0, got {args.cycles}")
-    out = simulate_summary(args.swimmer, params, args.drive, gait, nodes=args.nodes, method=args.method,
+    out = simulate_summary(args.swimmer, params, args.drive, gait, modes=args.modes, method=args.method,
                            n_time=args.n_time, intervals=args.intervals, degree=args.degree,
                            phi_mean=args.phi_mean, cycles=args.cycles)
     if args.json:
@@ -183,7 +179,7 @@ def _run_simulate(args) -> int:
     else:
         print(f"{args.swimmer} swimmer, {args.drive} drive, gait {out['gait']}")
         print(f"  rho={params.rho:g} eps={params.eps:g} gamma={params.gamma:.4f} eta={params.eta:.4f} "
-              f"eta_rot={params.eta_rot:.4g}; nodes={out['nodes']}, {out['method']} {out['discretisation']}")
+              f"eta_rot={params.eta_rot:.4g}; modes={out['modes']}, {out['method']} {out['discretisation']}")
         print(f"  dQ   = ({out['dQ'][0]: .6e}, {out['dQ'][1]: .6e})   first order "
               f"({out['dQ_first_order'][0]: .6e}, {out['dQ_first_order'][1]: .6e})")
         print(f"  dphi = {out['dphi']: .6e}   first order {out['dphi_first_order']: .6e}")

@@ -34,8 +34,11 @@ def test_simulate_external_json(capsys):
 def test_simulate_external_torque_and_nodes(capsys):
     d = _run_json(capsys, ["simulate", "external", "--rho", "0.15", "--eps", "0.4", "--drive", "torque",
                            "--gait", "sine:amplitude=2.5", "--nodes", "12", "--json"])
-    assert d["nodes"] == 12
+    assert d["nodes"] == d["modes"] == 12
     assert d["torque_max"] == pytest.approx(2.5, rel=1e-6)  # of the given tau~
+    new = _run_json(capsys, ["simulate", "external", "--rho", "0.15", "--eps", "0.4", "--drive", "torque",
+                             "--gait", "sine:amplitude=2.5", "--modes", "12", "--json"])
+    assert new["dQ"] == d["dQ"]  # --nodes is an alias of --modes
     assert d["dQ"][0] == pytest.approx(d["dQ_first_order"][0], rel=0.05)
 
 

@@ -42,17 +42,17 @@ def p_ext():
 
 @pytest.fixture(scope="module")
 def ext_orbit(p_ext):
-    return periodic_orbit(ExternalSwimmer(p_ext, nodes=6), Sinusoid(1.0), n_time=64)
+    return periodic_orbit(ExternalSwimmer(p_ext, modes=6), Sinusoid(1.0), n_time=64)
 
 
 @pytest.fixture(scope="module")
 def vm_orbit(p_ext):
-    return periodic_orbit(ExternalSwimmer(p_ext, nodes=6), velocity_modulated(1.0, 0.6), n_time=64)
+    return periodic_orbit(ExternalSwimmer(p_ext, modes=6), velocity_modulated(1.0, 0.6), n_time=64)
 
 
 @pytest.fixture(scope="module")
 def int_orbit():
-    model = InternalSwimmer(Params.paper(rho=0.2, eps=0.7), nodes=6)
+    model = InternalSwimmer(Params.paper(rho=0.2, eps=0.7), modes=6)
     return periodic_orbit(model, velocity_modulated(1.2, 0.7), intervals=24)
 
 

@@ -76,6 +76,10 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from swimoc.registry import DRIVES as REGISTRY_DRIVES
+from swimoc.registry import all_objectives, swimmer_names
+from swimoc.registry import swimmer as family_of
+
 __all__ = [
     "Axis",
     "Physics",
@@ -97,10 +101,11 @@ __all__ = [
 #: Version tag of the definition / journal format.
 FORMAT = "swimoc-atlas/1"
 
-SWIMMERS = ("external", "internal")
-DRIVES = ("angle", "torque")
+#: Registered swimmer families, drives and objectives at import time (the checks read :mod:`swimoc.registry`).
+SWIMMERS = swimmer_names()
+DRIVES = REGISTRY_DRIVES
 EVALUATORS = ("first_order", "orbit", "optimal")
-OBJECTIVES = ("thrust", "lateral", "turn", "efficiency")
+OBJECTIVES = all_objectives()
 #: Gait families: parameter names and their defaults (None = required).
 GAIT_FAMILIES: dict[str, dict[str, float | None]] = {
     "sinusoid": {"amplitude": None, "offset": 0.0, "phase": 0.0},
@@ -117,8 +122,9 @@ _OCP_KEYS = ("objective", "tau_max", "intervals", "degree", "warm_start_axis", "
 _RES_KEYS = ("nodes", "n_time", "intervals", "degree")
 _RUN_KEYS = ("chunk_points",)
 _FIG_KEYS = ("kind", "var", "x", "y", "sel", "title", "levels", "cmap", "fo_var")
-#: Default points per chunk: roughly 0.1-0.5 s of work per chunk.
-_CHUNK_DEFAULT = {"external": 64, "internal": 8, "first_order": 1024}
+#: Default points per chunk of first-order-only sweeps (orbit sweeps: the family's ``atlas_chunk_points``),
+#: roughly 0.1-0.5 s of work per chunk.
+_CHUNK_FIRST_ORDER = 1024
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -167,7 +173,7 @@ def _int(key: str, value: Any, minimum: int) -> int:
 def _check_param(key: str, name: str, value: Any) -> float | str:
     """Validate one value of parameter ``name`` (fixed value or axis entry)."""
     if name == "objective":
-        return _str(key, value, OBJECTIVES)
+        return _str(key, value, all_objectives())
     v = _real(key, value)
     if name in ("rho", "eps", "rf_over_L", "tau_max") and v <= 0.0:
         _fail(key, f"must be > 0, got {value!r}")
@@ -510,9 +516,10 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
         _fail("[atlas].name", f"must be a plain file-name stem, got {name!r}")
     description = _str("[atlas].description", atlas.get("description", ""))
     if "swimmer" not in atlas:
-        _fail("[atlas].swimmer", f"is required ({' or '.join(SWIMMERS)})")
-    swimmer = _str("[atlas].swimmer", atlas["swimmer"], SWIMMERS)
-    drive = _str("[atlas].drive", atlas.get("drive", "angle"), DRIVES)
+        _fail("[atlas].swimmer", f"is required ({' or '.join(swimmer_names())})")
+    swimmer = _str("[atlas].swimmer", atlas["swimmer"], swimmer_names())
+    fam = family_of(swimmer)
+    drive = _str("[atlas].drive", atlas.get("drive", "angle"), fam.drives)
     evs = atlas.get("evaluators", ["first_order", "orbit"])
     if not isinstance(evs, list) or not evs:
         _fail("[atlas].evaluators", f"must be a non-empty list of {', '.join(EVALUATORS)}")
@@ -521,8 +528,9 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
     if len(set(evs)) != len(evs):
         _fail("[atlas].evaluators", "must not repeat an evaluator")
     evaluators = tuple(e for e in EVALUATORS if e in evs)
-    if "first_order" in evaluators and swimmer == "internal" and drive == "torque":
-        _fail("[atlas].evaluators", "first_order is available for the internal swimmer with drive = 'angle' only")
+    if "first_order" in evaluators and drive not in fam.first_order_drives:
+        _fail("[atlas].evaluators", f"first_order is available for the {swimmer} swimmer with drive = "
+                                    f"{' or '.join(repr(d) for d in fam.first_order_drives)} only")
     optimal = "optimal" in evaluators
 
     # axes first: they decide which fixed values are required.  TOML gives a table (key order = dimension
@@ -644,9 +652,9 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
     run_t = _table("[run]", data.get("run", {}))
     _unknown("run", run_t, _RUN_KEYS)
     if evaluators == ("first_order",):
-        default_chunk = _CHUNK_DEFAULT["first_order"]
+        default_chunk = _CHUNK_FIRST_ORDER
     else:
-        default_chunk = _CHUNK_DEFAULT[swimmer]
+        default_chunk = fam.atlas_chunk_points
     run = RunSpec(chunk_points=_int("[run].chunk_points", run_t.get("chunk_points", default_chunk), 1))
 
     figures = _parse_figures(_table("[plot]", data.get("plot", {})), axis_names)

@@ -104,11 +104,9 @@ def _model(defn: SweepDefinition, point: Mapping[str, Any]):
     key = (defn.swimmer, defn.drive, point["rho"], point["eps"], point["rf_over_L"], defn.resolution.nodes)
 
     def build():
-        from swimoc.physics.external import ExternalSwimmer
-        from swimoc.physics.internal import InternalSwimmer
+        from swimoc.registry import make_model
 
-        cls = ExternalSwimmer if defn.swimmer == "external" else InternalSwimmer
-        return cls(make_params(point), drive=defn.drive, nodes=defn.resolution.nodes)
+        return make_model(defn.swimmer, make_params(point), defn.drive, defn.resolution.nodes)
 
     return _cached(_MODELS, key, build)
 

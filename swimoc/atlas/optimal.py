@@ -33,14 +33,16 @@ __all__ = ["check_available", "solve_point"]
 def check_available(defn=None) -> None:
     """Raise ValueError if :mod:`swimoc.ocp` is missing, or if ``defn``'s OCP settings are not valid for it."""
     try:
-        from swimoc.ocp import OBJECTIVES, GaitOCP  # noqa: F401
+        from swimoc.ocp import GaitOCP  # noqa: F401
         from swimoc.ocp.solve import START_NAMES
     except ImportError:
         raise ValueError("evaluator 'optimal' needs swimoc.ocp (GaitOCP), which is not available") from None
     if defn is None:
         return
     objectives = [defn.ocp.objective] if defn.ocp.objective is not None else list(defn.axis("objective").values)
-    valid = OBJECTIVES[defn.swimmer]
+    from swimoc.registry import swimmer
+
+    valid = swimmer(defn.swimmer).objectives
     for obj in objectives:
         if obj not in valid:
             raise ValueError(f"atlas definition: [ocp].objective: {obj!r} is not valid for the {defn.swimmer} "

@@ -30,26 +30,12 @@ import math
 import sys
 from pathlib import Path
 
+from swimoc.registry import reference_torque  # noqa: F401  (moved to the registry; re-exported)
+
 __all__ = ["add_optimize_parser", "run_optimize", "reference_torque", "DEFAULTS"]
 
 #: Default (rho, eps, objective) per swimmer.
 DEFAULTS = {"external": (0.15, 0.4, "thrust"), "internal": (0.2, 0.7, "turn")}
-
-
-def reference_torque(swimmer: str, params, nodes: int = 10) -> float:
-    """Peak ``|tau~|`` of the reference sinusoid (the default torque bound).
-
-    External: ``phi = sin(2 pi t)`` (angle drive, spectral orbit).  Internal:
-    ``alpha = 0.3 + 0.8 sin(2 pi t)`` (angle drive, collocation orbit).
-    """
-    from swimoc.gaits import Sinusoid
-    from swimoc.physics.external import ExternalSwimmer
-    from swimoc.physics.internal import InternalSwimmer
-    from swimoc.solvers import periodic_orbit
-
-    if swimmer == "external":
-        return float(periodic_orbit(ExternalSwimmer(params, "angle", nodes), Sinusoid(1.0)).torque_max)
-    return float(periodic_orbit(InternalSwimmer(params, "angle", nodes), Sinusoid(0.8, 0.3)).torque_max)
 
 
 def _number(text: str) -> float:

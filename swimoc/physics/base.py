@@ -2,18 +2,21 @@
 
 from __future__ import annotations
 
+import warnings
+
 import casadi as ca
 import numpy as np
 
 from swimoc.params import Params
 from swimoc.physics.dae import SwimmerDAE
 from swimoc.physics.tail import TailBasis, tail_basis
+from swimoc.registry import DRIVES, swimmer
 
 __all__ = ["SwimmerModel", "DRIVES", "DEFAULT_MODES", "unit_vectors", "check_drive"]
 
-DRIVES = ("angle", "torque")
-#: Default number of tail modes (see tests/test_convergence_external.py and results/convergence).
-DEFAULT_MODES = 10
+#: Default number of tail modes of the external swimmer (the registry's ``default_modes``; see
+#: tests/test_external.py::test_default_resolution_within_1e3_of_converged and results/convergence).
+DEFAULT_MODES = swimmer("external").default_modes
 
 
 def unit_vectors(angle: ca.SX) -> tuple[ca.SX, ca.SX]:
@@ -37,8 +40,11 @@ class SwimmerModel:
         Non-dimensional numbers (eps, rho, gamma, eta, eta_rot).
     drive : {'angle', 'torque'}
         Prescribed angle (phi or alpha) or prescribed torque tau~.
-    nodes : int
-        Number of tail modes N of the Legendre-Galerkin discretisation.
+    modes : int, optional
+        Number of tail modes N of the Legendre-Galerkin discretisation
+        (default: the swimmer family's ``default_modes`` in :mod:`swimoc.registry`).
+    nodes : int, optional
+        Deprecated name of ``modes``.
     """
 
     kind = "swimmer"
@@ -47,14 +53,27 @@ class SwimmerModel:
     #: name of the actuated angle ('phi' or 'alpha')
     angle = "phi"
 
-    def __init__(self, params: Params, drive: str = "angle", nodes: int = DEFAULT_MODES) -> None:
+    def __init__(self, params: Params, drive: str = "angle", modes: int | None = None, *,
+                 nodes: int | None = None) -> None:
         if not isinstance(params, Params):
             raise TypeError(f"params must be a swimoc.Params, got {type(params).__name__}")
+        if nodes is not None:
+            warnings.warn("nodes= is deprecated, use modes= (number of tail modes)", DeprecationWarning, stacklevel=2)
+            if modes is not None and modes != nodes:
+                raise ValueError(f"modes={modes!r} and its deprecated alias nodes={nodes!r} disagree")
+            modes = nodes
+        if modes is None:
+            modes = swimmer(self.kind).default_modes
         self.params = params
         self.drive = check_drive(drive)
-        self.basis: TailBasis = tail_basis(nodes)
-        self.nodes = self.basis.n_modes
+        self.basis: TailBasis = tail_basis(modes)
+        self.modes = self.basis.n_modes
         self.dae: SwimmerDAE = self._build()
+
+    @property
+    def nodes(self) -> int:
+        """Number of tail modes (old name of :attr:`modes`)."""
+        return self.modes
 
     def _build(self) -> SwimmerDAE:  # pragma: no cover - abstract
         raise NotImplementedError

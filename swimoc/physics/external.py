@@ -51,8 +51,9 @@ class ExternalSwimmer(SwimmerModel):
         Non-dimensional numbers (eps, rho, gamma, eta, eta_rot).
     drive : {'angle', 'torque'}
         Prescribed angle phi(t) or prescribed torque tau~(t).
-    nodes : int
-        Number of tail modes N of the Legendre-Galerkin discretisation.
+    modes : int, optional
+        Number of tail modes N of the Legendre-Galerkin discretisation (default
+        :data:`DEFAULT_MODES`; ``nodes`` is its deprecated alias).
 
     The symbolic DAE is :attr:`dae`; :meth:`inputs` turns a gait into the
     drive inputs at given times.  The tail/cargo subsystem is linear

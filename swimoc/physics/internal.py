@@ -37,11 +37,12 @@ import numpy as np
 
 from swimoc.physics.base import DRIVES, SwimmerModel, unit_vectors
 from swimoc.physics.dae import SwimmerDAE
+from swimoc.registry import swimmer
 
 __all__ = ["InternalSwimmer", "DRIVES", "DEFAULT_MODES", "ALPHA_LIMIT"]
 
-#: Default number of tail modes of the internal swimmer.
-DEFAULT_MODES = 8
+#: Default number of tail modes of the internal swimmer (the registry's ``default_modes``).
+DEFAULT_MODES = swimmer("internal").default_modes
 
 #: |alpha| must stay below this (the tail would fold back onto the cargo).
 ALPHA_LIMIT = np.pi / 2
@@ -56,8 +57,8 @@ class InternalSwimmer(SwimmerModel):
     drive : {'angle', 'torque'}
         Prescribed joint angle alpha(t), or prescribed joint torque
         tau~(t) (tau_int = eps tau~; alpha is then a state).
-    nodes : int
-        Number of tail modes.
+    modes : int, optional
+        Number of tail modes (default :data:`DEFAULT_MODES`; ``nodes`` is its deprecated alias).
 
     States: tail modes ``c``, [``alpha`` for the torque drive], ``phi``
     (drifts by dphi per cycle), ``Q``.  Algebraic: ``ux, uy, phidot``
@@ -67,13 +68,10 @@ class InternalSwimmer(SwimmerModel):
     kind = "internal"
     angle = "alpha"
     #: default collocation intervals per period for the periodic orbit (see
-    #: tests/test_internal.py::test_default_resolution and results/convergence)
-    default_intervals = 32
+    #: tests/test_internal.py::test_default_resolution_within_2e3 and results/convergence)
+    default_intervals = swimmer("internal").default_intervals
     #: bound on |alpha| (the tail would fold onto the cargo)
     angle_limit = ALPHA_LIMIT
-
-    def __init__(self, params, drive: str = "angle", nodes: int = DEFAULT_MODES) -> None:
-        super().__init__(params, drive, nodes)
 
     def _build(self) -> SwimmerDAE:
         p, b, N = self.params, self.basis, self.basis.n_modes
