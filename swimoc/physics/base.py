@@ -118,8 +118,8 @@ class SwimmerModel:
 
     def describe(self) -> dict:
         """JSON-ready description of the model and its discretisation."""
-        return {"swimmer": self.kind, "drive": self.drive, "nodes": self.nodes,
+        return {"swimmer": self.kind, "drive": self.drive, "modes": self.modes, "nodes": self.modes,
                 "discretisation": "Legendre-Galerkin (clamped-free modes)", "params": self.params.to_dict()}
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.params!r}, drive={self.drive!r}, nodes={self.nodes})"
+        return f"{type(self).__name__}({self.params!r}, drive={self.drive!r}, modes={self.modes})"
