@@ -81,8 +81,10 @@ def mean_actuation_power(result: Any) -> float:
 
     ``rate`` is ``phidot`` (external swimmer) or ``alphadot`` (internal swimmer).
     """
-    swimmer = dict(getattr(result, "model", {}) or {}).get("swimmer", "external")
-    rate = "alphadot" if swimmer == "internal" else "phidot"
+    from swimoc.registry import swimmer as family
+
+    name = dict(getattr(result, "model", {}) or {}).get("swimmer", "external")
+    rate = family(name).angle + "dot"  # phidot (external), alphadot (internal)
     return _cycle_mean(result.t, np.asarray(result.sample("torque")) * np.asarray(result.sample(rate)))
 
 
