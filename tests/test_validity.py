@@ -119,7 +119,7 @@ def test_touching_tail_gait_is_accepted_and_behaves():
     from swimoc.theory.internal import InternalTheory
 
     p = Params.paper(0.2, 0.7)
-    model = InternalSwimmer(p, "angle", nodes=8)
+    model = InternalSwimmer(p, "angle", modes=8)
     gait = Sinusoid(math.pi / 2)
     a = periodic_orbit(model, gait, method="collocation", intervals=32)
     b = periodic_orbit(model, gait, method="collocation", intervals=64)
