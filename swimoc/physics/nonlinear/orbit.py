@@ -1,0 +1,301 @@
+"""Periodic orbits of the nonlinear swimmers: mapped collocation, continuation, error estimate.
+
+The equations are exactly those of :func:`swimoc.solvers.orbit_collocation.collocation_orbit`
+(Radau IIA collocation on K uniform intervals of one period, periodicity of
+the periodic states, anchors ``Q(0) = 0`` and ``phi(0) = phi_start`` or the
+cycle mean of phi), built from the same pieces
+(:class:`~swimoc.solvers.collocation.CollocationScheme`,
+:func:`~swimoc.solvers.collocation.collocation_residuals`) and returning the
+same :class:`~swimoc.solvers.result.OrbitResult`.  What differs is how the
+Newton system is built: the per-interval equations are one CasADi Function
+mapped over the K intervals instead of being inlined K times as SX, so
+building the solver costs one interval's Jacobian and not K of them (the
+tangent-angle model is ~20x larger per evaluation than the linear one, and
+inlining made building dominate: 4 s vs 0.3 s of Newton at N = 8, K = 32).
+``tests/test_nonlinear_orbit.py`` checks that both give the same orbit.
+
+On top of it, :func:`nonlinear_orbit` adds
+
+* continuation in the drive amplitude when Newton does not converge from
+  the straight-tail start (large amplitude or Machin number), and
+* an a-posteriori error estimate: the same orbit at a coarser resolution
+  (fewer modes and intervals); the difference bounds the coarse error and,
+  with the spectral convergence in s and the order-(2d-1) convergence in t,
+  over-estimates the fine one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import casadi as ca
+import numpy as np
+
+from swimoc.solvers.collocation import CollocationScheme, collocation_residuals
+from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
+
+__all__ = ["mapped_collocation_orbit", "nonlinear_orbit", "ScaledGait"]
+
+
+class ScaledGait:
+    """``s * gait`` (angle or torque), for continuation in the drive amplitude."""
+
+    def __init__(self, gait, scale: float) -> None:
+        self.gait, self.scale = gait, float(scale)
+
+    def __call__(self, t, derivative: int = 0):
+        """Values (or derivatives) at ``t``."""
+        return self.scale * np.asarray(self.gait(t, derivative), dtype=float)
+
+    def spec(self) -> str:
+        """Spec string of the scaled gait (for records)."""
+        inner = self.gait.spec() if hasattr(self.gait, "spec") else repr(self.gait)
+        return f"{self.scale!r}*({inner})"
+
+
+def _solver(model, scheme: CollocationScheme, K: int, phi_anchor: str, tol: float, max_iter: int):
+    dae = model.dae
+    d, nx, nz, nu = scheme.degree, dae.nx, dae.nz, dae.nu
+    f = dae.functions()
+    x0 = ca.SX.sym("x0", nx)
+    Xs = ca.SX.sym("X", nx, d)
+    Zs = ca.SX.sym("Z", nz, d)
+    Us = ca.SX.sym("U", nu, d)
+    h = 1.0 / K
+    res, x_end = collocation_residuals(f["ode"], f["alg"], scheme, h, x0, [Xs[:, j] for j in range(d)],
+                                       [Zs[:, j] for j in range(d)], [Us[:, j] for j in range(d)])
+    F = ca.Function("interval", [x0, Xs, Zs, Us], [ca.vertcat(*res), x_end])
+    FK = F.map(K, "serial")
+    xs = ca.MX.sym("xs", nx, K)
+    X = ca.MX.sym("Xall", nx, d * K)
+    Z = ca.MX.sym("Zall", nz, d * K)
+    U = ca.MX.sym("Uall", nu, d * K)
+    anchor = ca.MX.sym("anchor")
+    R, XE = FK(xs, X, Z, U)
+    iphi = dae.x_names.index("phi") if "phi" in dae.x_names else None
+    eqs = [ca.vec(R)]
+    if K > 1:
+        eqs.append(ca.vec(xs[:, 1:] - XE[:, :-1]))
+    for i, periodic in enumerate(dae.periodic):
+        if not periodic:
+            eqs.append(xs[i, 0] - (anchor if i == iphi else 0.0))
+        elif not (phi_anchor == "mean" and i == iphi):
+            eqs.append(xs[i, 0] - XE[i, K - 1])
+    if phi_anchor == "mean" and iphi is not None:
+        Bw = np.asarray(scheme.B) * h
+        mean = Bw[0] * ca.sum2(xs[iphi, :]) + ca.sum2(ca.mtimes(X[iphi, :], ca.DM(np.tile(Bw[1:], K))))
+        eqs.append(mean - anchor)
+    w = ca.vertcat(ca.vec(xs), ca.vec(X), ca.vec(Z))
+    G = ca.Function("G", [w, ca.vertcat(ca.vec(U), anchor)], [ca.vertcat(*eqs)])
+    rf = ca.rootfinder("rf_mapped", "newton", G, {"abstol": tol, "max_iter": max_iter, "error_on_fail": False})
+    return rf, G, w.numel()
+
+
+def _unpack(sol: np.ndarray, nx: int, nz: int, K: int, d: int):
+    xs = sol[: K * nx].reshape(K, nx).T
+    X = sol[K * nx : K * nx + K * d * nx].reshape(K * d, nx).T
+    Z = sol[K * nx + K * d * nx :].reshape(K * d, nz).T
+    return xs, X, Z
+
+
+def _pack(xs: np.ndarray, X: np.ndarray, Z: np.ndarray) -> np.ndarray:
+    return np.concatenate([xs.T.ravel(), X.T.ravel(), Z.T.ravel()])
+
+
+def _guess_from_orbit(orbit: OrbitResult, dae, scheme: CollocationScheme, K: int) -> np.ndarray:
+    """Interpolate a previous orbit (any resolution, same variable names) onto this grid."""
+    tr = orbit.trajectory
+    tk = np.arange(K) / K
+    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
+
+    def rows(names, tt):
+        out = np.zeros((len(names), tt.size))
+        for i, name in enumerate(names):
+            try:
+                v = np.asarray(tr[name], dtype=float)
+            except KeyError:
+                continue
+            if v.ndim == 1:
+                out[i] = np.interp(tt, tr.t, v)
+        return out
+
+    return _pack(rows(dae.x_names, tk), rows(dae.x_names, t_st), rows(dae.z_names, t_st))
+
+
+def _start(model, gait, scheme, K, phi_anchor, phi_mean, nw) -> np.ndarray:
+    """Straight tail at rest; for torque drives the quasi-static (eps -> 0) angle of the generic solver."""
+    if model.drive == "torque":
+        try:  # the generic solver's start (same unknown layout)
+            from swimoc.solvers.orbit_collocation import _quasi_static_guess
+        except ImportError:  # pragma: no cover - renamed upstream
+            _quasi_static_guess = None
+        if _quasi_static_guess is not None:
+            w0 = _quasi_static_guess(model, gait, scheme, K, 0.0 if phi_anchor == "start" else phi_mean)
+            if w0 is not None and np.size(w0) == nw:
+                return np.asarray(w0, dtype=float)
+    w0 = np.zeros(nw)
+    if phi_anchor == "mean":
+        dae = model.dae
+        xs0, X0, Z0 = _unpack(w0, dae.nx, dae.nz, K, scheme.degree)
+        xs0[dae.x_names.index("phi")] = phi_mean
+        X0[dae.x_names.index("phi")] = phi_mean
+        w0 = _pack(xs0, X0, Z0)
+    return w0
+
+
+def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: int = 3, phi_start: float = 0.0,
+                             phi_mean: float = 0.0, guess: OrbitResult | np.ndarray | None = None,
+                             max_iter: int = 40, tol: float = 1e-10) -> OrbitResult:
+    """Periodic orbit by periodic Radau collocation + Newton, with the equations mapped over intervals.
+
+    Same problem, arguments and result as
+    :func:`swimoc.solvers.orbit_collocation.collocation_orbit` (see module
+    docs); ``guess`` may also be the raw unknown vector of a previous solve
+    at the same resolution (``result.convergence['unknowns']`` is not stored:
+    pass the OrbitResult).  ``intervals`` defaults to ``model.default_intervals``.
+
+    Raises
+    ------
+    SolverError
+        If Newton does not converge (residual and iterations in the message).
+    """
+    t_start = time.perf_counter()
+    K = int(getattr(model, "default_intervals", 32) if intervals is None else intervals)
+    for name, v in (("intervals", K), ("degree", degree)):
+        if isinstance(v, bool) or int(v) != v or v < 1:
+            raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    d = int(degree)
+    scheme = CollocationScheme(d, "radau")
+    dae = model.dae
+    model.check_gait(gait)
+    phi_anchor = "mean" if ("phi" in dae.x_names and dae.periodic[dae.x_names.index("phi")]) else "start"
+    cache = model.__dict__.setdefault("_mapped_cache", {})
+    key = (K, d, tol, max_iter)
+    if key not in cache:
+        cache[key] = _solver(model, scheme, K, phi_anchor, tol, max_iter)
+    rf, G, nw = cache[key]
+    tk = np.arange(K) / K
+    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
+    u = model.inputs(gait, t_st)
+    p = np.concatenate([u.ravel(order="F"), [phi_start if phi_anchor == "start" else phi_mean]])
+    if guess is None:
+        w0 = _start(model, gait, scheme, K, phi_anchor, phi_mean, nw)
+    elif isinstance(guess, OrbitResult):
+        w0 = _guess_from_orbit(guess, dae, scheme, K)
+    else:
+        w0 = np.asarray(guess, dtype=float)
+    sol = np.array(rf(w0, p)).ravel()
+    res = float(np.max(np.abs(np.array(G(sol, p))))) if np.all(np.isfinite(sol)) else float("inf")
+    stats = rf.stats()
+    if not np.isfinite(res) or res > max(1e3 * tol, 1e-7):
+        raise SolverError(f"periodic collocation (mapped) did not converge: residual {res:.3g} after "
+                          f"{stats.get('iter_count', '?')} Newton iterations",
+                          status=str(stats.get("return_status") or "failed"), stats=stats)
+    nx, nz = dae.nx, dae.nz
+    xs, Xst, Zst = _unpack(sol, nx, nz, K, d)
+    x_end = Xst[:, d - 1 :: d]
+    t = np.concatenate([[0.0], tk + 1.0 / K])
+    x = np.hstack([xs[:, :1], x_end])
+    uu = model.inputs(gait, t)
+    z = dae.algebraic_solution()(x, uu)
+    outputs = dae.evaluate_outputs(x, z, uu)
+    traj = Trajectory(t=t, x=x, z=z, u=uu, outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
+                      u_names=dae.u_names)
+    iQ = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
+    dQ = x[iQ, -1] - x[iQ, 0]
+    dphi = float(x[dae.x_names.index("phi"), -1] - x[dae.x_names.index("phi"), 0]) if "phi" in dae.x_names else 0.0
+    torque = outputs["torque"]
+    stage_out = dae.evaluate_outputs(Xst, Zst, u)
+    result = OrbitResult(
+        dQ=dQ, dphi=dphi, trajectory=traj, torque=torque,
+        torque_max=float(max(np.max(np.abs(torque)), np.max(np.abs(stage_out["torque"])))),
+        method="collocation", discretisation={"nodes": model.nodes, "n_quad": model.basis.n_quad, "intervals": K,
+                                              "degree": d, "scheme": "radau"},
+        residual=res, convergence={"newton_iterations": int(stats.get("iter_count", -1))},
+        model=model.describe(), basis=model.basis, wall_s=time.perf_counter() - t_start,
+    )
+    model.check_orbit(result)
+    return result
+
+
+def _continued(model, gait, intervals, degree, kw, steps: int) -> OrbitResult:
+    """Newton from the straight tail, else continuation in the drive amplitude (``steps`` stages, doubled on failure)."""
+    try:
+        return mapped_collocation_orbit(model, gait, intervals, degree, **kw)
+    except SolverError as first:
+        error = first
+    for n in (steps, 2 * steps, 4 * steps):
+        guess, ok = None, True
+        for s in np.arange(1, n + 1) / n:
+            g = gait if s == 1.0 else ScaledGait(gait, s)
+            try:
+                guess = mapped_collocation_orbit(model, g, intervals, degree, guess=guess, **kw)
+            except SolverError as e:
+                error, ok = e, False
+                break
+        if ok:
+            return dataclasses.replace(guess, convergence={**guess.convergence, "continuation_steps": int(n)})
+    raise SolverError(f"nonlinear orbit: Newton failed even with continuation in the amplitude ({error.message})",
+                      status=error.status, stats=error.stats)
+
+
+def coarse_companion(model, nodes: int | None = None):
+    """The same swimmer with fewer modes (``max(2, N - 2)`` by default), cached on ``model``."""
+    n = max(2, model.nodes - 2) if nodes is None else int(nodes)
+    cache = model.__dict__.setdefault("_companions", {})
+    if n not in cache:
+        extra = model.basis.n_quad - model.nodes
+        cache[n] = type(model)(model.params, model.drive, nodes=n, n_quad=n + extra)
+    return cache[n]
+
+
+def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, *, phi_start: float = 0.0,
+                    phi_mean: float = 0.0, estimate_error: bool = True, continuation_steps: int = 4) -> OrbitResult:
+    """Periodic orbit of a nonlinear swimmer with continuation and an a-posteriori error estimate.
+
+    Parameters
+    ----------
+    model : NonlinearExternalSwimmer or NonlinearInternalSwimmer
+    gait : Gait
+    intervals, degree : int
+        Radau collocation intervals (default ``model.default_intervals``) and degree.
+    phi_start, phi_mean : float
+        Anchors as in :func:`swimoc.solvers.periodic_orbit`.
+    estimate_error : bool
+        Also solve at the coarser resolution (N - 2 modes, ``2K/3`` intervals)
+        and record ``convergence['error_estimate']`` =
+        ``max(|dQ - dQ_c|, |dphi - dphi_c|) / max(|dQ|, |dphi|, 1e-14)`` (relative,
+        of the coarse solution, so conservative for the returned one), and the
+        absolute ``dQ``/``dphi`` differences.  When the OrbitResult type has an
+        ``error_estimate`` field it is set too.
+    continuation_steps : int
+        Amplitude-continuation stages used if Newton fails from the straight tail.
+
+    Raises
+    ------
+    SolverError
+        If Newton fails even with continuation.
+    """
+    kw = {"phi_start": phi_start, "phi_mean": phi_mean}
+    t0 = time.perf_counter()
+    fine = _continued(model, gait, intervals, degree, kw, continuation_steps)
+    if not estimate_error:
+        return fine
+    K = fine.discretisation["intervals"]
+    coarse_model = coarse_companion(model)
+    Kc = max(4, int(round(2 * K / 3)))
+    try:
+        coarse = mapped_collocation_orbit(coarse_model, gait, Kc, degree, guess=fine, **kw)
+    except SolverError:
+        coarse = _continued(coarse_model, gait, Kc, degree, kw, continuation_steps)
+    dq_err = float(np.max(np.abs(fine.dQ - coarse.dQ)))
+    dphi_err = abs(fine.dphi - coarse.dphi)
+    scale = max(float(np.max(np.abs(fine.dQ))), abs(fine.dphi), 1e-14)
+    rel = max(dq_err, dphi_err) / scale
+    conv = {**fine.convergence, "error_estimate": rel, "dQ_error": dq_err, "dphi_error": dphi_err,
+            "error_reference": {"nodes": coarse_model.nodes, "intervals": Kc}}
+    changes = {"convergence": conv, "wall_s": time.perf_counter() - t0}
+    if "error_estimate" in {f.name for f in dataclasses.fields(OrbitResult)}:
+        changes["error_estimate"] = rel
+    return dataclasses.replace(fine, **changes)
