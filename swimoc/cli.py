@@ -62,6 +62,9 @@ def _add_simulate(sub) -> None:
                    help="tail modes (default: the swimmer's, 10 external, 8 internal; --nodes is the old name)")
     p.add_argument("--method", choices=("auto", "spectral", "collocation"), default="auto",
                    help="periodic-orbit solver (auto: spectral for external, collocation for internal)")
+    p.add_argument("--model", choices=("linear", "nonlinear"), default="linear",
+                   help="tail model: 'linear' (the paper's small-deflection model, default) or 'nonlinear' "
+                        "(geometrically exact inextensible tail, swimoc.physics.nonlinear)")
     p.add_argument("--n-time", type=int, default=None, help="time samples per period (spectral)")
     p.add_argument("--intervals", type=int, default=None, help="collocation intervals per period")
     p.add_argument("--degree", type=int, default=3, help="Radau collocation degree (default 3)")
@@ -98,13 +101,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None = None, method: str = "auto",
                      n_time: int | None = None, intervals: int | None = None, degree: int = 3,
-                     phi_mean: float = 0.0, cycles: int = 0, *, nodes: int | None = None) -> dict:
+                     phi_mean: float = 0.0, cycles: int = 0, *, nodes: int | None = None,
+                     model: str = "linear") -> dict:
     """Periodic orbit + first-order prediction as the JSON-ready dict printed by ``swimoc simulate``.
 
     Keys: ``swimmer, drive, gait, params, modes (and its old name nodes), method,
     discretisation, dQ, dphi, dQ_first_order, dphi_first_order, torque_max,
     residual, wall_s`` and, with ``cycles > 0``, ``path`` (cycle-start points)
-    and ``circle``.  ``nodes=`` is the deprecated name of ``modes=``.
+    and ``circle``.  ``nodes=`` is the deprecated name of ``modes=``.  ``model``
+    names a registered model of the swimmer ('linear', 'nonlinear'); the JSON
+    then has ``model`` and, for the nonlinear model, ``error_estimate``
+    (relative, from a second, coarser resolution).
     """
     if nodes is not None:
         import warnings
@@ -125,8 +132,19 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
         kw["intervals"] = intervals
     if fam.angle == "phi":  # the actuated angle is the orientation: its cycle mean anchors a torque drive
         kw["phi_mean"] = phi_mean
-    model = fam.make_model(params, drive, modes)
-    orbit = periodic_orbit(model, gait, method=method, degree=degree, **kw)
+    model_name = model
+    try:
+        model = fam.make_model(params, drive, modes, model=model_name)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    if model_name == "nonlinear":  # collocation only; continuation + error estimate (issue #12)
+        from swimoc.physics.nonlinear.orbit import nonlinear_orbit
+
+        if method == "spectral" or n_time is not None:
+            raise CLIError("method spectral / --n-time need the linear model (the nonlinear tail has no linear core)")
+        orbit = nonlinear_orbit(model, gait, degree=degree, **kw)
+    else:
+        orbit = periodic_orbit(model, gait, method=method, degree=degree, **kw)
     if drive == "torque" and fam.angle != "phi":
         angle_mean = float(np.mean(orbit.sample(fam.angle)[:-1]))  # free at leading order: take the orbit's
     else:
@@ -150,7 +168,10 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
         "torque_max": float(orbit.torque_max),
         "residual": float(orbit.residual),
         "wall_s": float(orbit.wall_s),
+        "model": model_name,
     }
+    if "error_estimate" in orbit.convergence and "error_estimate" not in out:
+        out["error_estimate"] = float(orbit.convergence["error_estimate"])
     if cycles:
         out["path"] = orbit.path(cycles).tolist()
         circ = orbit.circle()
@@ -173,7 +194,7 @@ def _run_simulate(args) -> int:
         raise CLIError(f"cycles must be >= 0, got {args.cycles}")
     out = simulate_summary(args.swimmer, params, args.drive, gait, modes=args.modes, method=args.method,
                            n_time=args.n_time, intervals=args.intervals, degree=args.degree,
-                           phi_mean=args.phi_mean, cycles=args.cycles)
+                           phi_mean=args.phi_mean, cycles=args.cycles, model=args.model)
     if args.json:
         print(json.dumps(out))
     else:

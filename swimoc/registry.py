@@ -406,3 +406,8 @@ def all_objectives() -> tuple[str, ...]:
         out += [o for o in swimmers[name].objectives if o not in out]
     return tuple(out)
 
+
+
+# ---------------------------------------------------------------------- geometrically nonlinear tails (issue #12)
+register_model("external", "nonlinear", "swimoc.physics.nonlinear.external:NonlinearExternalSwimmer")
+register_model("internal", "nonlinear", "swimoc.physics.nonlinear.internal:NonlinearInternalSwimmer")

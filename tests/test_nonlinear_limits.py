@@ -26,7 +26,7 @@ ASYM = "expr:sin(2*pi*t)+0.5*sin(4*pi*t+1)"
 def _pair(eps, gait, K=16):
     p = Params.paper(0.15, eps)
     lin_model = ExternalSwimmer(p)
-    nl = mapped_collocation_orbit(NonlinearExternalSwimmer(p, nodes=6), gait, intervals=K)
+    nl = mapped_collocation_orbit(NonlinearExternalSwimmer(p, modes=6), gait, intervals=K)
     lin = periodic_orbit(lin_model, gait)
     return nl, lin, lin_model
 

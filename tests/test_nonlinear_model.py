@@ -45,7 +45,7 @@ def test_bad_mode_count_is_rejected(bad):
 # -------------------------------------------------------- rigid-body drag
 def test_rigid_straight_tail_drag_is_resistive_force_theory():
     """Straight tail: tangential drag gamma, normal drag 1, rotation about the joint 1/3 (per eps)."""
-    m = NonlinearExternalSwimmer(P, "torque", nodes=3)
+    m = NonlinearExternalSwimmer(P, "torque", modes=3)
     dae = m.dae
     f = dae.functions()["alg"]
     x = np.zeros(dae.nx)
@@ -68,7 +68,7 @@ def test_dae_contract_and_names():
                                          (NonlinearExternalSwimmer, "torque", ("phi",), ("phidot",)),
                                          (NonlinearInternalSwimmer, "angle", ("phi",), ("phidot",)),
                                          (NonlinearInternalSwimmer, "torque", ("alpha", "phi"), ("phidot", "alphadot"))]:
-        m = cls(P, drive, nodes=3)
+        m = cls(P, drive, modes=3)
         dae = m.dae
         assert dae.x_names == ("c0", "c1", "c2") + extra_x + ("Qx", "Qy")
         assert dae.z_names == ("ux", "uy") + extra_z + ("cdot0", "cdot1", "cdot2")
@@ -78,7 +78,7 @@ def test_dae_contract_and_names():
 
 # ---------------------------------------------------------------- solvers
 def test_mapped_orbit_equals_the_generic_collocation_orbit_and_time_stepping():
-    m = NonlinearExternalSwimmer(P, nodes=4, n_quad=8)
+    m = NonlinearExternalSwimmer(P, modes=4, n_quad=8)
     gait = Sinusoid(1.0)
     a = mapped_collocation_orbit(m, gait, intervals=8)
     b = periodic_orbit(m, gait, intervals=8)  # swimoc.solvers, unchanged
@@ -93,19 +93,19 @@ def test_internal_torque_drive_reproduces_angle_drive():
     from swimoc.gaits.spline import PeriodicSpline
 
     pa = Params.paper(0.2, 0.7)
-    ang = nonlinear_orbit(NonlinearInternalSwimmer(pa, "angle", nodes=5), Sinusoid(0.6, offset=0.3), intervals=16,
+    ang = nonlinear_orbit(NonlinearInternalSwimmer(pa, "angle", modes=5), Sinusoid(0.6, offset=0.3), intervals=16,
                           estimate_error=False)
     tau = PeriodicSpline(ang.t[:-1], ang.torque[:-1])
-    tor = nonlinear_orbit(NonlinearInternalSwimmer(pa, "torque", nodes=5), tau, intervals=16, estimate_error=False)
+    tor = nonlinear_orbit(NonlinearInternalSwimmer(pa, "torque", modes=5), tau, intervals=16, estimate_error=False)
     assert np.max(np.abs(tor.sample("alpha") - ang.sample("alpha"))) < 2e-3
     assert tor.dphi == pytest.approx(ang.dphi, rel=2e-2)
 
 
 def test_error_estimate_bounds_the_error():
-    m = NonlinearExternalSwimmer(Params.paper(0.15, 10.0), nodes=6)
+    m = NonlinearExternalSwimmer(Params.paper(0.15, 10.0), modes=6)
     gait = Sinusoid(1.0)
     o = nonlinear_orbit(m, gait, intervals=16)
-    ref = mapped_collocation_orbit(NonlinearExternalSwimmer(Params.paper(0.15, 10.0), nodes=10), gait, intervals=32)
+    ref = mapped_collocation_orbit(NonlinearExternalSwimmer(Params.paper(0.15, 10.0), modes=10), gait, intervals=32)
     err = np.max(np.abs(o.dQ - ref.dQ)) / np.max(np.abs(ref.dQ))
     assert err <= o.convergence["error_estimate"] < 1e-3
 
@@ -125,7 +125,26 @@ def test_small_deflection_dynamics_equals_the_linear_model(swimmer, drive, gait,
     lin_cls, nl_cls = (ExternalSwimmer, NonlinearExternalSwimmer) if swimmer == "external" else \
         (InternalSwimmer, NonlinearInternalSwimmer)
     lin = periodic_orbit(lin_cls(pa, drive, 6), gait, method="collocation", intervals=16)
-    nl = mapped_collocation_orbit(nl_cls(pa, drive, nodes=5), gait, intervals=16)
+    nl = mapped_collocation_orbit(nl_cls(pa, drive, modes=5), gait, intervals=16)
     for name in ("tip", "uy", angle):
         a, b = np.asarray(nl.sample(name)), np.asarray(lin.sample(name))
         assert np.max(np.abs(a - b)) < 1e-5 * np.max(np.abs(b)), name
+
+
+# ------------------------------------------------------------ registry, CLI
+def test_registered_for_both_swimmers_and_cli_reports_an_error_estimate(capsys):
+    import json
+
+    from swimoc import registry
+    from swimoc.cli import main
+
+    for name, cls in (("external", NonlinearExternalSwimmer), ("internal", NonlinearInternalSwimmer)):
+        assert "nonlinear" in registry.model_names(name)
+        assert isinstance(registry.make_model(name, P, "torque", 4, model="nonlinear"), cls)
+    assert main(["simulate", "external", "--model", "nonlinear", "--rho", "0.15", "--eps", "10", "--modes", "6",
+                 "--intervals", "16", "--gait", "sine:amplitude=1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["model"] == "nonlinear" and 0 < out["error_estimate"] < 1e-4
+    ref = mapped_collocation_orbit(NonlinearExternalSwimmer(Params.paper(0.15, 10.0), modes=10), Sinusoid(1.0),
+                                   intervals=32).dQ
+    assert abs(out["dQ"][0] - ref[0]) <= out["error_estimate"] * abs(ref[0])

@@ -55,7 +55,7 @@ def energy_balance(orbit, model, n_s: int = 48) -> dict[str, float]:
     if t[-1] < 1.0 - 1e-14:
         raise ValueError("energy_balance needs the closed uniform grid of a collocation orbit")
     sl = slice(0, t.size - 1)
-    c = tr.x[: model.nodes, sl]
+    c = tr.x[: model.modes, sl]
     alpha = np.asarray(tr["alpha"], dtype=float)[sl] if model.kind == "internal" else np.zeros(t.size - 1)
     phidot = np.asarray(tr["phidot"], dtype=float)[sl]
     phi = np.asarray(tr["phi"], dtype=float)[sl]

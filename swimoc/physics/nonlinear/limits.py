@@ -57,7 +57,7 @@ def longitudinal_defect(orbit, model) -> tuple[np.ndarray, float]:
     if getattr(model, "kind", None) != "external" or getattr(model, "model_name", "linear") != "linear":
         raise ValueError("longitudinal_defect: model must be the linear external swimmer")
     tr = orbit.trajectory
-    N, p = model.nodes, model.params
+    N, p = model.modes, model.params
     ode = model.dae.functions()["ode"]
     c = tr.x[:N]
     cdot = np.array(ode.map(tr.t.size)(tr.x, tr.z, tr.u), dtype=float)[:N]

@@ -41,6 +41,8 @@ never differentiated from the series; the free-end conditions are natural.
 
 from __future__ import annotations
 
+import warnings
+
 import casadi as ca
 
 from swimoc.params import Params
@@ -83,8 +85,10 @@ class NonlinearSwimmer(SwimmerModel):
         Non-dimensional numbers (eps, rho, gamma, eta, eta_rot).
     drive : {'angle', 'torque'}
         Prescribed angle (phi or alpha) or prescribed torque tau~ (torque / eps).
-    nodes : int
-        Number N of tangent-angle modes (``modes`` is accepted as a synonym).
+    modes : int, optional
+        Number N of tangent-angle modes (default :data:`DEFAULT_MODES`).
+    nodes : int, optional
+        Deprecated name of ``modes``.
     n_quad : int, optional
         Arc-length quadrature points (default N + 8).
     """
@@ -94,23 +98,20 @@ class NonlinearSwimmer(SwimmerModel):
     default_intervals = 32
     angle = "phi"
 
-    def __init__(self, params: Params, drive: str = "angle", nodes: int | None = None, *,
-                 modes: int | None = None, n_quad: int | None = None) -> None:
+    def __init__(self, params: Params, drive: str = "angle", modes: int | None = None, *,
+                 nodes: int | None = None, n_quad: int | None = None) -> None:
         if not isinstance(params, Params):
             raise TypeError(f"params must be a swimoc.Params, got {type(params).__name__}")
-        if nodes is not None and modes is not None and nodes != modes:
-            raise ValueError(f"give modes or nodes (a deprecated alias), not both: {modes!r} != {nodes!r}")
-        n = modes if modes is not None else nodes
+        if nodes is not None:
+            warnings.warn("nodes= is deprecated, use modes= (number of tail modes)", DeprecationWarning, stacklevel=2)
+            if modes is not None and modes != nodes:
+                raise ValueError(f"modes={modes!r} and its deprecated alias nodes={nodes!r} disagree")
+            modes = nodes
         self.params = params
         self.drive = check_drive(drive)
-        self.basis: AngleBasis = angle_basis(DEFAULT_MODES if n is None else n, n_quad)
-        self.nodes = self.basis.n_modes
+        self.basis: AngleBasis = angle_basis(DEFAULT_MODES if modes is None else modes, n_quad)
+        self.modes = self.basis.n_modes
         self.dae: SwimmerDAE = self._build()
-
-    @property
-    def modes(self) -> int:
-        """Number of tangent-angle modes (same as ``nodes``)."""
-        return self.nodes
 
     # ---------------------------------------------------------------- assembly
     def _assemble(self, internal: bool) -> SwimmerDAE:
@@ -174,10 +175,10 @@ class NonlinearSwimmer(SwimmerModel):
 
     def describe(self) -> dict:
         """JSON-ready description of the model and its discretisation."""
-        return {"swimmer": self.kind, "model": self.model_name, "drive": self.drive, "nodes": self.nodes,
-                "modes": self.nodes, "n_quad": self.basis.n_quad,
+        return {"swimmer": self.kind, "model": self.model_name, "drive": self.drive, "modes": self.modes,
+                "nodes": self.modes, "n_quad": self.basis.n_quad,
                 "discretisation": "tangent-angle Ritz-Galerkin (integrated Legendre modes), Gauss quadrature in s",
                 "params": self.params.to_dict()}
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.params!r}, drive={self.drive!r}, modes={self.nodes})"
+        return f"{type(self).__name__}({self.params!r}, drive={self.drive!r}, modes={self.modes})"

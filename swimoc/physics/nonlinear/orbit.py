@@ -210,7 +210,7 @@ def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: 
     result = OrbitResult(
         dQ=dQ, dphi=dphi, trajectory=traj, torque=torque,
         torque_max=float(max(np.max(np.abs(torque)), np.max(np.abs(stage_out["torque"])))),
-        method="collocation", discretisation={"nodes": model.nodes, "n_quad": model.basis.n_quad, "intervals": K,
+        method="collocation", discretisation={"modes": model.modes, "nodes": model.modes, "n_quad": model.basis.n_quad, "intervals": K,
                                               "degree": d, "scheme": "radau"},
         residual=res, convergence={"newton_iterations": int(stats.get("iter_count", -1))},
         model=model.describe(), basis=model.basis, wall_s=time.perf_counter() - t_start,
@@ -240,13 +240,13 @@ def _continued(model, gait, intervals, degree, kw, steps: int) -> OrbitResult:
                       status=error.status, stats=error.stats)
 
 
-def coarse_companion(model, nodes: int | None = None):
+def coarse_companion(model, modes: int | None = None):
     """The same swimmer with fewer modes (``max(2, N - 2)`` by default), cached on ``model``."""
-    n = max(2, model.nodes - 2) if nodes is None else int(nodes)
+    n = max(2, model.modes - 2) if modes is None else int(modes)
     cache = model.__dict__.setdefault("_companions", {})
     if n not in cache:
-        extra = model.basis.n_quad - model.nodes
-        cache[n] = type(model)(model.params, model.drive, nodes=n, n_quad=n + extra)
+        extra = model.basis.n_quad - model.modes
+        cache[n] = type(model)(model.params, model.drive, modes=n, n_quad=n + extra)
     return cache[n]
 
 
@@ -294,7 +294,7 @@ def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, 
     scale = max(float(np.max(np.abs(fine.dQ))), abs(fine.dphi), 1e-14)
     rel = max(dq_err, dphi_err) / scale
     conv = {**fine.convergence, "error_estimate": rel, "dQ_error": dq_err, "dphi_error": dphi_err,
-            "error_reference": {"nodes": coarse_model.nodes, "intervals": Kc}}
+            "error_reference": {"modes": coarse_model.modes, "intervals": Kc}}
     changes = {"convergence": conv, "wall_s": time.perf_counter() - t0}
     if "error_estimate" in {f.name for f in dataclasses.fields(OrbitResult)}:
         changes["error_estimate"] = rel
