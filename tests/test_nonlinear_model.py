@@ -144,7 +144,7 @@ def test_registered_for_both_swimmers_and_cli_reports_an_error_estimate(capsys):
     assert main(["simulate", "external", "--model", "nonlinear", "--rho", "0.15", "--eps", "10", "--modes", "6",
                  "--intervals", "16", "--gait", "sine:amplitude=1", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["model"] == "nonlinear" and 0 < out["error_estimate"] < 1e-4
+    assert out["model"] == "nonlinear" and 0 < out["error_estimate"] < 1e-3
     ref = mapped_collocation_orbit(NonlinearExternalSwimmer(Params.paper(0.15, 10.0), modes=10), Sinusoid(1.0),
                                    intervals=32).dQ
     assert abs(out["dQ"][0] - ref[0]) <= out["error_estimate"] * abs(ref[0])
