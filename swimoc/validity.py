@@ -20,7 +20,11 @@ Indicators (:class:`Indicators`)
     internal swimmer: ``max |alpha|`` (the tail touches the cargo at pi/2);
 ``penetration``
     internal swimmer: how deep (tail lengths) the deflected tail passes inside
-    the cargo sphere, 0 if it stays outside.
+    the cargo sphere, 0 if it stays outside (linear model);
+``model``
+    'linear' (the paper's) or another registered model: the deflection and
+    eps thresholds below quantify the *linear* model's error and are not
+    applied to other models (e.g. the nonlinear tail), the rest is.
 
 Thresholds (conservative, from the nonlinear-tail comparison quoted in issue
 #10 for ``phi = sin 2 pi t``; replace :func:`estimate` when the real validity
@@ -78,6 +82,7 @@ class Indicators:
     max_angle: float | None = None
     penetration: float | None = None
     swimmer: str | None = None
+    model: str | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
@@ -99,7 +104,8 @@ def linear_model_estimate(ind: Indicators) -> list[str]:
     """
     T = THRESHOLDS
     out = []
-    d = ind.max_deflection
+    linear = ind.model in (None, "linear")  # the deflection and eps thresholds measure the *linear* model's error
+    d = ind.max_deflection if linear else None
     if d is not None and d > T["deflection_severe"]:
         out.append(f"tail deflection reaches {d:.3g} tail lengths (> {T['deflection_severe']:g}): far beyond the "
                    "linear model's small-deflection assumption; against a nonlinear tail dQ is off by tens of %, "
@@ -107,7 +113,9 @@ def linear_model_estimate(ind: Indicators) -> list[str]:
     elif d is not None and d > T["deflection_warn"]:
         out.append(f"tail deflection reaches {d:.3g} tail lengths (> {T['deflection_warn']:g}): the linear model's "
                    "dQ may be off by ~10 % (about 2 % at 0.2)")
-    if ind.eps > T["eps_sign"]:
+    if not linear:
+        pass
+    elif ind.eps > T["eps_sign"]:
         out.append(f"eps = {ind.eps:g} > {T['eps_sign']:g}: the linear model's dQ is off by ~40 % at eps = 10 and "
                    "has the wrong sign from eps ~ 20 (phi = sin 2 pi t against a nonlinear tail)")
     elif ind.eps > T["eps_strong"]:
@@ -168,17 +176,18 @@ def indicators(orbit, n_x: int = 41) -> Indicators:
     """
     params = orbit.model["params"]
     swimmer = orbit.model.get("swimmer")
+    model = orbit.model.get("model", "linear")
     x = np.linspace(0.0, 1.0, n_x)
     defl = angle = pen = None
     if getattr(orbit, "basis", None) is not None:
         y = np.asarray(orbit.tail_shape(x), dtype=float)
         defl = float(np.max(np.abs(y))) if y.size else 0.0
-        if swimmer == "internal":
+        if swimmer == "internal" and model == "linear":  # the linear model's geometry R = b + x e + y e_perp
             pen = _penetration(orbit, x[1:], y[1:])
     if swimmer == "internal":
         angle = float(np.max(np.abs(orbit.sample("alpha"))))
     return Indicators(eps=float(params["eps"]), rho=float(params["rho"]), max_deflection=defl, max_angle=angle,
-                      penetration=pen, swimmer=swimmer)
+                      penetration=pen, swimmer=swimmer, model=model)
 
 
 def orbit_warnings(orbit) -> list[str]:
