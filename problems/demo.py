@@ -16,7 +16,8 @@ For two gaits of the same amplitude -- the sinusoid ``phi = sin(2 pi t)`` and
 the velocity-modulated ``phi = sin(2 pi t + m cos 2 pi t)`` (slow for
 ``phi > 0``, fast for ``phi < 0``) -- it computes the periodic orbit of the
 Legendre-Galerkin tail model (spectral harmonic balance, no transient) and the
-first-order prediction, then writes into ``--out`` (default ``results/demo``):
+first-order prediction, then writes into ``--out`` (default ``results/demo``,
+which git ignores: running the demo leaves the work tree clean):
 
 * ``demo.npz`` / ``demo.json``  the two orbits as arrays (+ metadata);
 * ``summary.json``              dQ numerical and first order, dphi, torque_max,
@@ -90,7 +91,7 @@ def compute(opts: DemoOptions) -> dict:
     t_all = time.perf_counter()
     p = Params.paper(rho=opts.rho, eps=opts.eps)
     t0 = time.perf_counter()
-    model = ExternalSwimmer(p, drive="angle", nodes=opts.nodes)
+    model = ExternalSwimmer(p, drive="angle", modes=opts.nodes)
     timings = {"model_build_s": time.perf_counter() - t0}
     y = np.linspace(-3.5, 3.5, 701)
     arrays = {"params": np.array([p.eps, p.rho, p.gamma, p.eta, p.eta_rot]), "map_y": y,

@@ -25,7 +25,7 @@ def test_large_amplitude_is_refined_to_the_converged_value(angle_model):
     fine = periodic_orbit(angle_model, gait, n_time=8192)
     assert auto.success and auto.discretisation["n_time"] > 256
     assert np.linalg.norm(auto.dQ - fine.dQ) < 1e-6 * np.linalg.norm(fine.dQ)
-    assert auto.error_estimate["relative"] <= 1e-6
+    assert auto.error_estimate <= 1e-6
     coarse = periodic_orbit(angle_model, gait, n_time=256)  # a fixed resolution is checked, not trusted
     assert coarse.status == "not_converged" and not coarse.success
     assert "n_time=256" in coarse.message and "needs n_time >=" in coarse.message
@@ -55,7 +55,7 @@ def test_spectral_estimate_bounds_the_actual_error_for_a_c2_gait(angle_model):
         o = periodic_orbit(angle_model, gait, rtol=rtol)
         assert o.success
         assert np.linalg.norm(o.dQ - ref) <= rtol * np.linalg.norm(ref)
-        assert np.linalg.norm(o.dQ - ref) <= o.error_estimate["dQ"] + 1e-12 * np.linalg.norm(ref)
+        assert np.linalg.norm(o.dQ - ref) <= o.error_detail["dQ"] + 1e-12 * np.linalg.norm(ref)
 
 
 def test_batched_orbits_equal_single_orbits(angle_model):
@@ -94,7 +94,7 @@ def test_collocation_auto_meets_its_tolerance():
     gait = Sinusoid(1.0, offset=-0.4)
     ref = collocation_orbit(model, gait, intervals=128)
     o = periodic_orbit(model, gait)
-    assert o.success and o.error_estimate["relative"] <= 1e-6
+    assert o.success and o.error_estimate <= 1e-6
     scale = max(np.linalg.norm(ref.dQ), abs(ref.dphi))
     assert max(np.linalg.norm(o.dQ - ref.dQ), abs(o.dphi - ref.dphi)) <= 1e-6 * scale
     loose = periodic_orbit(model, gait, intervals=4)
@@ -120,6 +120,6 @@ def test_time_stepping_carries_an_estimate(angle_model):
     sim = simulate(angle_model, gait, periods=2, steps_per_period=40)
     fine = simulate(angle_model, gait, periods=2, steps_per_period=320)
     err = np.linalg.norm(sim.dQ_per_cycle[-1] - fine.dQ_per_cycle[-1])
-    assert err <= sim.error_estimate["dQ"] and sim.error_estimate["dQ"] < 100 * err
+    assert err <= sim.error_detail["dQ"] and sim.error_detail["dQ"] < 100 * err
     coarse = simulate(angle_model, gait, periods=2, steps_per_period=4)
     assert coarse.status == "not_converged" and "needs steps_per_period >=" in coarse.message

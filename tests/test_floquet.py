@@ -77,4 +77,4 @@ def test_angle_drive_orbits_are_stable_and_json_reports_multipliers(capsys):
     assert rc == 0 and out["stable"] is True and out["status"] == "success"
     mult = np.array(out["floquet_multipliers"])
     assert mult.shape[1] == 2 and np.max(np.hypot(mult[:, 0], mult[:, 1])) < 1
-    assert out["error_estimate"]["relative"] <= out["error_estimate"]["tol"]
+    assert out["error_estimate"] <= out["error_detail"]["tol"]

@@ -104,11 +104,9 @@ def _model(defn: SweepDefinition, point: Mapping[str, Any]):
     key = (defn.swimmer, defn.drive, point["rho"], point["eps"], point["rf_over_L"], defn.resolution.nodes)
 
     def build():
-        from swimoc.physics.external import ExternalSwimmer
-        from swimoc.physics.internal import InternalSwimmer
+        from swimoc.registry import make_model
 
-        cls = ExternalSwimmer if defn.swimmer == "external" else InternalSwimmer
-        return cls(make_params(point), drive=defn.drive, nodes=defn.resolution.nodes)
+        return make_model(defn.swimmer, make_params(point), defn.drive, defn.resolution.nodes)
 
     return _cached(_MODELS, key, build)
 
@@ -197,9 +195,9 @@ def _orbit(defn: SweepDefinition, point: Mapping[str, Any], gait, guess=None):
 def _check_internal_range(defn: SweepDefinition, gait) -> None:
     if defn.swimmer == "internal" and defn.drive == "angle":
         amax = float(np.max(np.abs(gait(np.linspace(0.0, 1.0, 2049)))))
-        if amax >= 0.5 * math.pi:
-            raise _PointFailure("invalid_input", f"|alpha| reaches {amax:.4g} >= pi/2 (internal swimmer needs "
-                                                 "|offset| + amplitude < pi/2)")
+        if not amax <= 0.5 * math.pi + 1e-12:
+            raise _PointFailure("invalid_input", f"|alpha| reaches {amax:.4g} > pi/2 (internal swimmer needs "
+                                                 "|offset| + amplitude <= pi/2)")
 
 
 # ------------------------------------------------------------------------- the chunk

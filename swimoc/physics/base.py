@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import warnings
+
 import casadi as ca
 import numpy as np
 
 from swimoc.params import Params
 from swimoc.physics.dae import SwimmerDAE
 from swimoc.physics.tail import TailBasis, tail_basis
+from swimoc.registry import DRIVES, swimmer
 
 __all__ = ["SwimmerModel", "DRIVES", "DEFAULT_MODES", "PARAM_NAMES", "unit_vectors", "check_drive"]
 
@@ -26,9 +29,9 @@ class _SymbolicParams:
         for i, name in enumerate(PARAM_NAMES):
             setattr(self, name, self.p[i])
 
-DRIVES = ("angle", "torque")
-#: Default number of tail modes (see tests/test_convergence_external.py and results/convergence).
-DEFAULT_MODES = 10
+#: Default number of tail modes of the external swimmer (the registry's ``default_modes``; see
+#: tests/test_external.py::test_default_resolution_within_1e3_of_converged and results/convergence).
+DEFAULT_MODES = swimmer("external").default_modes
 
 
 def unit_vectors(angle: ca.SX) -> tuple[ca.SX, ca.SX]:
@@ -52,8 +55,11 @@ class SwimmerModel:
         Non-dimensional numbers (eps, rho, gamma, eta, eta_rot).
     drive : {'angle', 'torque'}
         Prescribed angle (phi or alpha) or prescribed torque tau~.
-    nodes : int
-        Number of tail modes N of the Legendre-Galerkin discretisation.
+    modes : int, optional
+        Number of tail modes N of the Legendre-Galerkin discretisation
+        (default: the swimmer family's ``default_modes`` in :mod:`swimoc.registry`).
+    nodes : int, optional
+        Deprecated name of ``modes``.
     """
 
     kind = "swimmer"
@@ -62,14 +68,27 @@ class SwimmerModel:
     #: name of the actuated angle ('phi' or 'alpha')
     angle = "phi"
 
-    def __init__(self, params: Params, drive: str = "angle", nodes: int = DEFAULT_MODES) -> None:
+    def __init__(self, params: Params, drive: str = "angle", modes: int | None = None, *,
+                 nodes: int | None = None) -> None:
         if not isinstance(params, Params):
             raise TypeError(f"params must be a swimoc.Params, got {type(params).__name__}")
+        if nodes is not None:
+            warnings.warn("nodes= is deprecated, use modes= (number of tail modes)", DeprecationWarning, stacklevel=2)
+            if modes is not None and modes != nodes:
+                raise ValueError(f"modes={modes!r} and its deprecated alias nodes={nodes!r} disagree")
+            modes = nodes
+        if modes is None:
+            modes = swimmer(self.kind).default_modes
         self.params = params
         self.drive = check_drive(drive)
-        self.basis: TailBasis = tail_basis(nodes)
-        self.nodes = self.basis.n_modes
+        self.basis: TailBasis = tail_basis(modes)
+        self.modes = self.basis.n_modes
         self.dae: SwimmerDAE = self._build()
+
+    @property
+    def nodes(self) -> int:
+        """Number of tail modes (old name of :attr:`modes`)."""
+        return self.modes
 
     def _build(self) -> SwimmerDAE:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -86,10 +105,10 @@ class SwimmerModel:
         numbers are passed as :meth:`param_values`.  None when the model's
         equations cannot take symbolic parameters.
         """
-        key = (type(self), self.drive, self.nodes)
+        key = (type(self), self.drive, self.modes)
         if key not in _PARAMETRIC:
             shell = object.__new__(type(self))
-            shell.__dict__.update({k: v for k, v in self.__dict__.items() if k in ("drive", "basis", "nodes")})
+            shell.__dict__.update({k: v for k, v in self.__dict__.items() if k in ("drive", "basis", "modes")})
             shell.params = _SymbolicParams()
             shell._symbolic_params = True
             try:
@@ -142,11 +161,11 @@ class SwimmerModel:
         """JSON-ready description of the model and its discretisation."""
         cache = self.__dict__.setdefault("_describe", {})
         if "d" not in cache:
-            cache["d"] = {"swimmer": self.kind, "drive": self.drive, "nodes": self.nodes,
+            cache["d"] = {"swimmer": self.kind, "drive": self.drive, "modes": self.modes, "nodes": self.modes,
                           "discretisation": "Legendre-Galerkin (clamped-free modes)", "params": self.params.to_dict()}
         d = dict(cache["d"])
         d["params"] = dict(d["params"])
         return d
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.params!r}, drive={self.drive!r}, nodes={self.nodes})"
+        return f"{type(self).__name__}({self.params!r}, drive={self.drive!r}, modes={self.modes})"

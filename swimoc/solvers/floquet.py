@@ -143,7 +143,7 @@ def floquet_collocation(model, scheme: CollocationScheme, xs: np.ndarray, Xst: n
     nx, nz = dae.nx, dae.nz
     par = model.parametric_dae()
     if par is not None:
-        cache, pre = _SHARED, (type(model), model.drive, model.nodes)
+        cache, pre = _SHARED, (type(model), model.drive, model.modes)
         pdae, psym = par
     else:
         cache, pre = model.__dict__.setdefault("_floquet_cache", {}), ()

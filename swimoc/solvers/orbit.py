@@ -64,6 +64,10 @@ def periodic_orbit(model, gait, method: str = "auto", *, n_time: int | str = "au
                                    phi_start=phi_start, phi_mean=phi_mean, guess=guess, rtol=rtol,
                                    max_intervals=max_intervals)
     model.check_orbit(result)
+    if isinstance(getattr(result, "warnings", None), list):
+        from swimoc.validity import attach_warnings
+
+        attach_warnings(result)  # model-validity warnings (eps, rho, tail deflection), never errors
     return result
 
 

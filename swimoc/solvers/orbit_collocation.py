@@ -100,7 +100,7 @@ def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anc
     dae = model.dae
     par = model.parametric_dae()
     if par is not None:  # one build for every parameter value
-        cache, key = _SHARED, (type(model), model.drive, model.nodes, K, d, phi_anchor, tol, max_iter)
+        cache, key = _SHARED, (type(model), model.drive, model.modes, K, d, phi_anchor, tol, max_iter)
         pdae, psym = par
     else:
         cache, key = model.__dict__.setdefault("_colloc_cache", {}), (K, d, tol, max_iter)
@@ -267,12 +267,14 @@ def collocation_orbit(model, gait, intervals: int | str = "auto", degree: int = 
     return OrbitResult(
         dQ=lv["dQ"], dphi=lv["dphi"], trajectory=traj, torque=torque,
         torque_max=float(max(np.max(np.abs(torque)), np.max(np.abs(out_st["torque"])))),
-        method="collocation", discretisation={"nodes": model.nodes, "intervals": K, "degree": d, "scheme": "radau"},
+        method="collocation",
+        discretisation={"modes": model.modes, "nodes": model.modes, "intervals": K, "degree": d, "scheme": "radau"},
         residual=lv["res"], convergence={"newton_iterations": int(sum(v["iters"] for v in levels)),
                                          "newton_iterations_per_level": [v["iters"] for v in levels]},
         model=model.describe(), basis=model.basis, wall_s=time.perf_counter() - t_start,
         status=status, message=message,
-        error_estimate={"dQ": e_dq, "dphi": e_dphi, "relative": rel, "tol": rtol, "order": order,
+        error_estimate=float(rel),
+        error_detail={"dQ": e_dq, "dphi": e_dphi, "relative": rel, "tol": rtol, "order": order,
                         "method": "Richardson: intervals K against K/2 (and coarser levels)",
                         "history": [{"intervals": v["K"], "dQ": [float(q) for q in v["dQ"]], "dphi": float(v["dphi"])}
                                     for v in levels]},
@@ -353,6 +355,6 @@ def _quasi_static_guess(model, gait, scheme: CollocationScheme, K: int, anchor: 
     Xst[ia] = np.interp(t_st, t, a)
     U = model.inputs(gait, t_st)
     C, Zst = (np.array(v, dtype=float) for v in qs.map(t_st.size)(Xst, U))
-    Xst[: model.nodes] = C
-    xs[: model.nodes] = np.array(qs.map(K)(xs, model.inputs(gait, tk))[0], dtype=float)
+    Xst[: model.modes] = C
+    xs[: model.modes] = np.array(qs.map(K)(xs, model.inputs(gait, tk))[0], dtype=float)
     return np.concatenate([xs.T.ravel(), Xst.T.ravel(), Zst.T.ravel()])

@@ -116,11 +116,12 @@ class OrbitResult:
     status : {'success', 'not_converged'}
         scipy's convention: ``success`` is ``status == 'success'``; ``message``
         says why not (the resolution reached and the one needed).
-    error_estimate : dict
-        Embedded estimate of the discretisation error in time: ``dQ`` and
-        ``dphi`` (absolute), ``relative`` (against ``max(|dQ|, |dphi|)``), ``tol``
-        (the relative tolerance it was held to), ``method`` (how it was
-        estimated) and, for adaptive runs, ``history`` (resolution, dQ, dphi).
+    error_estimate : float or None
+        Embedded estimate of the relative discretisation error of dQ and dphi
+        (against ``max(|dQ|, |dphi|)``); ``error_detail`` holds ``dQ`` and
+        ``dphi`` (absolute estimates), ``tol`` (the relative tolerance it was
+        held to), ``method`` (how it was estimated) and ``history`` (the
+        resolutions tried, with their dQ and dphi).
     floquet_multipliers : (n,) complex array
         Floquet multipliers of the periodic states under the drive used
         (eigenvalues of the one-period monodromy of the linearised dynamics);
@@ -145,7 +146,8 @@ class OrbitResult:
     wall_s: float = 0.0
     status: str = "success"
     message: str = "converged"
-    error_estimate: Mapping[str, Any] = field(default_factory=dict)
+    error_estimate: float | None = None
+    error_detail: Mapping[str, Any] = field(default_factory=dict)
     floquet_multipliers: np.ndarray | None = field(repr=False, default=None)
     neutral: Mapping[str, complex] = field(default_factory=dict)
     stable: bool | None = None
@@ -255,7 +257,8 @@ class OrbitResult:
             "success": bool(self.success),
             "status": self.status,
             "message": self.message,
-            "error_estimate": _jsonable(self.error_estimate),
+            "error_estimate": None if self.error_estimate is None else float(self.error_estimate),
+            "error_detail": _jsonable(self.error_detail),
             "stable": None if self.stable is None else bool(self.stable),
             "floquet_multipliers": None if self.floquet_multipliers is None else
             [[float(np.real(m)), float(np.imag(m))] for m in self.floquet_multipliers],

@@ -270,7 +270,8 @@ def spectral_orbit(model, gait, n_time: int | str = "auto", phi_mean: float = 0.
     fl = floquet_linear_core(model)
     return OrbitResult(
         **result, status=status, message=message,
-        error_estimate={"dQ": float(r["e_dq"]), "dphi": float(r["e_dphi"]), "relative": rel, "tol": rtol,
+        error_estimate=float(rel),
+        error_detail={"dQ": float(r["e_dq"]), "dphi": float(r["e_dphi"]), "relative": rel, "tol": rtol,
                         "method": "spectral decay (upper half of the resolved band) + drive tail",
                         "history": [{"n_time": h[0], "dQ": h[1], "dphi": h[2], "relative": h[3]} for h in history]},
         floquet_multipliers=fl[0], neutral=fl[1], stable=fl[2],
@@ -291,7 +292,7 @@ def _result(model, r: dict, M: int, phi_mean: float, t0: float) -> dict:
     dae = model.dae
     t = np.arange(M) / M
     x = np.zeros((dae.nx, M))
-    N = model.nodes
+    N = model.modes
     x[:N] = r.get("x_core", r.get("c"))
     if "phi" in dae.x_names:
         x[dae.x_names.index("phi")] = r["phi"]
@@ -305,7 +306,8 @@ def _result(model, r: dict, M: int, phi_mean: float, t0: float) -> dict:
     torque = outputs["torque"]
     return dict(
         dQ=np.asarray(r["dQ"], dtype=float), dphi=float(r["dphi"]), trajectory=traj, torque=torque,
-        torque_max=float(_peaks(torque)), method="spectral", discretisation={"nodes": model.nodes, "n_time": M},
+        torque_max=float(_peaks(torque)), method="spectral",
+        discretisation={"modes": model.modes, "nodes": model.modes, "n_time": M},
         residual=float(r["res"]), convergence={"spectral_tail": float(r["tail"])}, model=model.describe(),
         basis=model.basis, wall_s=time.perf_counter() - t0,
     )

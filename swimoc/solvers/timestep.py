@@ -51,7 +51,8 @@ class Simulation:
     wall_s: float
     status: str = "success"
     message: str = "converged"
-    error_estimate: Mapping[str, Any] = field(default_factory=dict)
+    error_estimate: float | None = None
+    error_detail: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -131,9 +132,9 @@ def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEP
     x0 = np.zeros(dae.nx)
     if c0 is not None:
         c0 = np.asarray(c0, dtype=float).ravel()
-        if c0.size != model.nodes or not np.all(np.isfinite(c0)):
-            raise ValueError(f"c0 must be {model.nodes} finite modal amplitudes")
-        x0[: model.nodes] = c0
+        if c0.size != model.modes or not np.all(np.isfinite(c0)):
+            raise ValueError(f"c0 must be {model.modes} finite modal amplitudes")
+        x0[: model.modes] = c0
     if "phi" in dae.x_names:
         x0[dae.x_names.index("phi")] = phi0
     x1, z1, tk, h = _run(model, gait, scheme, periods, steps_per_period, x0)
@@ -170,6 +171,7 @@ def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEP
         qpeak = float(np.max(np.linalg.norm(outputs["Qdot"], axis=0)))
         ok, rel = verdict(e_dq, e_dphi, dQn[-1], dphin[-1], ROUNDOFF * qpeak, rtol)
         est.update({"dQ": e_dq, "dphi": e_dphi, "relative": rel})
+        rel_out = rel
         if not ok:
             need = needed_by_order(steps_per_period, rel, rtol, degree)
             status = "not_converged"
@@ -177,13 +179,15 @@ def simulate(model, gait, periods: int = 5, steps_per_period: int = DEFAULT_STEP
                                             f"Richardson estimate, order {degree} assumed")
     else:
         est.update({"dQ": float("inf"), "dphi": float("inf"), "relative": float("inf")})
+        rel_out = float("inf")
         status, message = "not_converged", "not converged: steps_per_period=1 leaves no coarser run to estimate the error"
     return Simulation(
         trajectory=traj, dQ_per_cycle=dQn, dQ_cycle_frame=dQ_frame, dphi_per_cycle=dphin,
-        discretisation={"nodes": model.nodes, "steps_per_period": steps_per_period, "degree": degree,
+        discretisation={"modes": model.modes, "nodes": model.modes, "steps_per_period": steps_per_period,
+                        "degree": degree,
                         "scheme": "radau"},
         model=model.describe(), wall_s=time.perf_counter() - t_start,
-        status=status, message=message, error_estimate=est,
+        status=status, message=message, error_estimate=rel_out, error_detail=est,
     )
 
 
