@@ -36,7 +36,7 @@ amplitude = {{ start = 0.5, stop = 7.5, num = {num} }}
 
 [resolution]
 nodes = 6
-n_time = 64
+n_time = 128  # every point within the 1e-6 error estimate (amplitudes up to 7.5)
 
 [run]
 chunk_points = 2
@@ -92,7 +92,7 @@ def test_definition_canonical_roundtrip_and_hash(tmp_path):
     (("eps = [0.2, 0.4, 0.8]", "eps = [0.2, 0.2]"), "[axes].eps: values must be distinct"),
     (("eps = [0.2, 0.4, 0.8]", "tau_max = [1.0, 2.0]"), "'[axes].tau_max' (OCP axes need evaluator 'optimal')"),
     (("eps = [0.2, 0.4, 0.8]", "modulation = [0.1]"), "not a parameter of gait family 'sinusoid'"),
-    (("n_time = 64", "n_time = 63"), "[resolution].n_time: must be even"),
+    (("n_time = 128", "n_time = 63"), "[resolution].n_time: must be even"),
     (("swimmer = \"external\"", "swimmer = \"fish\""), "[atlas].swimmer: must be one of external, internal"),
     (("[run]", "[ocp]\ntau_max = 1.0\n[run]"), "[ocp]: is only used by evaluator 'optimal'"),
     (("rho = 0.15", ""), "[physics].rho: is required"),
@@ -259,7 +259,7 @@ offset = [-1.2, 0.0]
 amplitude = [0.2, 1.0]
 [resolution]
 nodes = 4
-intervals = 16
+intervals = 64
 """
     defn = load_definition(_write(tmp_path, text))
     run_sweep(defn, tmp_path / "int.nc", RunOptions(workers=0, progress=False))

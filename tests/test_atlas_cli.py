@@ -28,7 +28,7 @@ amplitude = { start = 1.0, stop = 5.0, num = 5 }
 
 [resolution]
 nodes = 6
-n_time = 64
+n_time = 128  # every point within the 1e-6 error estimate
 
 [run]
 chunk_points = 5
