@@ -218,3 +218,22 @@ class OrbitResult:
             "wall_s": float(self.wall_s),
             "success": bool(self.success),
         }
+
+    # -- PyData (swimoc.xarray_io, swimoc.dimensional) --
+    def to_xarray(self, swimmer=None, n_s: int = 41):
+        """As an ``xarray.Dataset`` (coords t, s; CF units; physical with ``swimmer``): :mod:`swimoc.xarray_io`."""
+        from swimoc.xarray_io import orbit_to_xarray
+
+        return orbit_to_xarray(self, swimmer, n_s)
+
+    def dimensional(self, swimmer) -> dict:
+        """The ``dimensional`` block for a physical ``swimmer``: :func:`swimoc.dimensional.dimensional_block`."""
+        from swimoc.dimensional import dimensional_block
+
+        return dimensional_block(swimmer, self)
+
+    def _repr_html_(self) -> str:
+        """Short HTML summary (what a notebook shows)."""
+        from swimoc.xarray_io import result_html
+
+        return result_html(self)
