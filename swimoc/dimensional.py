@@ -5,20 +5,20 @@ Given a :class:`swimoc.units.DimensionalSwimmer` and a non-dimensional result
 or the dict of ``swimoc simulate --json``), :func:`dimensional_block` returns
 ``{name: {"value": ..., "unit": ...}}`` with
 
-=========================  ==========  =========================================
-``displacement_per_cycle``  um          ``dQ L`` (2 components, the result's frame)
-``distance_per_cycle``      um          ``|dQ| L``
-``speed``                   um/s        ``|dQ| L f`` (net, cycle to cycle)
-``velocity``                um/s        ``dQ L f``
-``rotation_per_cycle``      rad         ``dphi``
-``rotation_rate``           rad/s       ``dphi f``
-``peak_torque``             pN*um       ``max|tau~| xi_perp f L^3`` (= eps B/L max|tau~|)
-``mean_power``              fW          ``<tau~ x rate> xi_perp f^2 L^3``
-``machin``, ``sperm``       1           ``eps``, ``(2 pi eps)^(1/4)``
-``rotational_diffusion``    rad^2/s     cargo, ``kT / (8 pi mu a^3)`` (with a temperature)
-``translational_diffusion`` um^2/s      cargo, ``kT / (6 pi mu a)`` (with a temperature)
-``reynolds``                1           ``rho_f f L^2 / mu`` (with a fluid density)
-=========================  ==========  =========================================
+===========================  ==========  =====================================================
+``displacement_per_cycle``   um          ``dQ L`` (2 components, the result's frame)
+``distance_per_cycle``       um          ``|dQ| L``
+``speed``                    um/s        ``|dQ| L f`` (net, cycle to cycle)
+``velocity``                 um/s        ``dQ L f``
+``rotation_per_cycle``       rad         ``dphi``
+``rotation_rate``            rad/s       ``dphi f``
+``peak_torque``              pN*um       ``max|tau~| xi_perp f L^3`` (= ``eps B/L max|tau~|``)
+``mean_power``               fW          ``<tau~ x rate> xi_perp f^2 L^3``
+``machin``, ``sperm``        1           ``eps``, ``(2 pi eps)^(1/4)``
+``rotational_diffusion``     rad^2/s     cargo, ``kT / (8 pi mu a^3)`` (with a temperature)
+``translational_diffusion``  um^2/s      cargo, ``kT / (6 pi mu a)`` (with a temperature)
+``reynolds``                 1           ``rho_f f L^2 / mu`` (with a fluid density)
+===========================  ==========  =====================================================
 
 ``rate`` is the actuated angle's rate (``phidot`` for the external swimmer,
 ``alphadot`` for the internal one), so ``mean_power`` is the mean actuation

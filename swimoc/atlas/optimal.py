@@ -14,11 +14,13 @@ chunk = one line).  ``[ocp].warm_start``:
                 onto this point's NLP) is solved as the extra start ``'warm'``
                 beside the starts of ``[ocp].start``; the best optimum wins, so
                 the line follows a branch of optima where it stays best;
+
 ``"start"``     the start *name* that won for the neighbour is tried alone
                 first (one NLP instead of the multi-start), ``[ocp].start`` only
                 if it fails: fast, but it can settle in a poorer local optimum
                 (external thrust at eps = 0.1, tau_max = 5: gain 1.10 where the
                 multi-start finds about 2.1);
+
 ``"none"``      every point from ``[ocp].start``.
 """
 

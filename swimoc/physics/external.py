@@ -1,6 +1,6 @@
 """The externally actuated swimmer (paper, Section 3): tail clamped to the cargo.
 
-Model, in the frame of the tail's reference axis ``e_phi`` (theta = phi):
+Model, in the frame of the tail's reference axis ``e_phi`` (theta = phi)::
 
 (ext1)   eps (u^y + phidot x + y_t) = -y_xxxx,  y(0)=y_x(0)=0, y_xx(1)=y_xxx(1)=0
 (ext2)   -(eta+gamma) u^x + gamma phidot int y - (gamma-1) int (u^y + x phidot) y_x = 0
@@ -24,7 +24,7 @@ so (ext3) and (mbal) become, after dividing by eps,
 
 and in (ext2) ``int y = m.c``, ``int (u^y + x phidot) y_x = u^y y(1) + phidot (y(1) - m.c)``.
 
-Two drives:
+Two drives::
 
 ``angle``   phi(t) prescribed: inputs u = (phi, phidot); the torque is an output.
 ``torque``  tau~(t) prescribed (tau_ext = eps tau~): input u = (tau~,), phi a state,

@@ -1,7 +1,7 @@
 """The internally actuated swimmer (paper, Section 4): tail hinged to the cargo.
 
 The joint angle alpha between cargo axis e_phi and tail axis e_theta,
-theta = phi + alpha, is driven by an internal torque.  Model (tail frame):
+theta = phi + alpha, is driven by an internal torque.  Model (tail frame)::
 
 (int1)  eps(u^y + x thetadot + y_t + (gamma-1) u^x y_x) = -y_xxxx + eps (gamma u^x (x-1) y_x)_x
 (int2)  -(eta+gamma) u^x + eta rho phidot sin(alpha) + gamma thetadot int y
