@@ -26,10 +26,12 @@ Indicators (:class:`Indicators`)
     eps thresholds below quantify the *linear* model's error and are not
     applied to other models (e.g. the nonlinear tail), the rest is.
 
-Thresholds (conservative, from the nonlinear-tail comparison quoted in issue
-#10 for ``phi = sin 2 pi t``; replace :func:`estimate` when the real validity
-map exists)
----------------------------------------------------------------------------
+Thresholds
+----------
+Conservative, from the nonlinear-tail comparison quoted in issue #10 for
+``phi = sin 2 pi t``; replace :func:`estimate` when the real validity map
+exists.
+
 * the linear dQ is off by about 2 % at ``eps = 0.4`` (tip deflection 0.2 L),
   10-20 % for ``eps`` in 1..5, ~40 % at ``eps = 10`` and has the wrong sign
   from ``eps = 20``; at amplitude 4, ``eps = 0.4`` the tip deflects 0.8 L and
