@@ -143,14 +143,21 @@ def _add_simulate(sub) -> None:
     p.set_defaults(func=_run_simulate)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``swimoc`` argument parser with all subcommands."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``swimoc`` argument parser with all subcommands (or, with ``only='simulate'``, that one).
+
+    ``main`` builds the simulate-only parser when the command line starts with
+    ``simulate``: the optimize and atlas layers (SciPy's optimizers, xarray,
+    matplotlib) are then not imported, which keeps ``swimoc simulate`` fast.
+    """
     parser = ArgumentParser(prog="swimoc", description="Optimal control of elastic flagellar microswimmers.")
     from swimoc import __version__
 
     parser.add_argument("--version", action="version", version=f"swimoc {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     _add_simulate(sub)
+    if only == "simulate":
+        return parser
     try:
         from swimoc.ocp.cli import add_optimize_parser
     except ImportError:  # pragma: no cover - optional layer missing
@@ -403,7 +410,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     stderr line ``swimoc: error: <message>``), 130 interrupted.
     """
     try:
-        args = build_parser().parse_args(argv)
+        words = list(sys.argv[1:] if argv is None else argv)
+        args = build_parser("simulate" if words[:1] == ["simulate"] else None).parse_args(words)
         return int(args.func(args) or 0)
     except SystemExit as exc:  # --help / --version (argparse exits 0); keep other codes
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)

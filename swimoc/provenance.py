@@ -109,13 +109,15 @@ def package_commit() -> dict[str, Any]:
 
 
 def _versions() -> dict[str, str]:
-    import importlib
+    # installed distributions' versions, read from their metadata: importing xarray or matplotlib
+    # just to ask would cost a simulate call most of its start-up time
+    from importlib.metadata import PackageNotFoundError, version
 
     out = {}
     for mod in ("numpy", "scipy", "casadi", "matplotlib", "xarray", "netCDF4"):
         try:
-            out[mod] = str(importlib.import_module(mod).__version__)
-        except Exception:  # noqa: BLE001 - an optional library missing or broken
+            out[mod] = str(version(mod))
+        except (PackageNotFoundError, ValueError):  # an optional library missing
             out[mod] = UNKNOWN
     return out
 

@@ -123,3 +123,40 @@ def test_time_stepping_carries_an_estimate(angle_model):
     assert err <= sim.error_detail["dQ"] and sim.error_detail["dQ"] < 100 * err
     coarse = simulate(angle_model, gait, periods=2, steps_per_period=4)
     assert coarse.status == "not_converged" and "needs steps_per_period >=" in coarse.message
+
+
+def test_batched_atlas_chunk_equals_point_by_point(monkeypatch):
+    import tomllib
+
+    from swimoc.atlas import fast
+    from swimoc.atlas.definition import parse_definition
+    from swimoc.atlas.evaluate import evaluate_chunk
+
+    defn = parse_definition(tomllib.loads("""
+[atlas]
+name = "b"
+swimmer = "external"
+drive = "angle"
+evaluators = ["first_order", "orbit"]
+[physics]
+rho = 0.15
+[gait]
+family = "sinusoid"
+offset = 0.2
+[resolution]
+nodes = 6
+n_time = 64
+[axes]
+eps = [0.3, 1.0]
+amplitude = [0.5, 2.0, 9.0]
+"""))
+    task = {"definition": defn.to_dict(), "chunk": 0, "indices": list(range(6))}
+    batched = evaluate_chunk(task)
+    monkeypatch.setattr(fast, "external_sinusoid_orbit_chunk", lambda *a: None)
+    single = evaluate_chunk(task)
+    assert batched["status"] == single["status"]
+    assert "not converged" in batched["message"][2] and "not converged" in single["message"][2]  # A = 9 at 64
+    for k, v in single["values"].items():
+        if k != "wall_s":
+            assert np.allclose(np.array(batched["values"][k], dtype=float), np.array(v, dtype=float), rtol=1e-12,
+                               atol=1e-15, equal_nan=True), k

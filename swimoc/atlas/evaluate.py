@@ -262,6 +262,11 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
     guess = None
     warm = None  # previous optimal result along the line
     fast = _fast_first_order(defn, indices)
+    batched = None
+    if fast is None:  # external sinusoid orbits: one numpy batch per model (swimoc.atlas.fast)
+        from swimoc.atlas.fast import external_sinusoid_orbit_chunk
+
+        batched = external_sinusoid_orbit_chunk(defn, _point_arrays(defn, indices), lambda pt: _model(defn, pt))
     if fast is not None:
         wall = (time.perf_counter() - t_chunk) / max(len(indices), 1)
         values.update(fast)
@@ -269,6 +274,15 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
         status["first_order"] = [STATUS_CODES["ok"]] * len(indices)
         messages = [""] * len(indices)
         indices_loop: list[int] = []
+    elif batched is not None:
+        wall = (time.perf_counter() - t_chunk) / max(len(indices), 1)
+        values.update(batched["values"])
+        values["wall_s"] = [wall] * len(indices)
+        for ev, sts in batched["status"].items():
+            status[ev] = [STATUS_CODES[s] for s in sts]
+        messages = list(batched["message"])
+        log.extend(f"  point {i}: {m}" for i, m in zip(indices, messages) if m)
+        indices_loop = []
     else:
         indices_loop = indices
     for idx in indices_loop:

@@ -111,3 +111,75 @@ def internal_sinusoid_dphi_fo(table: WTable, eps: ArrayLike, amplitude: ArrayLik
         acc += wi * table(o + a * si)
     out = eps * (2.0 * math.pi * a) ** 2 / math.pi * acc
     return np.where(np.abs(o) + np.abs(a) <= 0.5 * math.pi + 1e-12, out, np.nan)  # closed: touching tail
+
+
+def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
+    """Orbits (and first order) of a chunk of external-swimmer sinusoid points, batched per model.
+
+    For definitions with swimmer 'external', drive 'angle', gait family
+    'sinusoid' and evaluators among {'first_order', 'orbit'}: the points are
+    grouped by their parameters and each group goes through
+    :func:`swimoc.solvers.periodic_orbits` (one numpy batch, the same numbers
+    as one :func:`~swimoc.solvers.periodic_orbit` per point).  Returns None
+    for other definitions.
+
+    Parameters
+    ----------
+    defn : SweepDefinition
+    arrays : dict
+        Per-point parameter arrays of the chunk (``rho``, ``eps``, ``rf_over_L``,
+        ``amplitude``, ``offset``, ``phase``).
+    model_of : callable
+        ``model_of(point) -> ExternalSwimmer`` (the evaluator's model cache).
+
+    Returns
+    -------
+    dict
+        ``values`` (name -> list of float), ``status`` (evaluator -> list of
+        status names) and ``message`` (list of str).
+    """
+    if not (defn.swimmer == "external" and defn.drive == "angle" and defn.gait.family == "sinusoid"
+            and set(defn.evaluators) <= {"first_order", "orbit"} and "orbit" in defn.evaluators
+            and getattr(defn, "model", "linear") in ("linear", None)):
+        return None
+    from swimoc.gaits import Sinusoid
+    from swimoc.solvers import periodic_orbits
+
+    n = arrays["amplitude"].size
+    vals = {k: np.full(n, np.nan) for k in ("dQ_x", "dQ_y", "dphi", "torque_max", "residual")}
+    orbit_status = ["ok"] * n
+    msgs = [""] * n
+    keys = list(zip(arrays["rho"].tolist(), arrays["eps"].tolist(), arrays["rf_over_L"].tolist()))
+    groups: dict = {}
+    for i, k in enumerate(keys):
+        groups.setdefault(k, []).append(i)
+    phase = arrays.get("phase", np.zeros(n))
+    offset = arrays.get("offset", np.zeros(n))
+    for (rho, eps, rf), idx in groups.items():
+        model = model_of({"rho": rho, "eps": eps, "rf_over_L": rf})
+        gaits = [Sinusoid(float(arrays["amplitude"][i]), float(offset[i]), float(phase[i])) for i in idx]
+        b = periodic_orbits(model, gaits, n_time=defn.resolution.n_time)
+        sel = np.asarray(idx)
+        vals["dQ_x"][sel], vals["dQ_y"][sel] = b.dQ[:, 0], b.dQ[:, 1]
+        vals["dphi"][sel], vals["torque_max"][sel], vals["residual"][sel] = b.dphi, b.torque_max, b.residual
+        for j, i in enumerate(idx):
+            if b.status[j] != "success":
+                orbit_status[i] = "not_converged"
+                msgs[i] = (f"orbit: not converged: error estimate {b.error_estimate[j]:.3g} relative (tolerance "
+                           f"1e-06) at n_time={int(b.n_time[j])}; raise [resolution].n_time")
+                for k in vals:
+                    vals[k][i] = np.nan
+    out = {"values": {k: v.tolist() for k, v in vals.items()}, "status": {"orbit": orbit_status}, "message": msgs}
+    if "first_order" in defn.evaluators:
+        from swimoc.theory.external import C
+
+        from swimoc.atlas.evaluate import make_params
+
+        c = np.empty(n)
+        for rho, rf in set(zip(arrays["rho"].tolist(), arrays["rf_over_L"].tolist())):
+            s = (arrays["rho"] == rho) & (arrays["rf_over_L"] == rf)
+            c[s] = C(make_params({"rho": rho, "eps": 1.0, "rf_over_L": rf}))
+        dq = external_sinusoid_fo(1.0, arrays["eps"] * c, arrays["amplitude"], offset)
+        out["values"].update({"dQ_x_fo": dq[0].tolist(), "dQ_y_fo": dq[1].tolist(), "dphi_fo": [0.0] * n})
+        out["status"]["first_order"] = ["ok"] * n
+    return out

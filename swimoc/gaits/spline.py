@@ -8,7 +8,6 @@ import zipfile
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from swimoc.gaits.base import Gait, readonly_array
 
@@ -69,7 +68,7 @@ class PeriodicSpline(Gait):
     source_options: tuple[tuple[str, str], ...] = ()
     _knots: np.ndarray = field(init=False, repr=False)
     _knot_values: np.ndarray = field(init=False, repr=False)
-    _cubic: CubicSpline | None = field(init=False, repr=False)
+    _cubic: "CubicSpline | None" = field(init=False, repr=False)  # noqa: F821 (scipy imported on use)
 
     def __post_init__(self) -> None:
         degree = _check_degree(self.degree)
@@ -101,7 +100,12 @@ class PeriodicSpline(Gait):
 
         source = None if self.source is None else os.fspath(self.source)
         options = tuple((str(k), str(val)) for k, val in self.source_options)
-        cubic = CubicSpline(knots, knot_values, bc_type="periodic") if degree == 3 else None
+        if degree == 3:
+            from scipy.interpolate import CubicSpline  # on use: keeps `import swimoc` light
+
+            cubic = CubicSpline(knots, knot_values, bc_type="periodic")
+        else:
+            cubic = None
         for name, value in (
             ("degree", degree), ("t", t), ("values", v), ("source", source), ("source_options", options),
             ("_knots", knots), ("_knot_values", knot_values), ("_cubic", cubic),

@@ -126,44 +126,63 @@ class ExternalSwimmer(SwimmerModel):
         if "coef" not in cache:
             p, b = self.params, self.basis
             _, _, Cz, Dz = self.dae.core.reduced()
-            cache["coef"] = {"Cz": Cz, "Dz": Dz, "lam_eps": b.lam / p.eps, "m": np.asarray(b.m),
-                             "n": np.asarray(b.n), "end": np.asarray(b.end),
-                             "T0": p.eta_rot + p.eta * p.rho**2 + 1.0 / 3.0, "k_uy": 0.5 - p.eta * p.rho}
+            lam_eps, m, n, end = b.lam / p.eps, np.asarray(b.m), np.asarray(b.n), np.asarray(b.end)
+            # every output depends on the tail modes through these functionals:
+            # zc = Cz c + Dz u, m.c, c(1), and (lam/eps) n.c (the torque's n.c')
+            F = np.vstack([Cz, m, end, lam_eps * n])
+            cache["coef"] = {"Cz": Cz, "Dz": Dz, "F": F, "nzc": Cz.shape[0], "nm": float(n @ m),
+                             "nn": float(n @ n), "T0": p.eta_rot + p.eta * p.rho**2 + 1.0 / 3.0,
+                             "k_uy": 0.5 - p.eta * p.rho}
         return cache["coef"]
 
-    def numpy_algebraic(self, c: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """The algebraic unknowns ``z`` from the tail modes and the inputs, in numpy.
+    def numpy_functionals(self) -> np.ndarray:
+        """``F`` (nf, N): the linear functionals of the tail modes that :meth:`numpy_post` needs."""
+        return self._numpy_coefficients()["F"]
 
-        ``c`` has shape ``(..., N, M)`` and ``u`` ``(..., nu, M)`` (sample columns,
-        optional leading batch axes); returns ``(..., nz, M)`` in the order of
-        :attr:`SwimmerDAE.z_names`.  The same equations as the symbolic DAE
-        (``tests/test_external.py`` checks that the two agree to round-off).
+    def numpy_post(self, fc: np.ndarray, u: np.ndarray, phi: np.ndarray | None = None):
+        """Algebraic unknowns and outputs from ``fc = F c`` (:meth:`numpy_functionals`) and the inputs.
+
+        ``fc`` has shape ``(..., nf, M)``, ``u`` ``(..., nu, M)`` (optional leading
+        batch axes); ``phi`` (..., M) is needed for the torque drive (the angle
+        drive reads it from ``u``).  Returns ``(z, outputs)``: ``z`` (..., nz, M)
+        in the order of :attr:`SwimmerDAE.z_names`, outputs named as
+        :attr:`SwimmerDAE.outputs` (``Qdot`` (..., 2, M)).  The same equations as
+        the symbolic DAE (``tests/test_accuracy.py`` checks they agree to round-off).
         """
         k = self._numpy_coefficients()
         p = self.params
-        zc = k["Cz"] @ c + k["Dz"] @ u  # (uy,) or (uy, phidot)
+        nzc = k["nzc"]
+        zc = fc[..., :nzc, :] + k["Dz"] @ u  # (uy,) or (uy, phidot)
+        mc, tip, nlc = fc[..., nzc, :], fc[..., nzc + 1, :], fc[..., nzc + 2, :]
         uy = zc[..., 0, :]
-        phidot = u[..., 1, :] if self.drive == "angle" else zc[..., 1, :]
-        mc, tip = k["m"] @ c, k["end"] @ c
+        if self.drive == "angle":
+            phi, phidot = u[..., 0, :], u[..., 1, :]
+        else:
+            phidot = zc[..., 1, :]
         ux = (p.gamma * phidot * mc - (p.gamma - 1.0) * (uy * tip + phidot * (tip - mc))) / (p.eta + p.gamma)
-        return np.concatenate([ux[..., None, :], zc], axis=-2)
-
-    def numpy_outputs(self, c: np.ndarray, z: np.ndarray, u: np.ndarray, phi: np.ndarray) -> dict:
-        """The named outputs of :attr:`dae` in numpy (shapes as :meth:`numpy_algebraic`; ``phi`` (..., M)).
-
-        ``Qdot`` has shape ``(..., 2, M)``, the others ``(..., M)``.
-        """
-        k = self._numpy_coefficients()
-        p = self.params
-        ux, uy = z[..., 0, :], z[..., 1, :]
-        phidot = u[..., 1, :] if self.drive == "angle" else z[..., 2, :]
-        cdot = -k["lam_eps"][:, None] * c - k["m"][:, None] * uy[..., None, :] - k["n"][:, None] * phidot[..., None, :]
-        torque = k["T0"] * phidot + k["k_uy"] * uy + k["n"] @ cdot
+        z = np.concatenate([ux[..., None, :], zc], axis=-2)
+        # tau~ = T0 phidot + (1/2 - eta rho) uy + n.c',  c' = -(lam/eps) c - m uy - n phidot
+        torque = (k["T0"] - k["nn"]) * phidot + (k["k_uy"] - k["nm"]) * uy - nlc
         cs, sn = np.cos(phi), np.sin(phi)
         v = uy - p.rho * phidot
         qdot = np.stack([ux * cs - v * sn, ux * sn + v * cs], axis=-2)
-        return {"Qdot": qdot, "torque": torque, "phi": phi, "phidot": phidot, "ux": ux, "uy": uy,
-                "tip": k["end"] @ c}
+        return z, {"Qdot": qdot, "torque": torque, "phi": phi, "phidot": phidot, "ux": ux, "uy": uy, "tip": tip}
+
+    def numpy_angle_rate(self, fc: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """phidot from ``fc`` and ``u`` (linear: works on samples or on their Fourier coefficients)."""
+        if self.drive == "angle":
+            return u[..., 1, :]
+        k = self._numpy_coefficients()
+        return fc[..., 1, :] + k["Dz"][1] @ u
+
+    def numpy_algebraic(self, c: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The algebraic unknowns ``z`` (..., nz, M) from tail modes ``c`` (..., N, M) and inputs (numpy)."""
+        phi = None if self.drive == "angle" else np.zeros(u.shape[:-2] + u.shape[-1:])
+        return self.numpy_post(self.numpy_functionals() @ c, u, phi)[0]
+
+    def numpy_outputs(self, c: np.ndarray, z: np.ndarray, u: np.ndarray, phi: np.ndarray) -> dict:
+        """The named outputs of :attr:`dae` in numpy (``z`` is recomputed from ``c`` and ``u``)."""
+        return self.numpy_post(self.numpy_functionals() @ c, u, phi)[1]
 
     @staticmethod
     def _core(cdot, g_list, c, zc_list, u):

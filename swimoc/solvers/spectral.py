@@ -117,7 +117,10 @@ def _transfer(model, M: int) -> dict:
         lhs = (2j * np.pi * k)[:, None, None] * np.eye(nc)[None] - A[None]
         T = np.linalg.solve(lhs, np.broadcast_to(B.astype(complex), (k.size,) + B.shape))
         T[-1] = 0.0  # the Nyquist harmonic is not representable for a real signal
-        cache[key] = {"T": T, "t": np.arange(M) / M, "B": B}
+        entry = {"T": T, "t": np.arange(M) / M, "B": B}
+        if _fast(model):  # transfer matrices of the functionals the outputs need (F c)
+            entry["TF"] = np.ascontiguousarray(model.numpy_functionals()[None] @ T)
+        cache[key] = entry
         if len([kk for kk in cache if isinstance(kk, tuple) and kk[0] == "transfer"]) > 8:
             for kk in [kk for kk in cache if isinstance(kk, tuple) and kk[0] == "transfer" and kk != key][:1]:
                 del cache[kk]
@@ -125,7 +128,7 @@ def _transfer(model, M: int) -> dict:
 
 
 def _fast(model) -> bool:
-    return hasattr(model, "numpy_algebraic") and hasattr(model, "numpy_outputs")
+    return all(hasattr(model, k) for k in ("numpy_functionals", "numpy_post", "numpy_angle_rate"))
 
 
 def _peaks(f: np.ndarray, upsample: int = 8) -> np.ndarray:
@@ -144,49 +147,61 @@ def _tail(F: np.ndarray, M: int) -> np.ndarray:
     return 2.0 * np.max(np.abs(F[..., M // 4:]), axis=-1) / M
 
 
-def _core_batch(model, u: np.ndarray, M: int, phi_mean: float) -> dict:
-    """The spectral orbit of a batch of drives ``u (G, nu, M)`` in numpy (external swimmer)."""
+def _apply(T: np.ndarray, U: np.ndarray) -> np.ndarray:
+    """``T_k @ U_k`` per harmonic: T (K1, a, nu), U (G, nu, K1) -> (G, a, K1)."""
+    return (T @ U.transpose(2, 1, 0)).transpose(2, 1, 0)
+
+
+def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True) -> dict:
+    """The spectral orbit of a batch of drives ``u (G, nu, M)`` in numpy (external swimmer).
+
+    ``full``: also the tail modes ``c`` (G, N, M) and the cargo path ``Q`` (for
+    trajectories); without, only what the per-cycle results need.
+    """
     dae = model.dae
     tr = _transfer(model, M)
-    T, t = tr["T"], tr["t"]
+    t = tr["t"]
     U = np.fft.rfft(u, axis=-1)  # (G, nu, M/2+1)
-    Xc = np.einsum("kij,gjk->gik", T, U)
-    c = np.fft.irfft(Xc, n=M, axis=-1)
-    z = model.numpy_algebraic(c, u)
+    FX = _apply(tr["TF"], U)
+    fc = np.fft.irfft(FX, n=M, axis=-1)
     G = u.shape[0]
+    Pd = model.numpy_angle_rate(FX, U)  # spectrum of phidot
     torque_drive = "phi" in dae.x_names
     if torque_drive:
-        phidot = z[:, dae.z_names.index("phidot")]
-        Pd = np.fft.rfft(phidot, axis=-1)
         dphi = Pd[:, 0].real / M
         phi = phi_mean + dphi[:, None] * (t - t.mean()) + _periodic_primitive(Pd, M)
     else:
-        phidot = u[:, 1]
-        Pd = None
         dphi = np.zeros(G)
-        phi = u[:, 0]
-    out = model.numpy_outputs(c, z, u, phi)
+        phi = None
+    z, out = model.numpy_post(fc, u, phi)
+    phidot = out["phidot"]
     qdot = out["Qdot"]  # (G, 2, M)
     Fq = np.fft.rfft(qdot, axis=-1)
     dQ = Fq[..., 0].real / M
-    Q = _periodic_primitive(Fq, M)
-    Q = Q - Q[..., :1] + dQ[..., None] * t
+    r = {}
+    if full:
+        r["c"] = np.fft.irfft(_apply(tr["T"], U), n=M, axis=-1)
+        Q = _periodic_primitive(Fq, M)
+        r["Q"] = Q - Q[..., :1] + dQ[..., None] * t
+        r["phi"] = out["phi"]
     # embedded error estimate: spectral tails of Qdot and phidot, and the drive's own tail
     # (relative, transferred by the peak velocities)
     Umax = np.max(np.abs(U[..., :-1]), axis=-1)
-    drive_rel = np.max(np.where(Umax > 0, _tail(U[..., :-1], M) * M / 2.0 / np.where(Umax > 0, Umax, 1.0), 0.0),
-                       axis=-1)
-    qpeak = np.max(np.linalg.norm(qdot, axis=1), axis=-1)
-    e_dq = np.max(_tail(Fq, M), axis=-1) + drive_rel * qpeak
+    utail = np.max(np.abs(U[..., M // 4:-1]), axis=-1)
+    drive_rel = np.max(np.where(Umax > 0, utail / np.where(Umax > 0, Umax, 1.0), 0.0), axis=-1)
+    qpeak = np.max(np.hypot(qdot[:, 0], qdot[:, 1]), axis=-1)
+    qtail = np.max(_tail(Fq, M), axis=-1)
+    e_dq = qtail + drive_rel * qpeak
     ppeak = np.max(np.abs(phidot), axis=-1)
     e_dphi = (_tail(Pd, M) + drive_rel * ppeak) if torque_drive else np.zeros(G)
     # a posteriori residual of the core ODE: the dropped Nyquist harmonic of the forcing
-    BU = np.abs(np.einsum("ij,gj->gi", tr["B"], U[..., -1])) / M
-    fmax = np.max(np.abs(np.einsum("ij,gjm->gim", tr["B"], u)), axis=(1, 2))
+    BU = np.abs(U[..., -1] @ tr["B"].T) / M
+    fmax = np.max(np.abs(tr["B"] @ u), axis=(1, 2))
     res = np.max(BU, axis=-1) / np.where(fmax > 0, fmax, 1.0)
-    return {"c": c, "z": z, "u": u, "phi": phi, "Q": Q, "out": out, "dQ": dQ, "dphi": dphi, "e_dq": e_dq,
-            "e_dphi": e_dphi, "floor": ROUNDOFF * (qpeak + ppeak), "res": res, "ppeak": ppeak,
-            "tail": np.max(_tail(Fq, M), axis=-1) / np.maximum(np.max(np.abs(Fq), axis=(1, 2)) * 2.0 / M, 1e-300)}
+    r.update({"z": z, "u": u, "out": out, "dQ": dQ, "dphi": dphi, "e_dq": e_dq, "e_dphi": e_dphi,
+              "floor": ROUNDOFF * (qpeak + ppeak), "res": res, "ppeak": ppeak,
+              "tail": qtail / np.maximum(2.0 * np.max(np.abs(Fq), axis=(1, 2)) / M, 1e-300)})
+    return r
 
 
 def _periodic_primitive(F: np.ndarray, M: int) -> np.ndarray:
@@ -438,7 +453,7 @@ def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 
         for s in range(0, todo.size, int(batch)):
             idx = todo[s:s + int(batch)]
             u = np.stack([model.inputs(gaits[i], t) for i in idx])
-            r = _core_batch(model, u, M, phi_mean)
+            r = _core_batch(model, u, M, phi_mean, full=False)
             tq = _peaks(r["out"]["torque"])
             for j, i in enumerate(idx):
                 ok, rel = verdict(r["e_dq"][j], r["e_dphi"][j], r["dQ"][j], r["dphi"][j], r["floor"][j], rtol)

@@ -44,7 +44,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
 
 __all__ = [
     "winding_number",
@@ -109,8 +108,8 @@ class _SplineCurve:
     ``y(s)`` (sign changes of ``dy/ds``).
     """
 
-    sx: CubicSpline
-    sy: CubicSpline
+    sx: "CubicSpline"  # noqa: F821 (scipy.interpolate imported on use)
+    sy: "CubicSpline"  # noqa: F821
     n: int
     s_lo: NDArray[np.float64]
     s_hi: NDArray[np.float64]
@@ -122,6 +121,8 @@ class _SplineCurve:
     def build(cls, x: NDArray[np.float64], y: NDArray[np.float64]) -> "_SplineCurve":
         n = x.size
         s = np.arange(n + 1, dtype=float)
+        from scipy.interpolate import CubicSpline  # on use: keeps the CLI's start-up light
+
         sx = CubicSpline(s, np.append(x, x[0]), bc_type="periodic")
         sy = CubicSpline(s, np.append(y, y[0]), bc_type="periodic")
         dy = sy.derivative()
