@@ -427,7 +427,9 @@ class SweepDefinition:
         outer = [i for i, n in enumerate(names) if n not in gait_names]
         n_inner = int(np.prod([shape[i] for i in inner], dtype=np.int64)) if inner else 1
         rows = np.transpose(idx, outer + inner).reshape(-1, n_inner)
-        if not outer or n_inner == 1:  # one group (gait axes only, or physical axes only)
+        if not outer or n_inner == 1 or self.evaluators == ("first_order",):
+            # one group: gait axes only, physical axes only, or first order only (vectorised over
+            # the physical parameters too, no model per chunk)
             rows = rows.reshape(1, -1)
         out: list[tuple[int, ...]] = []
         for row in rows:
