@@ -101,7 +101,14 @@ def bench_atlas(quick: bool) -> list[tuple[str, float, str]]:
     ]
 
 
-GROUPS = {"external": bench_external, "internal": bench_internal, "ocp": bench_ocp, "atlas": bench_atlas}
+def bench_nonlinear(quick: bool) -> list[tuple[str, float, str]]:
+    from swimoc.physics.nonlinear.bench import orbit_figures
+
+    return orbit_figures(quick)
+
+
+GROUPS = {"external": bench_external, "internal": bench_internal, "ocp": bench_ocp, "atlas": bench_atlas,
+          "nonlinear": bench_nonlinear}
 
 
 def main(argv=None) -> int:
