@@ -77,7 +77,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from swimoc.registry import DRIVES as REGISTRY_DRIVES
-from swimoc.registry import all_objectives, swimmer_names
+from swimoc.registry import all_objectives, model_names, swimmer_names
 from swimoc.registry import swimmer as family_of
 
 __all__ = [
@@ -117,7 +117,9 @@ OCP_AXES = ("tau_max", "objective")
 FIGURE_KINDS = ("heatmap", "switch", "gain", "lines")
 
 _SECTIONS = ("atlas", "physics", "gait", "ocp", "resolution", "axes", "run", "plot")
-_ATLAS_KEYS = ("name", "description", "swimmer", "drive", "evaluators")
+_ATLAS_KEYS = ("name", "description", "swimmer", "drive", "evaluators", "model")
+#: String-valued parameters (fixed or axis): the tail model of the orbit evaluator (issue #12) and the objective.
+MODEL_AXES = ("model",)
 _OCP_KEYS = ("objective", "tau_max", "intervals", "degree", "warm_start_axis", "start", "warm_start")
 _RES_KEYS = ("nodes", "n_time", "intervals", "degree")
 _RUN_KEYS = ("chunk_points",)
@@ -174,6 +176,8 @@ def _check_param(key: str, name: str, value: Any) -> float | str:
     """Validate one value of parameter ``name`` (fixed value or axis entry)."""
     if name == "objective":
         return _str(key, value, all_objectives())
+    if name == "model":
+        return _str(key, value, tuple(dict.fromkeys(m for sw in swimmer_names() for m in model_names(sw))))
     v = _real(key, value)
     if name in ("rho", "eps", "rf_over_L", "tau_max") and v <= 0.0:
         _fail(key, f"must be > 0, got {value!r}")
@@ -193,7 +197,7 @@ def _expand_axis(name: str, spec: Any) -> tuple:
         for k in spec:
             if k not in allowed:
                 raise ValueError(f"atlas definition: unknown key '{key}.{k}' (allowed: {', '.join(allowed)})")
-        if name == "objective":
+        if name in ("objective",) + MODEL_AXES:
             _fail(key, "a string axis must be a list of strings")
         for req in ("start", "stop"):
             if req not in spec:
@@ -222,7 +226,7 @@ def _expand_axis(name: str, spec: Any) -> tuple:
             arr = np.round(arr, 12)  # 0.30000000000000004 -> 0.3 (exact grid values, easy to select)
         vals = [_check_param(key, name, float(v)) for v in arr]
     else:
-        if name == "objective":
+        if name in ("objective",) + MODEL_AXES:
             _fail(key, "must be a list of strings")
         _fail(key, "must be a list of values or a range table {start, stop, num|step[, spacing]}")
     if len(set(vals)) != len(vals):
@@ -350,6 +354,8 @@ class SweepDefinition:
     description: str = ""
     figures: tuple[FigureSpec, ...] = ()
     source: str = field(default="", compare=False, repr=False)
+    #: tail model of the orbit evaluator ('linear', the paper's, or 'nonlinear'); None when it is an axis
+    model: str | None = "linear"
 
     # ------------------------------------------------------------------ grid
     @property
@@ -382,6 +388,8 @@ class SweepDefinition:
             if v is not None:
                 out[k] = v
         out.update(dict(self.gait.fixed))
+        if self.model not in (None, "linear"):
+            out["model"] = self.model
         if "optimal" in self.evaluators:
             for k in OCP_AXES:
                 v = getattr(self.ocp, k)
@@ -447,6 +455,8 @@ class SweepDefinition:
         }
         if "optimal" in self.evaluators:
             d["ocp"] = {k: v for k, v in _asdict(self.ocp).items() if v is not None}
+        if self.model not in (None, "linear"):  # absent for the linear model: existing hashes unchanged
+            d["atlas"]["model"] = self.model
         if self.figures:
             d["plot"] = {"figures": [_fig_dict(f) for f in self.figures]}
         return d
@@ -557,7 +567,8 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
             _fail("[gait]", "is not used by evaluator 'optimal' alone (the gait is what is optimised); drop it")
         family = "none"
     gait_params = tuple(GAIT_FAMILIES[family])
-    allowed_axes = PHYSICAL + gait_params + (OCP_AXES if optimal else ())
+    allowed_axes = PHYSICAL + gait_params + (OCP_AXES if optimal else ()) + \
+        (MODEL_AXES if "orbit" in evaluators else ())
     axes = []
     for k, spec in axes_t.items():
         if k not in allowed_axes:
@@ -585,6 +596,14 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
         else:
             _fail(f"[physics].{k}", "is required (or make it an axis in [axes])")
     physics = Physics(**phys)
+    if "model" in atlas and "model" in axis_names:
+        _fail("[atlas].model", "is also an axis ([axes].model); give it in one place only")
+    model = None if "model" in axis_names else _check_param("[atlas].model", "model", atlas.get("model", "linear"))
+    if model not in (None, "linear") and "orbit" not in evaluators:
+        _fail("[atlas].model", "selects the tail model of evaluator 'orbit'; add it to [atlas].evaluators")
+    for m in ([model] if model else defn_models(axes)):
+        if m not in model_names(swimmer):
+            _fail("[atlas].model", f"{m!r} is not a model of the {swimmer} swimmer ({', '.join(model_names(swimmer))})")
 
     _unknown("gait", gait_t, ("family",) + gait_params)
     fixed = []
@@ -660,7 +679,12 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
     figures = _parse_figures(_table("[plot]", data.get("plot", {})), axis_names)
     return SweepDefinition(name=name, description=description, swimmer=swimmer, drive=drive, evaluators=evaluators,
                            physics=physics, gait=gait, ocp=ocp, resolution=resolution, axes=tuple(axes), run=run,
-                           figures=figures, source=source)
+                           figures=figures, source=source, model=model)
+
+
+def defn_models(axes) -> tuple[str, ...]:
+    """The values of a ``model`` axis among ``axes`` (empty if there is none)."""
+    return tuple(v for a in axes if a.name == "model" for v in a.values)
 
 
 def _parse_figures(plot_t: Mapping, axis_names: tuple[str, ...]) -> tuple[FigureSpec, ...]:

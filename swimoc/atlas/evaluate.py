@@ -66,6 +66,8 @@ def point_variables(defn: SweepDefinition) -> tuple[tuple[str, ...], tuple[str, 
     for ev in defn.evaluators:
         fl.extend(_FLOAT_VARS[ev])
         st.extend(_STR_VARS[ev])
+    if "orbit" in defn.evaluators and defn.model != "linear":  # nonlinear tail: two-resolution error estimate
+        fl.append("error_estimate")
     return tuple(fl) + ("wall_s",), tuple(st)
 
 
@@ -101,12 +103,13 @@ def make_gait(family: str, point: Mapping[str, Any]):
 
 
 def _model(defn: SweepDefinition, point: Mapping[str, Any]):
-    key = (defn.swimmer, defn.drive, point["rho"], point["eps"], point["rf_over_L"], defn.resolution.nodes)
+    name = point.get("model", "linear")
+    key = (defn.swimmer, defn.drive, point["rho"], point["eps"], point["rf_over_L"], defn.resolution.nodes, name)
 
     def build():
         from swimoc.registry import make_model
 
-        return make_model(defn.swimmer, make_params(point), defn.drive, defn.resolution.nodes)
+        return make_model(defn.swimmer, make_params(point), defn.drive, defn.resolution.nodes, model=name)
 
     return _cached(_MODELS, key, build)
 
@@ -183,9 +186,16 @@ def _orbit(defn: SweepDefinition, point: Mapping[str, Any], gait, guess=None):
 
     model = _model(defn, point)
     r = defn.resolution
-    res = periodic_orbit(model, gait, n_time=r.n_time, intervals=r.intervals, degree=r.degree, guess=guess)
+    if point.get("model", "linear") == "nonlinear":  # issue #12: collocation + continuation + error estimate
+        from swimoc.physics.nonlinear.orbit import nonlinear_orbit
+
+        res = nonlinear_orbit(model, gait, intervals=r.intervals, degree=r.degree, guess=guess)
+    else:
+        res = periodic_orbit(model, gait, n_time=r.n_time, intervals=r.intervals, degree=r.degree, guess=guess)
     out = {"dQ_x": float(res.dQ[0]), "dQ_y": float(res.dQ[1]), "dphi": float(res.dphi),
            "torque_max": float(res.torque_max), "residual": float(res.residual)}
+    if "error_estimate" in res.convergence:
+        out["error_estimate"] = float(res.convergence["error_estimate"])
     _finite(*out.values())
     if not res.success:
         raise _PointFailure("not_converged", res.message)
@@ -297,7 +307,7 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
                         elif ev == "orbit":
                             vals, res = _orbit(defn, point, gait, guess=guess)
                             row.update(vals)
-                            guess = res if defn.swimmer == "internal" else None
+                            guess = res if defn.swimmer == "internal" or point.get("model") == "nonlinear" else None
                         else:
                             from swimoc.atlas.optimal import solve_point
 

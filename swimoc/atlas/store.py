@@ -49,6 +49,7 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "opt_gait": ("optimal gait (swimoc gait spec)", ""),
     "opt_return_status": ("NLP solver return status of the optimal-control solve", ""),
     "opt_start": ("start (initial guess) that won; the next point on the line tries it first", ""),
+    "error_estimate": ("relative error estimate of the orbit (nonlinear tail: two resolutions)", "1"),
     "wall_s": ("wall time to evaluate the point", "s"),
     "message": ("solver / validation messages of the point (empty if none)", ""),
 }
@@ -167,6 +168,7 @@ def _coord_attrs(name: str) -> dict[str, str]:
         "modulation": ("velocity modulation strength m in sin(2 pi t + m cos 2 pi t)", "1"),
         "tau_max": ("torque bound on |tau~|", "B/L"),
         "objective": ("optimal-control objective", ""),
+        "model": ("tail model of the periodic orbit (linear: the paper's; nonlinear: geometrically exact)", ""),
     }
     ln, units = table.get(name, (name, ""))
     out = {"long_name": ln}

@@ -219,10 +219,11 @@ def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: 
     return result
 
 
-def _continued(model, gait, intervals, degree, kw, steps: int) -> OrbitResult:
-    """Newton from the straight tail, else continuation in the drive amplitude (``steps`` stages, doubled on failure)."""
+def _continued(model, gait, intervals, degree, kw, steps: int, guess=None) -> OrbitResult:
+    """Newton from ``guess`` (default the straight tail), else continuation in the drive amplitude
+    (``steps`` stages, doubled on failure)."""
     try:
-        return mapped_collocation_orbit(model, gait, intervals, degree, **kw)
+        return mapped_collocation_orbit(model, gait, intervals, degree, guess=guess, **kw)
     except SolverError as first:
         error = first
     for n in (steps, 2 * steps, 4 * steps):
@@ -251,7 +252,8 @@ def coarse_companion(model, modes: int | None = None):
 
 
 def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, *, phi_start: float = 0.0,
-                    phi_mean: float = 0.0, estimate_error: bool = True, continuation_steps: int = 4) -> OrbitResult:
+                    phi_mean: float = 0.0, estimate_error: bool = True, continuation_steps: int = 4,
+                    guess: OrbitResult | None = None) -> OrbitResult:
     """Periodic orbit of a nonlinear swimmer with continuation and an a-posteriori error estimate.
 
     Parameters
@@ -270,7 +272,10 @@ def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, 
         absolute ``dQ``/``dphi`` differences.  When the OrbitResult type has an
         ``error_estimate`` field it is set too.
     continuation_steps : int
-        Amplitude-continuation stages used if Newton fails from the straight tail.
+        Amplitude-continuation stages used if Newton fails from the start.
+    guess : OrbitResult, optional
+        Start of the first Newton solve (e.g. the orbit at a neighbouring eps);
+        variables are matched by name, missing ones start at zero.
 
     Raises
     ------
@@ -279,7 +284,7 @@ def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, 
     """
     kw = {"phi_start": phi_start, "phi_mean": phi_mean}
     t0 = time.perf_counter()
-    fine = _continued(model, gait, intervals, degree, kw, continuation_steps)
+    fine = _continued(model, gait, intervals, degree, kw, continuation_steps, guess)
     if not estimate_error:
         return fine
     K = fine.discretisation["intervals"]
