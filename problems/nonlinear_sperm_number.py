@@ -122,7 +122,7 @@ def plot(arrays: dict, meta: dict, path: Path) -> Path:
         if amp == 1.0:
             m = meta["maximum"]
             ax.plot([m["Sp"]], [m["thrust"]], "k*", ms=10, label=f"max: Sp={m['Sp']:.2f}")
-        ax.set_xlabel("Sp = eps^(1/4)   (Wiggins-Goldstein's, with angular frequency: 1.58 Sp)")
+        ax.set_xlabel("Sp = eps^(1/4)  (W&G's Sp, angular frequency: 1.58 Sp)")
         ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xticks([0.6, 1, 2, 3, 5])

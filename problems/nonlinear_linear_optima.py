@@ -1,0 +1,97 @@
+"""Do the linear model's optimal gaits stay good on the geometrically nonlinear tail?
+
+Physics
+    The optimal-control results of swimoc (results/external_thrust, external_lateral, internal_turn,
+    internal_thrust) are torque gaits tau~(t) optimised on the paper's linear tail model under a torque
+    bound tau_max, compared there with the best sinusoidal angle gait of the same peak torque.  Here the
+    same torque gaits drive the geometrically nonlinear tail (swimoc.physics.nonlinear, torque drive),
+    and the best sinusoids (angle drive) are re-simulated on it as well.
+Question
+    Is the linear optimum still better than the sinusoid when the tail is exact, and by how much does
+    the linear model misjudge both?  (This is *not* the nonlinear optimum: optimal control on the
+    nonlinear model needs GaitOCP to accept registry models, not yet available.)
+How to run
+    PYTHONPATH=. python problems/nonlinear_linear_optima.py      (~1 min)
+Output
+    results/nonlinear/linear_optima.{json,md}
+What to expect
+    At the paper's eps (0.4, 0.7) the tail deflections are moderate and the objectives move by a few %,
+    the ranking optimum > sinusoid is kept.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from swimoc.gaits.spec import gait_from_dict
+from swimoc.io import write_json
+from swimoc.params import Params
+from swimoc.physics.nonlinear.orbit import nonlinear_orbit
+from swimoc.registry import make_model
+from swimoc.solvers import periodic_orbit
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "results" / "nonlinear" / "linear_optima"
+CASES = ("external_thrust", "external_lateral", "internal_turn", "internal_thrust")
+
+
+def objective(name: str, dQ, dphi) -> float:
+    """Objective per period as in results/ocp_table.md (thrust: head-first displacement along -e1)."""
+    if name.endswith("thrust"):
+        return float(-dQ[0])
+    if name.endswith("lateral"):
+        return float(abs(dQ[1]))
+    return float(abs(dphi))
+
+
+def case(name: str) -> dict:
+    """Linear optimum and best sinusoid of ``name``, each on the linear and the nonlinear tail."""
+    s = json.loads((ROOT / "results" / name / "summary.json").read_text())
+    prob = s["problem"]
+    swimmer = prob["swimmer"]
+    params = Params(**prob["params"])
+    tau = gait_from_dict(s["gait"])
+    sine = gait_from_dict(s["baseline"]["gait"])
+    kw = {"phi_mean": prob.get("phi_mean") or 0.0} if swimmer == "external" else {}
+    out = {"swimmer": swimmer, "eps": params.eps, "rho": params.rho, "tau_max": s["tau_max"],
+           "objective": s["objective"]}
+    for label, gait, drive in (("optimum", tau, "torque"), ("sine", sine, "angle")):
+        lin = periodic_orbit(make_model(swimmer, params, drive, 12), gait, **({"intervals": 80} if swimmer ==
+                                                                                 "internal" else {}), **kw)
+        nl = nonlinear_orbit(make_model(swimmer, params, drive, 10, model="nonlinear"), gait, intervals=80, **kw)
+        out[label] = {"linear": objective(name, lin.dQ, lin.dphi), "nonlinear": objective(name, nl.dQ, nl.dphi),
+                      "torque_max_linear": float(lin.torque_max), "torque_max_nonlinear": float(nl.torque_max),
+                      "nonlinear_error_estimate": float(nl.convergence["error_estimate"]),
+                      "dQ_nonlinear": [float(v) for v in nl.dQ], "dphi_nonlinear": float(nl.dphi)}
+    out["ratio_linear"] = out["optimum"]["linear"] / out["sine"]["linear"]
+    out["ratio_nonlinear"] = out["optimum"]["nonlinear"] / out["sine"]["nonlinear"]
+    return out
+
+
+def main() -> int:
+    """Re-simulate every case; write JSON and a markdown table."""
+    rows = {name: case(name) for name in CASES}
+    write_json(OUT.with_suffix(".json"), {"cases": rows, "note": "linear optima re-simulated on the nonlinear "
+                                          "tail; NOT optima of the nonlinear model"})
+    lines = ["# Linear-model optima re-simulated on the nonlinear tail", "",
+             "Objective per period (thrust, lateral: tail lengths; turn: rad) of the torque gait optimised on the "
+             "linear model and of the best sinusoid (angle gait), each simulated on the linear and on the "
+             "geometrically nonlinear tail (10 modes, 80 intervals; error estimate in the JSON).  The sinusoid's "
+             "peak torque on the nonlinear tail is given beside the bound (it is not re-optimised).", "",
+             "| problem | eps | tau_max | optimum lin | optimum nonlin | sine lin | sine nonlin | sine peak torque nonlin "
+             "| ratio lin | ratio nonlin |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, r in rows.items():
+        lines.append(f"| {name} | {r['eps']:g} | {r['tau_max']:.4g} | {r['optimum']['linear']:.5g} | "
+                     f"{r['optimum']['nonlinear']:.5g} | {r['sine']['linear']:.5g} | {r['sine']['nonlinear']:.5g} | "
+                     f"{r['sine']['torque_max_nonlinear']:.4g} | {r['ratio_linear']:.3f} | {r['ratio_nonlinear']:.3f} |")
+    OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

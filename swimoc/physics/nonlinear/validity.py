@@ -1,0 +1,115 @@
+"""How wrong is the paper's linear model?  Its relative error against the nonlinear tail.
+
+Two ways:
+
+:func:`linear_model_error`
+    instant: interpolates the validity maps of ``problems/nonlinear_validity.py``
+    (results/nonlinear/validity_*; tabulated in :mod:`.validity_table`) for the
+    reference gait families: the external sinusoid ``phi = A sin 2 pi t``
+    (rho = 0.15) and the internal offset gait ``alpha = 0.3 + A sin 2 pi t``
+    (rho = 0.2).  For other gaits and cargo sizes it is an indication only
+    (use :func:`compare_models`).
+:func:`compare_models`
+    computes it for any gait and parameters: one linear and one nonlinear
+    orbit at a small resolution (about 1 s).
+
+Both return ``|linear - nonlinear| / |nonlinear|`` of dQ (or dphi).  The
+relative error does *not* vanish as the amplitude A -> 0 at fixed eps: the
+linear longitudinal balance drops the O(A^2) drag term (gamma-1) y_t y_x
+(:mod:`.limits`); it grows like eps^2 at small eps for time-symmetric gaits
+(like eps for the lateral displacement of gaits without time symmetry).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from swimoc.params import finite_float
+
+__all__ = ["linear_model_error", "compare_models", "VALIDITY_THRESHOLD"]
+
+#: Relative error past which the linear model's results should carry a warning.
+VALIDITY_THRESHOLD = 0.10
+
+
+def _table(swimmer: str) -> dict:
+    from swimoc.physics.nonlinear.validity_table import TABLES
+
+    if swimmer not in TABLES:
+        raise ValueError(f"swimmer must be one of {tuple(TABLES)}, got {swimmer!r}")
+    return TABLES[swimmer]
+
+
+def _interp(x: np.ndarray, xq: float) -> tuple[int, float]:
+    """Cell index and weight of ``xq`` in the increasing grid ``x`` (clamped)."""
+    xq = min(max(xq, x[0]), x[-1])
+    i = int(np.clip(np.searchsorted(x, xq) - 1, 0, x.size - 2))
+    return i, (xq - x[i]) / (x[i + 1] - x[i])
+
+
+def linear_model_error(swimmer: str, eps: float, amplitude: float, quantity: str = "dQ") -> float:
+    """Relative error of the linear model's per-cycle ``quantity`` from the validity map.
+
+    Parameters
+    ----------
+    swimmer : {'external', 'internal'}
+    eps : float
+        Machin number (> 0).
+    amplitude : float
+        Gait amplitude A [rad] of the reference family (sinusoid; internal: about offset 0.3).
+    quantity : {'dQ', 'dphi'}
+        'dphi' for the internal swimmer only.
+
+    Returns
+    -------
+    float
+        ``|lin - nl| / |nl|``, bilinear in (log eps, log A) of the log of the map.  Outside the
+        map: for eps below it scaled by ``(eps / eps_min)^2`` (the measured small-eps law);
+        for amplitudes below it the value at the smallest amplitude (the A -> 0 limit is
+        reached there); above the map (eps or A) the edge value, a *lower* estimate since the
+        error grows with both.  NaN where the map has no value (a solve failed).
+    """
+    eps = finite_float("eps", eps)
+    amplitude = abs(finite_float("amplitude", amplitude))
+    if eps <= 0:
+        raise ValueError(f"eps must be > 0, got {eps!r}")
+    if amplitude == 0:
+        raise ValueError("amplitude must be nonzero (the relative error of a zero displacement is undefined)")
+    t = _table(swimmer)
+    if quantity not in t:
+        raise ValueError(f"quantity must be one of {tuple(k for k in ('dQ', 'dphi') if k in t)} for the "
+                         f"{swimmer} swimmer, got {quantity!r}")
+    le, la = np.log(np.asarray(t["eps"])), np.log(np.asarray(t["amplitude"]))
+    z = np.log(np.maximum(np.asarray(t[quantity], dtype=float), 1e-12))  # rows: amplitude, columns: eps
+    i, wi = _interp(le, math.log(eps))
+    j, wj = _interp(la, math.log(amplitude))
+    v = ((1 - wi) * (1 - wj) * z[j, i] + wi * (1 - wj) * z[j, i + 1] + (1 - wi) * wj * z[j + 1, i]
+         + wi * wj * z[j + 1, i + 1])
+    out = float(np.exp(v))
+    if eps < t["eps"][0]:
+        out *= (eps / t["eps"][0]) ** 2
+    return out
+
+
+def compare_models(swimmer: str, params, gait, drive: str = "angle", modes: int = 8,
+                   intervals: int = 24) -> dict[str, float]:
+    """Linear vs nonlinear orbit of any gait: relative differences of dQ and dphi (a ~1 s computation).
+
+    Returns ``{'rel_dQ', 'rel_dphi', 'dQ_linear', 'dQ_nonlinear', 'dphi_linear', 'dphi_nonlinear',
+    'error_estimate'}`` (``rel_dphi`` NaN when the nonlinear dphi is ~ 0); ``error_estimate`` is the
+    nonlinear orbit's own (relative, two resolutions).
+    """
+    from swimoc.physics.nonlinear.orbit import nonlinear_orbit
+    from swimoc.registry import make_model
+    from swimoc.solvers.orbit import periodic_orbit
+
+    lin = periodic_orbit(make_model(swimmer, params, drive, modes), gait)
+    nl = nonlinear_orbit(make_model(swimmer, params, drive, modes, model="nonlinear"), gait, intervals=intervals)
+    dq_nl = float(np.linalg.norm(nl.dQ))
+    rel_dq = float(np.linalg.norm(lin.dQ - nl.dQ) / dq_nl) if dq_nl > 0 else float("nan")
+    rel_dphi = abs(lin.dphi - nl.dphi) / abs(nl.dphi) if abs(nl.dphi) > 1e-12 * max(dq_nl, 1e-300) else float("nan")
+    return {"rel_dQ": rel_dq, "rel_dphi": float(rel_dphi), "dQ_linear": [float(v) for v in lin.dQ],
+            "dQ_nonlinear": [float(v) for v in nl.dQ], "dphi_linear": float(lin.dphi),
+            "dphi_nonlinear": float(nl.dphi), "error_estimate": float(nl.convergence["error_estimate"])}
