@@ -24,6 +24,24 @@ class CLIError(Exception):
     """Bad command-line input (exit status 2)."""
 
 
+def one_line(message: object) -> str:
+    """``message`` as one line (newlines and runs of blanks collapsed), for ``swimoc: error: ...``."""
+    text = " ".join(str(message).split())
+    return text or "unknown error"
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """An ``argparse.ArgumentParser`` whose usage errors raise :class:`CLIError` instead of printing usage.
+
+    Sub-parsers inherit the class, so every usage error of every subcommand ends
+    as the single line ``swimoc: error: <message>`` (exit status 2) printed by
+    :func:`main`.
+    """
+
+    def error(self, message: str):  # noqa: D102 - argparse hook
+        raise CLIError(message)
+
+
 def _finite(name: str):
     def conv(text: str) -> float:
         try:
@@ -35,6 +53,19 @@ def _finite(name: str):
         return v
 
     return conv
+
+
+#: Upper bounds on resolution arguments (memory and time grow with them; far above any converged need).
+RESOLUTION_BOUNDS = {"modes": 200, "n_time": 2**20, "intervals": 20_000, "degree": 9, "cycles": 100_000}
+
+
+def check_bounded(name: str, value, upper: int, lower: int = 0) -> None:
+    """Raise :class:`CLIError` naming ``name`` if the integer ``value`` is outside ``[lower, upper]``.
+
+    Non-integers (e.g. ``"auto"``) and None are left to the callee.
+    """
+    if isinstance(value, int) and not isinstance(value, bool) and not lower <= value <= upper:
+        raise CLIError(f"{name} must be in [{lower}, {upper}], got {value}")
 
 
 def _add_params_args(p: argparse.ArgumentParser) -> None:
@@ -98,7 +129,7 @@ def _add_simulate(sub) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``swimoc`` argument parser with all subcommands."""
-    parser = argparse.ArgumentParser(prog="swimoc", description="Optimal control of elastic flagellar microswimmers.")
+    parser = ArgumentParser(prog="swimoc", description="Optimal control of elastic flagellar microswimmers.")
     from swimoc import __version__
 
     parser.add_argument("--version", action="version", version=f"swimoc {__version__}")
@@ -127,9 +158,11 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
 
     Keys: ``swimmer, drive, gait, params, modes (and its old name nodes), method,
     discretisation, dQ, dphi, dQ_first_order, dphi_first_order, torque_max,
-    residual, wall_s`` and, with ``cycles > 0``, ``path`` (cycle-start points)
-    and ``circle``.  ``nodes=`` is the deprecated name of ``modes=``.  With
-    ``dimensional`` (a :class:`~swimoc.units.DimensionalSwimmer`): ``dimensional``
+    residual, wall_s, warnings`` (model validity, :mod:`swimoc.validity`),
+    ``validity`` (its indicators), ``provenance`` and, with ``cycles > 0``,
+    ``path`` (cycle-start points) and ``circle``.  ``nodes=`` is the deprecated
+    name of ``modes=``.  With ``dimensional`` (a
+    :class:`~swimoc.units.DimensionalSwimmer`): ``dimensional``
     (:func:`swimoc.dimensional.dimensional_block`), ``swimmer_table`` and
     ``dimensional_warnings``.  ``model`` names a registered model of the swimmer
     ('linear', 'nonlinear'); the JSON then has ``model`` and, for the nonlinear
@@ -194,6 +227,12 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
     }
     if "error_estimate" in orbit.convergence and "error_estimate" not in out:
         out["error_estimate"] = float(orbit.convergence["error_estimate"])
+    from swimoc.provenance import provenance
+    from swimoc.validity import attach_warnings, indicators
+
+    out["warnings"] = attach_warnings(orbit)
+    out["validity"] = indicators(orbit).to_dict()
+    out["provenance"] = provenance()
     if dimensional is not None:
         from swimoc.dimensional import dimensional_block
 
@@ -231,6 +270,8 @@ def _run_simulate(args) -> int:
     gait = parse_gait_spec(args.gait)
     if args.cycles < 0:
         raise CLIError(f"cycles must be >= 0, got {args.cycles}")
+    for name in RESOLUTION_BOUNDS:
+        check_bounded(name, getattr(args, name, None), RESOLUTION_BOUNDS[name])
     out = simulate_summary(args.swimmer, params, args.drive, gait, modes=args.modes, method=args.method,
                            n_time=args.n_time, intervals=args.intervals, degree=args.degree,
                            phi_mean=args.phi_mean, cycles=args.cycles, dimensional=swimmer_from_args(args),
@@ -240,6 +281,10 @@ def _run_simulate(args) -> int:
     if args.json:
         print(json.dumps(out))
     else:
+        from swimoc.validity import format_warning
+
+        for w in out["warnings"]:
+            print(format_warning(w), file=sys.stderr)
         print(f"{args.swimmer} swimmer, {args.drive} drive, gait {out['gait']}")
         print(f"  rho={params.rho:g} eps={params.eps:g} gamma={params.gamma:.4f} eta={params.eta:.4f} "
               f"eta_rot={params.eta_rot:.4g}; modes={out['modes']}, {out['method']} {out['discretisation']}")
@@ -257,20 +302,49 @@ def _run_simulate(args) -> int:
     return 0
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``swimoc`` console script (and ``python -m swimoc``)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def report_error(exc: BaseException) -> int:
+    """Print the one-line message for ``exc`` on stderr and return its exit status.
+
+    Usage and input errors (:class:`CLIError`, ``ValueError``, ``OSError``, ...)
+    give ``swimoc: error: <message>`` and 2; solver failures (``SolverError``)
+    ``swimoc: solver failed: <message>`` and 1; an interrupt 130; anything else
+    is an internal error, ``swimoc: error: internal error (<type>): <message>``
+    and 1 (set ``SWIMOC_DEBUG=1`` to get the traceback instead).
+    """
+    import os
+
     from swimoc.solvers.result import SolverError
 
-    try:
-        return int(args.func(args) or 0)
-    except (ValueError, CLIError, FileNotFoundError, OSError) as exc:
-        print(f"swimoc: error: {exc}", file=sys.stderr)
-        return 2
-    except SolverError as exc:
-        print(f"swimoc: solver failed: {exc}", file=sys.stderr)
+    if isinstance(exc, KeyboardInterrupt):
+        print("swimoc: error: interrupted", file=sys.stderr)
+        return 130
+    if isinstance(exc, SolverError):
+        print(f"swimoc: solver failed: {one_line(exc)}", file=sys.stderr)
         return 1
+    if isinstance(exc, (CLIError, ValueError, OSError, KeyError, OverflowError)):
+        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"swimoc: error: {one_line(msg)}", file=sys.stderr)
+        return 2
+    if os.environ.get("SWIMOC_DEBUG"):
+        raise exc
+    print(f"swimoc: error: internal error ({type(exc).__name__}): {one_line(exc)}", file=sys.stderr)
+    return 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``swimoc`` console script (and ``python -m swimoc``).
+
+    Returns the exit status: 0 success, 1 solver failure, 2 bad input (one
+    stderr line ``swimoc: error: <message>``), 130 interrupted.
+    """
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except SystemExit as exc:  # --help / --version (argparse exits 0); keep other codes
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+        return code
+    except BaseException as exc:  # noqa: BLE001 - one line per error, by kind
+        return report_error(exc)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -115,6 +115,10 @@ def _build(args):
         raise _BadInput("--alpha-max applies to the internal swimmer only")
     if args.swimmer == "internal" and args.phi_max is not None:
         raise _BadInput("--phi-max applies to the external swimmer only")
+    for name, upper in (("intervals", 5_000), ("nodes", 100), ("degree", 9), ("max_iter", 100_000)):
+        v = getattr(args, name)
+        if not 1 <= v <= upper:
+            raise _BadInput(f"--{name.replace('_', '-')} must be in [1, {upper}], got {v}")
     if args.start not in START_NAMES:
         raise _BadInput(f"--start must be one of {', '.join(START_NAMES)}, got {args.start!r}")
     p = Params.paper(rho, eps)
@@ -164,8 +168,9 @@ def run_optimize(args) -> int:
     try:
         problem, method = _build(args)
     except ValueError as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"swimoc optimize: error: {msg}", file=sys.stderr)
+        from swimoc.cli import one_line
+
+        print(f"swimoc: error: {one_line(exc)}", file=sys.stderr)
         return 2
     res = problem.solve(method, start=args.start, verbose=args.verbose)
     if args.out is not None:
@@ -186,12 +191,16 @@ def run_optimize(args) -> int:
         for w in extra["dimensional_warnings"]:
             print(f"swimoc optimize: warning: {w}", file=sys.stderr)
     if args.json:
-        print(json.dumps({**res.to_dict(), **extra}, allow_nan=False))
+        from swimoc.provenance import provenance
+
+        print(json.dumps({**res.to_dict(), **extra, "provenance": provenance()}, allow_nan=False))
     else:
         print(_human(res))
         if extra:
             print(format_block(extra["dimensional"]))
     if not res.success:
-        print(f"swimoc optimize: solve failed: {res.return_status}: {res.message}", file=sys.stderr)
+        from swimoc.cli import one_line
+
+        print(f"swimoc: solver failed: {one_line(f'{res.return_status}: {res.message}')}", file=sys.stderr)
         return 1
     return 0
