@@ -279,8 +279,19 @@ def bench_atlas(quick: bool) -> list[Figure]:
     ]
 
 
+def bench_nonlinear(quick: bool) -> list[Figure]:
+    try:
+        from swimoc.physics.nonlinear.bench import orbit_figures
+    except ImportError as exc:
+        print(f"skip nonlinear: {exc}", file=sys.stderr)
+        return []
+    return [v if isinstance(v, dict) else _fig(v[0], [v[1]], v[2], "nonlinear tail model: "
+                                                     "swimoc.physics.nonlinear.bench.orbit_figures")
+            for v in orbit_figures(quick)]
+
+
 GROUPS = {"external": bench_external, "internal": bench_internal, "startup": bench_startup, "atlas": bench_atlas,
-          "ocp": bench_ocp}
+          "ocp": bench_ocp, "nonlinear": bench_nonlinear}
 
 
 def _line(f: Figure) -> str:
