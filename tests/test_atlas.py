@@ -302,7 +302,7 @@ def test_vectorised_first_order_chunk_equals_point_by_point(monkeypatch):
     d = parse_definition({"atlas": {"name": "fo", "swimmer": "external", "evaluators": ["first_order"]},
                           "physics": {"rho": 0.15}, "gait": {"family": "sinusoid", "offset": 0.3},
                           "axes": {"eps": [0.1, 0.2], "amplitude": {"start": 0.1, "stop": 10, "num": 50}}})
-    task = {"definition": d.to_dict(), "chunk": 1, "indices": list(d.chunks()[1])}
+    task = {"definition": d.to_dict(), "chunk": 0, "indices": list(d.chunks()[-1])}  # spans both eps values
     fast = ev.evaluate_chunk(task)
     monkeypatch.setattr(ev, "_fast_first_order", lambda *a: None)
     slow = ev.evaluate_chunk(task)
