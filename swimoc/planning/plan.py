@@ -1,0 +1,439 @@
+"""``plan(swimmer, params, target, ...) -> Plan``: gait schedules that take a swimmer to a target pose.
+
+Method (see :mod:`swimoc.planning.nlp`): a run-length multiple-shooting NLP on
+the cycle map, solved by IPOPT from a few Dubins-like starts (left/right
+first turn, left/right detour around each blocking obstacle, left/right last
+turn); the relaxed problem has continuous cycle counts, the final one fixes
+them to integers and re-solves for the gait parameters.  What is solved is a
+*local* optimum of the relaxed problem over at most ``segments`` runs per leg,
+restricted to the gait family's box and the torque bound; the result says so.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+from itertools import product
+from typing import Any
+
+import numpy as np
+
+from swimoc.params import Params
+from swimoc.planning.cyclemap import CycleMap, make_model, orbit_cycle_map
+from swimoc.planning.guess import characteristic_gaits, leg_guess, wrap
+from swimoc.planning.motion import cycle_poses, repeat_pose_np
+from swimoc.planning.nlp import RunNLP
+from swimoc.planning.problem import Obstacle, PlanOptions, Target
+
+__all__ = ["plan", "Plan", "Run", "default_cycle_map", "default_torque_bound", "REFERENCE_GAITS"]
+
+#: The gait whose peak torque is the default bound: internal alpha = 0.8 sin 2 pi t, external phi = sin 2 pi t.
+REFERENCE_GAITS = {"internal": "sine:amplitude=0.8", "external": "sine:amplitude=1"}
+
+
+@lru_cache(maxsize=8)
+def _torque_bound(swimmer: str, params: Params) -> float:
+    from swimoc.gaits import parse_gait_spec
+    from swimoc.solvers import periodic_orbit
+
+    return float(periodic_orbit(make_model(swimmer, params), parse_gait_spec(REFERENCE_GAITS[swimmer])).torque_max)
+
+
+def default_torque_bound(swimmer: str, params: Params) -> float:
+    """Peak |tau~| of the reference gait :data:`REFERENCE_GAITS` (periodic orbit, default resolution)."""
+    return _torque_bound(swimmer, params)
+
+
+@lru_cache(maxsize=8)
+def default_cycle_map(swimmer: str, params: Params) -> CycleMap:
+    """The orbit-grid cycle map of ``swimmer``'s default family (cached per process; stored maps reused).
+
+    A stored map ``results/planning/cyclemaps/<swimmer>_rho<rho>_eps<eps>.npz``
+    is used when its parameters equal ``params``; otherwise the map is built
+    by direct orbit solves (a few seconds) with 3 off-grid error points.
+    """
+    from pathlib import Path
+
+    stored = Path(__file__).resolve().parents[2] / "results" / "planning" / "cyclemaps" / \
+        f"{swimmer}_rho{params.rho:g}_eps{params.eps:g}.npz"
+    if stored.exists():
+        cmap = CycleMap.load(stored)
+        if cmap.params == params.to_dict():
+            return cmap
+    sizes = (8, 11) if swimmer == "internal" else (12,)
+    return orbit_cycle_map(params, swimmer, sizes=sizes, check_points=3)
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run of a schedule: ``cycles`` repetitions of the gait ``spec`` (family parameters ``p``)."""
+
+    p: tuple
+    cycles: int
+    spec: str
+    heading: float | None = None
+    describe: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """``{'gait': spec, 'cycles': n, 'params': {...}}``."""
+        return {"gait": self.spec, "cycles": int(self.cycles), "params": dict(self.describe)}
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planned gait schedule and its prediction by the cycle map.
+
+    Attributes
+    ----------
+    runs : tuple of Run
+        The run-length schedule (see :attr:`schedule`).
+    predicted_path : (cycles + 1, 3) array
+        Cycle-start poses (x, y, phi) predicted by the cycle map.
+    success, status, message : bool, str, str
+        Outcome of the integer-stage NLP (and of the relaxed one in ``relaxed``).
+    relaxed : dict
+        The continuous relaxation's solution (counts, objective, status).
+    starts : list of dict
+        Per start: label, status, objective.
+    problem : dict
+        What was solved (target, obstacles, waypoints, torque bound, objective, family, restrictions).
+    """
+
+    swimmer: str
+    params: Params
+    cycle_map: CycleMap
+    target: Target
+    obstacles: tuple
+    waypoints: tuple
+    options: PlanOptions
+    torque_max: float
+    runs: tuple
+    predicted_path: np.ndarray
+    success: bool
+    status: str
+    message: str
+    relaxed: dict
+    starts: list
+    wall_s: float
+    start_pose: tuple = (0.0, 0.0, 0.0)
+
+    @property
+    def schedule(self) -> list:
+        """Run-length schedule: ``[{'gait': SPEC, 'cycles': n, 'params': {...}}, ...]``."""
+        return [r.to_dict() for r in self.runs]
+
+    @property
+    def cycles(self) -> int:
+        """Total number of cycles."""
+        return int(sum(r.cycles for r in self.runs))
+
+    @property
+    def predicted_pose(self) -> np.ndarray:
+        """Final pose (x, y, phi) predicted by the cycle map."""
+        return self.predicted_path[-1].copy()
+
+    def gait_per_cycle(self) -> np.ndarray:
+        """Family parameters of every cycle, shape (cycles, d)."""
+        rows = [np.tile(np.asarray(r.p, dtype=float), (r.cycles, 1)) for r in self.runs if r.cycles]
+        return np.vstack(rows) if rows else np.zeros((0, self.cycle_map.family.dim))
+
+    def path_length(self) -> float:
+        """Length of the predicted cycle-start polyline (units of L)."""
+        return float(np.sum(np.hypot(*np.diff(self.predicted_path[:, :2], axis=0).T)))
+
+    def predicted_clearance(self) -> float:
+        """min over cycles of ``|X_k - c| - R - r_cargo - excursion(p_k)`` (inf without obstacles)."""
+        if not self.obstacles:
+            return math.inf
+        exc = np.array([self.cycle_map.evaluate(p)["excursion"] for p in self.gait_per_cycle()])
+        X = self.predicted_path[:-1, :2]
+        return float(min(np.min(np.hypot(X[:, 0] - o.x, X[:, 1] - o.y) - o.radius - self.params.rho - exc)
+                         for o in self.obstacles))
+
+    def simulate(self, noise=None, seed: int = 0, steps_per_period: int = 100):
+        """Simulate the whole schedule with the full model (see :func:`swimoc.planning.execute.execute`)."""
+        from swimoc.planning.execute import execute
+
+        return execute(self, noise=noise, seed=seed, steps_per_period=steps_per_period)
+
+    def summary(self) -> dict:
+        """JSON-ready summary (schedule, predicted pose, status, problem statement)."""
+        return {"success": self.success, "status": self.status, "message": self.message, "cycles": self.cycles,
+                "schedule": self.schedule, "predicted_pose": self.predicted_pose.tolist(),
+                "predicted_clearance": self.predicted_clearance(), "path_length": self.path_length(),
+                "torque_max": self.torque_max, "relaxed": self.relaxed, "starts": self.starts,
+                "wall_s": self.wall_s, "cycle_map": self.cycle_map.to_dict(),
+                "problem": problem_statement(self)}
+
+
+def problem_statement(p: Plan) -> dict:
+    """What was solved, stated (restrictions included)."""
+    fam = p.cycle_map.family
+    return {"swimmer": p.swimmer, "target": p.target.to_dict(), "start_pose": list(p.start_pose),
+            "obstacles": [o.to_dict() for o in p.obstacles], "waypoints": [list(w) for w in p.waypoints],
+            "objective": p.options.objective, "cycles_given": p.options.cycles, "torque_bound": p.torque_max,
+            "gait_family": type(fam).__name__, "family_box": {n: [lo, hi] for n, lo, hi in
+                                                              zip(fam.names, fam.lower, fam.upper)},
+            "runs_per_leg_max": p.options.segments, "keep_out": "cargo disc (radius rho) outside every disc, "
+            "within-cycle path covered by the excursion margin", "optimality": "local optimum of the relaxed "
+            "run-length NLP from the listed starts; integer counts re-solved (not a global optimum)"}
+
+
+def _via_points(pose_xy, point, obstacles, side, margin):
+    """Detour via points around obstacles that block the segment pose->point (side +1 left, -1 right)."""
+    vias = []
+    a = np.asarray(pose_xy, dtype=float)
+    b = np.asarray(point, dtype=float)
+    d = b - a
+    L2 = float(d @ d)
+    for o in obstacles:
+        c = np.array([o.x, o.y])
+        t = float(np.clip((c - a) @ d / L2, 0.0, 1.0)) if L2 > 0 else 0.0
+        dist = np.hypot(*(a + t * d - c))
+        if dist < o.radius + margin and 0.0 < t < 1.0:
+            nrm = np.array([-d[1], d[0]]) / math.sqrt(L2)
+            vias.append((t, c + side * nrm * (o.radius + 1.5 * margin)))
+    return [v for _, v in sorted(vias, key=lambda q: q[0])]
+
+
+def _guess(cmap, ch, start, legs_pts, target_phi, obstacles, margin, turn_dir, side, final_dir):
+    runs_per_leg, runs = [], []
+    pose = np.asarray(start, dtype=float)
+    for li, pt in enumerate(legs_pts):
+        last = li == len(legs_pts) - 1
+        leg_runs = []
+        pts = _via_points(pose[:2], pt, obstacles, side, margin) + [np.asarray(pt, dtype=float)]
+        for k, via in enumerate(pts):
+            if k < len(pts) - 1:  # pass a detour point heading for the next point (smooth S-shaped guess)
+                nxt = pts[k + 1] - via
+                heading = math.atan2(nxt[1], nxt[0]) - ch.beta
+            else:
+                heading = target_phi if last else None
+            r, pose = leg_guess(cmap, ch, pose, via, heading, turn_dir if (li == 0 and k == 0) else 0,
+                                final_dir if k == len(pts) - 1 else 0)
+            leg_runs.extend(r)
+        runs_per_leg.append(leg_runs)
+    return runs_per_leg, pose
+
+
+def _pad(leg_runs, minimum):
+    runs = list(leg_runs)
+    while len(runs) < minimum:
+        i = int(np.argmax([r[1] for r in runs]))
+        p, n, h = runs[i]
+        runs[i:i + 1] = [(p, n / 2.0, h), (p, n / 2.0, h)]
+    return runs
+
+
+def _round_counts(n, total=None):
+    n = np.maximum(np.asarray(n, dtype=float), 0.0)
+    r = np.floor(n + 0.5)
+    if total is not None:
+        r = np.floor(n)
+        short = int(total - r.sum())
+        order = np.argsort(-(n - np.floor(n)))
+        r[order[:short]] += 1
+    return r
+
+
+_NLP_CACHE: dict = {}
+
+
+def _nlp(cmap, legs, heading_fixed, n_obs, options) -> RunNLP:
+    key = (id(cmap), tuple(legs), heading_fixed, n_obs, options.samples, options.objective, options.tol,
+           options.max_iter, options.print_level)
+    if key not in _NLP_CACHE:
+        if len(_NLP_CACHE) > 64:
+            _NLP_CACHE.clear()
+        _NLP_CACHE[key] = (cmap, RunNLP(cmap, legs, heading_fixed, n_obs, options.samples, options.objective,
+                                        options.tol, options.max_iter, options.print_level))
+    return _NLP_CACHE[key][1]
+
+
+def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), options: PlanOptions | None = None,
+         cycle_map: CycleMap | None = None, start=(0.0, 0.0, 0.0), warm: Plan | None = None, **kw: Any) -> Plan:
+    """Plan a gait schedule that takes ``swimmer`` from ``start`` to ``target``.
+
+    Parameters
+    ----------
+    swimmer : {'internal', 'external'}
+    params : Params
+    target : Target or sequence
+        ``(x, y)`` (free heading) or ``(x, y, phi)`` in the lab frame, units of L.
+    obstacles : sequence of Obstacle or (x, y, R)
+        Keep-out discs for the cargo.
+    waypoints : sequence of (x, y)
+        Positions to pass through (cycle starts), in order.
+    options : PlanOptions, optional
+        Objective, torque bound, runs per leg, ...; keyword arguments ``kw``
+        override its fields.
+    cycle_map : CycleMap, optional
+        Default :func:`default_cycle_map`.
+    start : (3,) sequence
+        Initial pose (default the origin, phi = 0).
+    warm : Plan, optional
+        Previous plan (receding horizon): its remaining runs are tried first as a start.
+
+    Returns
+    -------
+    Plan
+        ``success`` is False (with the IPOPT status in ``status``/``message``)
+        when no start gave a feasible integer schedule; the best attempt is
+        still returned for inspection.
+    """
+    t0 = time.perf_counter()
+    if swimmer not in ("internal", "external"):
+        raise ValueError(f"swimmer must be 'internal' or 'external', got {swimmer!r}")
+    options = options or PlanOptions()
+    if kw:
+        from dataclasses import replace
+
+        options = replace(options, **kw)
+    if not isinstance(target, Target):
+        target = Target(*target)
+    obstacles = tuple(o if isinstance(o, Obstacle) else Obstacle(*o) for o in obstacles)
+    waypoints = tuple(tuple(map(float, w)) for w in waypoints)
+    cmap = cycle_map or default_cycle_map(swimmer, params)
+    fam = cmap.family
+    tau = options.torque_max if options.torque_max is not None else default_torque_bound(swimmer, params)
+    ch = characteristic_gaits(cmap, tau)
+    start = np.asarray(start, dtype=float)
+    legs_pts = [np.asarray(w) for w in waypoints] + [np.array([target.x, target.y])]
+    heading_fixed = target.phi is not None and not fam.heading_control
+    margin = params.rho + options.clearance + float(np.max(cmap.values[4]))
+    for o in obstacles:
+        if math.hypot(start[0] - o.x, start[1] - o.y) < o.radius + params.rho + options.clearance:
+            raise ValueError(f"the start pose lies inside the keep-out disc {o.to_dict()}")
+    # ---- starts
+    turn_dirs = (0,) if fam.heading_control else (0, 1, -1)
+    sides = (1, -1) if obstacles else (1,)
+    finals = (0, 1, -1) if heading_fixed else (0,)
+    cand = []
+    for td, sd, fd in product(turn_dirs, sides, finals):
+        runs_per_leg, end = _guess(cmap, ch, start, legs_pts, target.phi if heading_fixed else None, obstacles,
+                                   margin, td, sd, fd)
+        cand.append((f"turn{td:+d}/side{sd:+d}/final{fd:+d}", runs_per_leg, end))
+    # straight line: one straight run per leg, as long as the leg (IPOPT bends it)
+    pose_xy, straight_legs = start[:2], []
+    for pt in legs_pts:
+        straight_legs.append([(ch.straight, float(np.hypot(*(pt - pose_xy))) / ch.speed,
+                               math.atan2(*(pt - pose_xy)[::-1]) - ch.beta if fam.heading_control else None)])
+        pose_xy = pt
+    cand.append(("straight-line", straight_legs, None))
+    if obstacles and warm is None:
+        # the obstacle-free optimum, pushed off the discs by IPOPT, is a far better start than detour guesses
+        free = plan(swimmer, params, target, (), waypoints, options, cmap, start)
+        if free.success:
+            cand.insert(0, ("obstacle-free", [[(np.asarray(r.p), float(r.cycles), r.heading) for r in free.runs]],
+                            None))
+    if warm is not None and warm.runs:
+        cand.insert(0, ("warm", [[(np.asarray(r.p), float(r.cycles), r.heading) for r in warm.runs]], None))
+    seen, starts_log, best = set(), [], None
+    for label, runs_per_leg, end in cand:
+        if label in ("warm", "obstacle-free") and len(legs_pts) > 1:
+            continue
+        if best is not None and obstacles and not label.startswith(("turn", "straight")):
+            pass
+        elif best is not None and obstacles:
+            break  # a warm/obstacle-free start succeeded: the detour guesses are slower and (measured) worse
+        legs = tuple(max(len(r), options.segments) for r in runs_per_leg)
+        padded = [_pad(r, m) for r, m in zip(runs_per_leg, legs)]
+        flat = [r for leg in padded for r in leg]
+        p0 = np.array([fam.check(np.clip(r[0], fam.lower, fam.upper)) for r in flat])
+        n0 = np.array([max(r[1], 1.0) for r in flat])
+        h0 = np.array([r[2] if r[2] is not None else 0.0 for r in flat]) if fam.heading_control else None
+        key = (legs, tuple(np.round(n0, 3)), tuple(np.round(p0.ravel(), 4)))
+        if key in seen:
+            continue
+        seen.add(key)
+        poses = cycle_poses_runs(cmap, start, p0, n0, h0)
+        phi_t = 0.0
+        if heading_fixed:
+            guess_phi = poses[-1][2]
+            phi_t = target.phi + 2.0 * math.pi * round((guess_phi - target.phi) / (2.0 * math.pi))
+        nlp = _nlp(cmap, legs, heading_fixed, len(obstacles), options)
+        scale = max(float(np.sum(n0)), 1.0)
+        if options.objective == "energy":
+            n0 = n0 * options.cycles / np.sum(n0)
+            scale = float(options.cycles)
+        wscale = abs(cmap.evaluate(ch.straight)["work"]) * scale + 1e-12
+        par = dict(start=start, target=[target.x, target.y, phi_t],
+                   wp=np.array(waypoints).T if waypoints else None,
+                   obs=np.array([[o.x, o.y, o.radius] for o in obstacles]).T if obstacles else None,
+                   tau_max=tau, M=options.cycles or 0.0, scale=scale, margin=params.rho + options.clearance,
+                   pref=p0.T, wref=1e-4, wscale=wscale)
+        x0 = nlp.pack_x(p0, n0, scale, h0, poses[1:-1])
+        nb = np.full(nlp.S, options.max_cycles)
+        sol = nlp.solve(x0, nlp.pack_params(**par), scale, n_bounds=nb)
+        starts_log.append({"start": label, "status": sol.status, "objective": sol.objective * (
+            scale if options.objective == "cycles" else 1.0), "iterations": sol.iterations})
+        if not sol.success:
+            continue
+        obj = starts_log[-1]["objective"]
+        if best is None or obj < best[0]:
+            best = (obj, sol, nlp, par, scale, label)
+    if best is None:
+        return Plan(swimmer, params, cmap, target, obstacles, waypoints, options, tau, (), start[None, :], False,
+                    "relaxed_failed", "no start converged: " + "; ".join(f"{s['start']}: {s['status']}"
+                                                                        for s in starts_log),
+                    {}, starts_log, time.perf_counter() - t0, tuple(start))
+    _, sol, nlp, par, scale, label = best
+    relaxed = {"cycles": float(np.sum(sol.n)), "counts": sol.n.tolist(), "objective": sol.objective,
+               "status": sol.status, "start": label}
+    # ---- integer stage
+    par_i = dict(par, pref=sol.p.T, wref=1.0)
+    base = _round_counts(sol.n, options.cycles if options.objective == "energy" else None)
+    tries = [base]
+    if options.objective != "energy":  # rounding up leaves slack for gaits pinned at the box or torque bound
+        up = np.ceil(sol.n - 1e-9)
+        tries += [up, up + (sol.n > 0.5)]
+    big = int(np.argmax(sol.n))
+    for dn in (1, -1, 2, -2, 3, -3):
+        t = base.copy()
+        t[big] = max(t[big] + dn, 0.0)
+        if options.objective == "energy":
+            other = int(np.argsort(-sol.n)[1]) if nlp.S > 1 else big
+            t[other] = max(t[other] - dn, 0.0)
+        tries.append(t)
+    final = None
+    for fixed in tries:
+        s2 = nlp.solve(sol.x, nlp.pack_params(**par_i), scale, fixed_n=fixed)
+        if s2.success and s2.violation < 1e-7:
+            final = (s2, fixed)
+            break
+    if final is None:
+        s2, fixed = s2, tries[-1]
+        ok, status, msg = False, "integer_failed", f"integer stage did not converge ({s2.status})"
+    else:
+        s2, fixed = final
+        ok, status, msg = True, s2.status, "target reached by the cycle map (integer cycle counts)"
+    runs = []
+    for j in range(nlp.S):
+        nj = int(round(fixed[j]))
+        if nj <= 0:
+            continue
+        pj = fam.check(np.clip(s2.p[j], fam.lower, fam.upper))
+        hj = float(s2.heading[j]) if s2.heading is not None else None
+        runs.append(Run(tuple(map(float, pj)), nj, fam.spec(pj, hj or 0.0), hj, fam.describe(pj, hj or 0.0)))
+    path = cycle_poses_runs(cmap, start, [r.p for r in runs], [r.cycles for r in runs],
+                            [r.heading for r in runs] if fam.heading_control else None, full=True)
+    return Plan(swimmer, params, cmap, target, obstacles, waypoints, options, tau, tuple(runs), path, ok, status,
+                msg, relaxed, starts_log, time.perf_counter() - t0, tuple(map(float, start)))
+
+
+def cycle_poses_runs(cmap: CycleMap, start, p, n, heading=None, full: bool = False) -> np.ndarray:
+    """Poses at run boundaries (``full=False``) or at every cycle start (``full=True``, integer n)."""
+    out = [np.asarray(start, dtype=float)]
+    runs = []
+    for j, (pj, nj) in enumerate(zip(p, n)):
+        v = np.array(cmap(np.asarray(pj, dtype=float))).ravel()
+        hj = None if heading is None else heading[j]
+        if full:
+            runs.append((v[:2], float(v[2]), int(nj), hj))
+        else:
+            out.append(repeat_pose_np(out[-1], v[:2], float(v[2]), float(nj), hj))
+    if full:
+        return cycle_poses(start, runs)
+    return np.array(out)
