@@ -21,15 +21,15 @@ def cmap():
 def test_brownian_coefficients_stokes_einstein_debye():
     kT = 1.380649e-23 * 298.15
     a, mu = 5e-6, 1.0e-3
-    assert rotational_diffusion(a, 298.15, mu) == pytest.approx(kT / (8 * math.pi * mu * a**3), rel=1e-14)
-    assert translational_diffusion(a, 298.15, mu) == pytest.approx(kT / (6 * math.pi * mu * a), rel=1e-14)
+    assert rotational_diffusion(298.15, mu, a) == pytest.approx(kT / (8 * math.pi * mu * a**3), rel=1e-14)
+    assert translational_diffusion(298.15, mu, a) == pytest.approx(kT / (6 * math.pi * mu * a), rel=1e-14)
     # the round value: 1.3e-3 rad^2/s, 1.3e-4 per period at 10 Hz (mu = 1 mPa s)
     d = cargo_diffusion(5e-6, 25e-6, 10.0, 298.15, mu)
     assert d.D_r == pytest.approx(1.31e-3, rel=5e-3) and d.D_r_nd == pytest.approx(1.31e-4, rel=5e-3)
     assert d.D_t / d.D_r == pytest.approx(4 * a**2 / 3, rel=1e-12)  # ratio independent of kT and mu
     assert d.D_t_nd == pytest.approx(d.D_t / (25e-6**2 * 10.0), rel=1e-14)
-    with pytest.raises(ValueError, match="a"):
-        rotational_diffusion(-1.0)
+    with pytest.raises(ValueError, match="frequency"):
+        cargo_diffusion(5e-6, 25e-6, -1.0)
 
 
 def test_repeat_pose_matches_cycle_by_cycle_composition():
