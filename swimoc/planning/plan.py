@@ -152,7 +152,7 @@ class Plan:
         return float(min(np.min(np.hypot(X[:, 0] - o.x, X[:, 1] - o.y) - o.radius - self.params.rho - exc)
                          for o in self.obstacles))
 
-    def simulate(self, noise=None, seed: int = 0, steps_per_period: int = 100):
+    def simulate(self, noise=None, seed: int = 0, steps_per_period: int = 32):
         """Simulate the whole schedule with the full model (see :func:`swimoc.planning.execute.execute`)."""
         from swimoc.planning.execute import execute
 
