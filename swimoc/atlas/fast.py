@@ -140,7 +140,12 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     """
     if not (defn.swimmer == "external" and defn.drive == "angle" and defn.gait.family == "sinusoid"
             and set(defn.evaluators) <= {"first_order", "orbit"} and "orbit" in defn.evaluators
-            and getattr(defn, "model", "linear") in ("linear", None)):
+            and getattr(defn, "model", "linear") == "linear" and not any(a.is_string for a in defn.axes)):
+        return None  # (a model axis, or a nonlinear tail: the point-by-point evaluators)
+    from swimoc.atlas.evaluate import point_variables
+
+    if set(point_variables(defn)[0]) != {"dQ_x", "dQ_y", "dphi", "torque_max", "residual", "wall_s"} | (
+            {"dQ_x_fo", "dQ_y_fo", "dphi_fo"} if "first_order" in defn.evaluators else set()):
         return None
     from swimoc.gaits import Sinusoid
     from swimoc.solvers import periodic_orbits
