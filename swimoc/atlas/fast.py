@@ -119,7 +119,8 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     For definitions with swimmer 'external', drive 'angle', gait family
     'sinusoid' and evaluators among {'first_order', 'orbit'}: the points are
     grouped by their parameters and each group goes through
-    :func:`swimoc.solvers.periodic_orbits` (one numpy batch, the same numbers
+    :func:`swimoc.solvers.spectral.spectral_orbits` with the sinusoids' inputs
+    evaluated at once (one numpy batch, the same numbers
     as one :func:`~swimoc.solvers.periodic_orbit` per point).  Returns None
     for other definitions.
 
@@ -147,8 +148,7 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     if set(point_variables(defn)[0]) != {"dQ_x", "dQ_y", "dphi", "torque_max", "residual", "wall_s"} | (
             {"dQ_x_fo", "dQ_y_fo", "dphi_fo"} if "first_order" in defn.evaluators else set()):
         return None
-    from swimoc.gaits import Sinusoid
-    from swimoc.solvers import periodic_orbits
+    from swimoc.solvers.spectral import spectral_orbits
 
     n = arrays["amplitude"].size
     vals = {k: np.full(n, np.nan) for k in ("dQ_x", "dQ_y", "dphi", "torque_max", "residual")}
@@ -162,8 +162,15 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     offset = arrays.get("offset", np.zeros(n))
     for (rho, eps, rf), idx in groups.items():
         model = model_of({"rho": rho, "eps": eps, "rf_over_L": rf})
-        gaits = [Sinusoid(float(arrays["amplitude"][i]), float(offset[i]), float(phase[i])) for i in idx]
-        b = periodic_orbits(model, gaits, n_time=defn.resolution.n_time)
+        a_g, o_g, p_g = (np.asarray(v, dtype=float)[idx] for v in (arrays["amplitude"], offset, phase))
+
+        def sine_inputs(sub, t, a_g=a_g, o_g=o_g, p_g=p_g):  # (phi, phidot) of the sinusoids, vectorised
+            arg = 2.0 * math.pi * t[None, :] + p_g[sub, None]
+            return np.stack([o_g[sub, None] + a_g[sub, None] * np.sin(arg),
+                             2.0 * math.pi * a_g[sub, None] * np.cos(arg)], axis=1)
+
+        # the external swimmer takes any sinusoid (no gait check): the inputs alone define the batch
+        b = spectral_orbits(model, [None] * len(idx), n_time=defn.resolution.n_time, inputs=sine_inputs)
         sel = np.asarray(idx)
         vals["dQ_x"][sel], vals["dQ_y"][sel] = b.dQ[:, 0], b.dQ[:, 1]
         vals["dphi"][sel], vals["torque_max"][sel], vals["residual"][sel] = b.dphi, b.torque_max, b.residual

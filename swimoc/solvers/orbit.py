@@ -72,14 +72,17 @@ def periodic_orbit(model, gait, method: str = "auto", *, n_time: int | str = "au
 
 
 def periodic_orbits(model, gaits, *, n_time: int | str = "auto", phi_mean: float = 0.0, rtol: float = DEFAULT_RTOL,
-                    max_n_time: int = MAX_TIME_SAMPLES) -> OrbitBatch:
+                    max_n_time: int = MAX_TIME_SAMPLES, inputs=None) -> OrbitBatch:
     """Per-cycle results (dQ, dphi, peak torque, error estimate, status) of many gaits of one model, batched.
 
     The batched spectral solver (:func:`swimoc.solvers.spectral.spectral_orbits`): for a
     model with a linear core (the external swimmer).  It returns arrays, not
-    trajectories; use :func:`periodic_orbit` for one gait's full orbit.
+    trajectories; use :func:`periodic_orbit` for one gait's full orbit.  ``inputs``
+    (optional) evaluates the gaits' drive inputs vectorised (see
+    :func:`~swimoc.solvers.spectral.spectral_orbits`).
     """
     gaits = list(gaits)
     for g in gaits:
         model.check_gait(g)
-    return spectral_orbits(model, gaits, n_time=n_time, phi_mean=phi_mean, rtol=rtol, max_n_time=max_n_time)
+    return spectral_orbits(model, gaits, n_time=n_time, phi_mean=phi_mean, rtol=rtol, max_n_time=max_n_time,
+                           inputs=inputs)

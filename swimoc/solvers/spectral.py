@@ -415,7 +415,7 @@ class OrbitBatch:
 
 
 def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 0.0, *, rtol: float = DEFAULT_RTOL,
-                    max_n_time: int = MAX_TIME_SAMPLES, batch: int = 256) -> OrbitBatch:
+                    max_n_time: int = MAX_TIME_SAMPLES, batch: int = 256, inputs=None) -> OrbitBatch:
     """Per-cycle results of many gaits at once (same model): the batched spectral solver.
 
     Parameters
@@ -427,6 +427,10 @@ def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 
         resolution, the others keep theirs.
     batch : int
         Gaits per numpy batch (memory ~ batch * n_time * modes).
+    inputs : callable, optional
+        ``inputs(indices, t) -> (len(indices), nu, len(t))``: the drive inputs of
+        those gaits at times ``t``, vectorised (e.g. a family of sinusoids); by
+        default ``model.inputs`` per gait.
 
     Returns
     -------
@@ -452,15 +456,22 @@ def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 
         nxt = []
         for s in range(0, todo.size, int(batch)):
             idx = todo[s:s + int(batch)]
-            u = np.stack([model.inputs(gaits[i], t) for i in idx])
+            if inputs is None:
+                u = np.stack([model.inputs(gaits[i], t) for i in idx])
+            else:
+                u = np.asarray(inputs(idx, t), dtype=float)
+                if not np.all(np.isfinite(u)):
+                    raise ValueError("gait evaluates to NaN or inf")
             r = _core_batch(model, u, M, phi_mean, full=False)
-            tq = _peaks(r["out"]["torque"])
-            for j, i in enumerate(idx):
-                ok, rel = verdict(r["e_dq"][j], r["e_dphi"][j], r["dQ"][j], r["dphi"][j], r["floor"][j], rtol)
-                dQ[i], dphi[i], tmax[i], res[i], rel_all[i], nt[i], ok_all[i] = (
-                    r["dQ"][j], r["dphi"][j], tq[j], r["res"][j], rel, M, ok)
-                if not ok:
-                    nxt.append(i)
+            # the verdict of swimoc.solvers.accuracy, vectorised
+            e = np.maximum(r["e_dq"], r["e_dphi"])
+            scale = np.maximum(np.linalg.norm(r["dQ"], axis=1), np.abs(r["dphi"]))
+            ok = np.isfinite(e) & (e <= rtol * scale + r["floor"])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                rel = np.where(scale > 0, e / np.where(scale > 0, scale, 1.0), np.where(e == 0, 0.0, np.inf))
+            dQ[idx], dphi[idx], tmax[idx], res[idx] = r["dQ"], r["dphi"], _peaks(r["out"]["torque"]), r["res"]
+            rel_all[idx], nt[idx], ok_all[idx] = np.where(np.isfinite(e), rel, np.inf), M, ok
+            nxt.extend(idx[~ok].tolist())
         if not auto or M >= cap:
             break
         todo = np.asarray(nxt, dtype=int)
