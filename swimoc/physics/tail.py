@@ -36,6 +36,9 @@ from numpy.polynomial import legendre as npleg
 
 __all__ = ["TailBasis", "tail_basis"]
 
+#: Mode values on recently used small grids (validity indicators, plots evaluate the same grid per orbit).
+_MODE_VALUES: dict = {}
+
 
 def _phi_legendre_coeffs(n_modes: int) -> list[np.ndarray]:
     """Legendre-series coefficients (in xi = 2x - 1) of phi_j, j < n_modes.
@@ -85,12 +88,23 @@ class TailBasis:
         return np.tensordot(np.moveaxis(vals, 0, -1), np.asarray(c, dtype=float), axes=(-1, 0))
 
     def modes(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
-        """Mode values ``psi_k^(derivative)(x)``, shape ``(n_modes,) + x.shape``."""
-        xi = 2.0 * np.asarray(x, dtype=float) - 1.0
+        """Mode values ``psi_k^(derivative)(x)``, shape ``(n_modes,) + x.shape`` (cached for small grids)."""
+        x = np.asarray(x, dtype=float)
+        key = (self.n_modes, int(derivative), x.shape, x.tobytes()) if x.size <= 4096 else None
+        hit = _MODE_VALUES.get(key) if key is not None else None
+        if hit is not None:
+            return hit
+        xi = 2.0 * x - 1.0
         coef = self._coef
         if derivative:
             coef = npleg.legder(coef.T, m=derivative).T * 2.0**derivative
-        return npleg.legval(xi, coef.T)
+        vals = npleg.legval(xi, coef.T)
+        if key is not None:
+            if len(_MODE_VALUES) >= 64:
+                _MODE_VALUES.pop(next(iter(_MODE_VALUES)))
+            vals.setflags(write=False)
+            _MODE_VALUES[key] = vals
+        return vals
 
 
 @lru_cache(maxsize=32)
