@@ -198,7 +198,19 @@ def parse_gait_spec(spec: str) -> Gait:
     parser = _PARSERS.get(kind)
     if parser is None:
         raise ValueError(f"unknown gait kind {_short(kind)} (known: {', '.join(GAIT_KINDS)})")
-    return parser(body)
+    return _check_finite(parser(body), spec)
+
+
+def _check_finite(gait: Gait, spec: str) -> Gait:
+    """Refuse a gait whose values or first two derivatives overflow on the cycle (e.g. amplitude 1e308)."""
+    t = np.linspace(0.0, 1.0, 65)
+    with np.errstate(all="ignore"):
+        for k in range(3):
+            v = np.asarray(gait(t, derivative=k), dtype=float)
+            if not np.all(np.isfinite(v)):
+                what = "values are" if k == 0 else f"derivative of order {k} is"
+                raise ValueError(f"gait spec {_short(spec)}: its {what} not finite on the cycle (too large?)")
+    return gait
 
 
 def _fields(d: Mapping, kind: str, required: tuple[str, ...], optional: tuple[str, ...]) -> dict:

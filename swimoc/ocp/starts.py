@@ -243,14 +243,17 @@ def make_start(name: str, nlp, problem, baseline, orbit_kw: dict) -> Start:
                          f"smoothed square torque, {pairs} switch pair(s) per period, duty {duty:g}")
         if name in ("sine", "modulated"):
             lateral = problem.objective == "lateral"
-            if (name == "sine") != lateral:
+            if (name == "sine") != lateral and baseline is not None:
                 g = baseline.gait  # the best sinusoid (lateral: the best velocity-modulated gait)
+            elif (name == "sine") != lateral:  # no baseline (eps continuation): the family's plain member
+                g = velocity_modulated(0.8, 0.5 * problem.sense, problem.phi_mean) if lateral else \
+                    Sinusoid(1.0, problem.phi_mean)
             elif name == "sine":
                 g = Sinusoid(1.0, problem.phi_mean)
             else:
                 g = velocity_modulated(0.8, 0.5 * problem.sense, problem.phi_mean)
             orbit, shifted = aligned_angle_orbit(problem, g, nodes, {"n_time": 1024})
-            if g is not baseline.gait:
+            if baseline is None or g is not baseline.gait:
                 # scale the oscillation to the torque bound (the external torque is linear in the gait)
                 s = 0.98 * tmax / orbit.torque_max
                 g = g.plus(-problem.phi_mean).scaled(s).plus(problem.phi_mean)
