@@ -42,6 +42,10 @@ map exists)
   passes through the cargo: contact is not modelled) and ``max_angle``
   within 1e-6 of pi/2 notes the touching-tail limit case.
 
+Each warning is a :class:`ValidityWarning` (a ``str`` with a ``code``); the
+atlases store their bitmask (:func:`flags`, :data:`FLAG_BITS`) as the
+variable ``validity_flags`` (0: inside all thresholds).
+
 The one pluggable function is :func:`estimate` (``Indicators -> list[str]``);
 :func:`use_estimator` replaces it process-wide (e.g. by a map computed with a
 nonlinear tail) and everything else -- :func:`orbit_warnings`,
@@ -56,7 +60,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Indicators", "THRESHOLDS", "estimate", "linear_model_estimate", "use_estimator", "indicators",
+__all__ = ["Indicators", "THRESHOLDS", "ValidityWarning", "FLAG_BITS", "flags", "flag_meanings", "estimate", "linear_model_estimate", "use_estimator", "indicators",
            "orbit_warnings", "params_warnings", "attach_warnings", "format_warning"]
 
 #: Documented thresholds of :func:`linear_model_estimate` (see the module docstring).
@@ -70,6 +74,38 @@ THRESHOLDS = {
     "penetration": 1e-3,       # tail lengths inside the cargo
     "touching": 1e-6,          # |alpha| within this of pi/2: the touching-tail limit
 }
+
+
+class ValidityWarning(str):
+    """A warning message (a plain ``str``) carrying a ``code``, the key of its bit in :data:`FLAG_BITS`."""
+
+    code: str
+
+    def __new__(cls, message: str, code: str = "other") -> "ValidityWarning":
+        obj = super().__new__(cls, message)
+        obj.code = code if code in FLAG_BITS else "other"
+        return obj
+
+    def __reduce__(self):
+        return (ValidityWarning, (str(self), self.code))
+
+
+#: Bit of each warning code in the atlases' ``validity_flags`` variable (0: no warning).
+FLAG_BITS = {"deflection": 1, "deflection_severe": 2, "eps": 4, "eps_strong": 8, "eps_sign": 16, "rho": 32,
+             "penetration": 64, "touching": 128, "other": 256}
+
+
+def flags(warnings) -> int:
+    """Bitmask (:data:`FLAG_BITS`) of a list of warnings; plain strings count as ``other``."""
+    out = 0
+    for w in warnings:
+        out |= FLAG_BITS.get(getattr(w, "code", "other"), FLAG_BITS["other"])
+    return out
+
+
+def flag_meanings() -> str:
+    """``"1: deflection, 2: deflection_severe, ..."`` (for dataset attributes)."""
+    return ", ".join(f"{b}: {k}" for k, b in FLAG_BITS.items())
 
 
 @dataclass(frozen=True)
@@ -99,40 +135,41 @@ def linear_model_estimate(ind: Indicators) -> list[str]:
 
     Returns
     -------
-    list of str
-        One sentence per exceeded threshold (empty inside the model's range).
+    list of ValidityWarning
+        One sentence (a ``str`` with a ``code``) per exceeded threshold (empty
+        inside the model's range).
     """
-    T = THRESHOLDS
-    out = []
+    T, W = THRESHOLDS, ValidityWarning
+    out: list[str] = []
     linear = ind.model in (None, "linear")  # the deflection and eps thresholds measure the *linear* model's error
     d = ind.max_deflection if linear else None
     if d is not None and d > T["deflection_severe"]:
-        out.append(f"tail deflection reaches {d:.3g} tail lengths (> {T['deflection_severe']:g}): far beyond the "
-                   "linear model's small-deflection assumption; against a nonlinear tail dQ is off by tens of %, "
-                   "> 50 % at 0.8")
+        out.append(W(f"tail deflection reaches {d:.3g} tail lengths (> {T['deflection_severe']:g}): far beyond "
+                     "the linear model's small-deflection assumption; against a nonlinear tail dQ is off by tens "
+                     "of %, > 50 % at 0.8", "deflection_severe"))
     elif d is not None and d > T["deflection_warn"]:
-        out.append(f"tail deflection reaches {d:.3g} tail lengths (> {T['deflection_warn']:g}): the linear model's "
-                   "dQ may be off by ~10 % (about 2 % at 0.2)")
+        out.append(W(f"tail deflection reaches {d:.3g} tail lengths (> {T['deflection_warn']:g}): the linear "
+                     "model's dQ may be off by ~10 % (about 2 % at 0.2)", "deflection"))
     if not linear:
         pass
     elif ind.eps > T["eps_sign"]:
-        out.append(f"eps = {ind.eps:g} > {T['eps_sign']:g}: the linear model's dQ is off by ~40 % at eps = 10 and "
-                   "has the wrong sign from eps ~ 20 (phi = sin 2 pi t against a nonlinear tail)")
+        out.append(W(f"eps = {ind.eps:g} > {T['eps_sign']:g}: the linear model's dQ is off by ~40 % at eps = 10 "
+                     "and has the wrong sign from eps ~ 20 (phi = sin 2 pi t against a nonlinear tail)", "eps_sign"))
     elif ind.eps > T["eps_strong"]:
-        out.append(f"eps = {ind.eps:g} > {T['eps_strong']:g}: the linear model's dQ may be off by 20-40 % "
-                   "(~40 % at eps = 10 for phi = sin 2 pi t)")
+        out.append(W(f"eps = {ind.eps:g} > {T['eps_strong']:g}: the linear model's dQ may be off by 20-40 % "
+                     "(~40 % at eps = 10 for phi = sin 2 pi t)", "eps_strong"))
     elif ind.eps > T["eps_warn"]:
-        out.append(f"eps = {ind.eps:g} > {T['eps_warn']:g}: the linear model's dQ may be off by 10-20 % "
-                   "(eps in 1..5, phi = sin 2 pi t)")
+        out.append(W(f"eps = {ind.eps:g} > {T['eps_warn']:g}: the linear model's dQ may be off by 10-20 % "
+                     "(eps in 1..5, phi = sin 2 pi t)", "eps"))
     if ind.rho > T["rho_warn"]:
-        out.append(f"rho = {ind.rho:g} > {T['rho_warn']:g}: the cargo is larger than the tail; the model has no "
-                   "hydrodynamic interaction between cargo and tail (valid for rho of order 1 or below)")
+        out.append(W(f"rho = {ind.rho:g} > {T['rho_warn']:g}: the cargo is larger than the tail; the model has no "
+                     "hydrodynamic interaction between cargo and tail (valid for rho of order 1 or below)", "rho"))
     if ind.penetration is not None and ind.penetration > T["penetration"]:
-        out.append(f"the deflected tail passes {ind.penetration:.3g} tail lengths inside the cargo: contact is "
-                   "not modelled")
+        out.append(W(f"the deflected tail passes {ind.penetration:.3g} tail lengths inside the cargo: contact is "
+                     "not modelled", "penetration"))
     if ind.max_angle is not None and ind.max_angle >= math.pi / 2 - T["touching"]:
-        out.append("|alpha| reaches pi/2: the tail touches the cargo (the paper's limit case; contact forces are "
-                   "not modelled)")
+        out.append(W("|alpha| reaches pi/2: the tail touches the cargo (the paper's limit case; contact forces are "
+                     "not modelled)", "touching"))
     return out
 
 
@@ -140,8 +177,12 @@ _ESTIMATOR: list[Callable[[Indicators], list[str]]] = [linear_model_estimate]
 
 
 def estimate(ind: Indicators) -> list[str]:
-    """Validity warnings for ``ind`` by the current estimator (default :func:`linear_model_estimate`)."""
-    return [str(w) for w in _ESTIMATOR[0](ind)]
+    """Validity warnings for ``ind`` by the current estimator (default :func:`linear_model_estimate`).
+
+    Returns :class:`ValidityWarning` strings (a plain string from a plugged-in
+    estimator gets the code ``other``).
+    """
+    return [w if isinstance(w, ValidityWarning) else ValidityWarning(str(w)) for w in _ESTIMATOR[0](ind)]
 
 
 def use_estimator(fn: Callable[[Indicators], list[str]] | None) -> Callable[[Indicators], list[str]]:

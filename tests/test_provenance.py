@@ -109,3 +109,20 @@ def test_every_json_writer_carries_the_block(tmp_path):
     save_arrays(tmp_path / "b.npz", {"y": np.arange(3)}, {"k": 2})
     _, meta = load_arrays(tmp_path / "b.npz")
     assert meta["provenance"]["git_commit"] == provenance()["git_commit"] and meta["k"] == 2
+
+
+def test_netcdf_attributes_carry_the_same_block(tmp_path):
+    import tomllib
+
+    from swimoc.atlas.definition import parse_definition
+    from swimoc.atlas.runner import RunOptions, run_sweep
+    from swimoc.atlas.store import open_atlas
+
+    defn = parse_definition(tomllib.loads('[atlas]\nname = "prov"\nswimmer = "external"\nevaluators = '
+                                          '["first_order"]\n[physics]\nrho = 0.15\neps = 0.4\n[gait]\nfamily = '
+                                          '"sinusoid"\n[axes]\namplitude = [0.5, 1.0]\n'))
+    run_sweep(defn, tmp_path / "prov.nc", RunOptions(workers=0, progress=False))
+    attrs = open_atlas(tmp_path / "prov.nc").attrs
+    p = provenance()
+    for k in ("git_commit", "git_dirty", "commit_source", "swimoc"):
+        assert attrs[f"provenance_{k}"] == str(p[k]), k

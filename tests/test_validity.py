@@ -152,3 +152,38 @@ def test_cli_warnings_json_and_text(capsys):
     assert len(lines) == 2 and all(line.startswith("swimoc: warning: ") for line in lines)
     assert main(["simulate", "external", "--rho", "0.15", "--eps", "0.4", "--gait", "sine:amplitude=1", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["warnings"] == []
+
+
+def test_atlas_flag_variable(tmp_path):
+    """Atlases carry the bitmask ``validity_flags`` (and ``max_deflection``) per point."""
+    import tomllib
+
+    from swimoc.atlas.definition import parse_definition
+    from swimoc.atlas.runner import RunOptions, run_sweep
+    from swimoc.atlas.store import open_atlas
+    from swimoc.validity import FLAG_BITS
+
+    defn = parse_definition(tomllib.loads("""
+[atlas]
+name = "flags"
+swimmer = "external"
+evaluators = ["first_order", "orbit"]
+[physics]
+rho = 0.15
+[gait]
+family = "sinusoid"
+[resolution]
+nodes = 6
+n_time = 64
+[axes]
+eps = [0.4, 2.0]
+amplitude = [1.0, 4.0]
+"""))
+    run_sweep(defn, tmp_path / "flags.nc", RunOptions(workers=0, progress=False))
+    ds = open_atlas(tmp_path / "flags.nc")
+    f = ds["validity_flags"].values.astype(int)
+    assert f[0, 0] == 0  # eps = 0.4, A = 1: the reference case
+    assert f[0, 1] == FLAG_BITS["deflection_severe"]  # A = 4: tip 0.8 L
+    assert f[1, 0] & FLAG_BITS["eps"] and f[1, 1] & FLAG_BITS["eps"]
+    assert ds["max_deflection"].values[0, 1] > 0.5 > ds["max_deflection"].values[0, 0]
+    assert "bitmask" in ds["validity_flags"].attrs["long_name"]

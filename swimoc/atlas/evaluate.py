@@ -66,7 +66,9 @@ def point_variables(defn: SweepDefinition) -> tuple[tuple[str, ...], tuple[str, 
     for ev in defn.evaluators:
         fl.extend(_FLOAT_VARS[ev])
         st.extend(_STR_VARS[ev])
-    return tuple(fl) + ("wall_s",), tuple(st)
+    if "orbit" in defn.evaluators:
+        fl.append("max_deflection")
+    return tuple(fl) + ("validity_flags", "wall_s"), tuple(st)
 
 
 def _cached(cache: OrderedDict, key: tuple, build):
@@ -189,7 +191,23 @@ def _orbit(defn: SweepDefinition, point: Mapping[str, Any], gait, guess=None):
     _finite(*out.values())
     if not res.success:
         raise _PointFailure("not_converged", res.message)
+    from swimoc.validity import flags, indicators, orbit_warnings
+
+    ind = indicators(res)
+    out["max_deflection"] = ind.max_deflection
+    out["validity_flags"] = float(flags(orbit_warnings(res)))
     return out, res
+
+
+def _params_flags(defn: SweepDefinition, point: Mapping[str, Any]) -> float:
+    """Validity flags from the point's parameters alone (eps, rho; :mod:`swimoc.validity`)."""
+    from swimoc.validity import Indicators, estimate, flags
+
+    try:
+        return float(flags(estimate(Indicators(eps=float(point["eps"]), rho=float(point["rho"]),
+                                               swimmer=defn.swimmer))))
+    except (KeyError, TypeError, ValueError):
+        return math.nan
 
 
 def _check_internal_range(defn: SweepDefinition, gait) -> None:
@@ -227,7 +245,12 @@ def _fast_first_order(defn: SweepDefinition, indices: list[int]) -> dict[str, li
         sel = (v["rho"] == rho) & (v["rf_over_L"] == rf)
         c[sel] = C(make_params({"rho": rho, "eps": 1.0, "rf_over_L": rf}))
     dq = external_sinusoid_fo(1.0, v["eps"] * c, v["amplitude"], v["offset"])
-    return {"dQ_x_fo": dq[0].tolist(), "dQ_y_fo": dq[1].tolist(), "dphi_fo": [0.0] * len(indices)}
+    from swimoc.validity import Indicators, estimate, flags
+
+    fl = [float(flags(estimate(Indicators(eps=e, rho=r, swimmer=defn.swimmer))))
+          for e, r in zip(v["eps"].tolist(), v["rho"].tolist())]
+    return {"dQ_x_fo": dq[0].tolist(), "dQ_y_fo": dq[1].tolist(), "dphi_fo": [0.0] * len(indices),
+            "validity_flags": fl}
 
 
 def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
@@ -317,6 +340,8 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
             msgs.append(f"warning: {w.category.__name__}: {w.message}")
         wall = time.perf_counter() - t0
         row["wall_s"] = wall
+        if "validity_flags" not in row and not any(s == "invalid_input" for s in stat.values()):
+            row["validity_flags"] = _params_flags(defn, point)  # no orbit: the parameters' warnings
         for k in fvars:
             v = row.get(k)
             values[k].append(None if v is None or not math.isfinite(v) else float(v))

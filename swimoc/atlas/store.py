@@ -49,6 +49,10 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "opt_gait": ("optimal gait (swimoc gait spec)", ""),
     "opt_return_status": ("NLP solver return status of the optimal-control solve", ""),
     "opt_start": ("start (initial guess) that won; the next point on the line tries it first", ""),
+    "max_deflection": ("max tail deflection over the tail and the cycle (periodic orbit)", "L"),
+    "validity_flags": ("model-validity warnings, bitmask of swimoc.validity.FLAG_BITS (0: none; 1 deflection > "
+                       "0.25 L, 2 > 0.5 L, 4 eps > 1, 8 eps > 5, 16 eps > 10, 32 rho > 1, 64 tail inside the "
+                       "cargo, 128 touching tail, 256 other)", "1"),
     "wall_s": ("wall time to evaluate the point", "s"),
     "message": ("solver / validation messages of the point (empty if none)", ""),
 }
