@@ -49,6 +49,7 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "opt_gait": ("optimal gait (swimoc gait spec)", ""),
     "opt_return_status": ("NLP solver return status of the optimal-control solve", ""),
     "opt_start": ("start (initial guess) that won; the next point on the line tries it first", ""),
+    "error_estimate": ("relative error estimate of the orbit (nonlinear tail: two resolutions)", "1"),
     "max_deflection": ("max tail deflection over the tail and the cycle (periodic orbit)", "L"),
     "validity_flags": ("model-validity warnings, bitmask of swimoc.validity.FLAG_BITS (0: none; 1 deflection > "
                        "0.25 L, 2 > 0.5 L, 4 eps > 1, 8 eps > 5, 16 eps > 10, 32 rho > 1, 64 tail inside the "
@@ -171,6 +172,7 @@ def _coord_attrs(name: str) -> dict[str, str]:
         "modulation": ("velocity modulation strength m in sin(2 pi t + m cos 2 pi t)", "1"),
         "tau_max": ("torque bound on |tau~|", "B/L"),
         "objective": ("optimal-control objective", ""),
+        "model": ("tail model of the periodic orbit (linear: the paper's; nonlinear: geometrically exact)", ""),
     }
     ln, units = table.get(name, (name, ""))
     out = {"long_name": ln}
