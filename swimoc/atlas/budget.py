@@ -163,7 +163,7 @@ def _n_chunks(defn, points: int) -> int:
     gait_names = set(defn.gait.parameters)
     n_inner = math.prod(a.size for a in defn.axes if a.name in gait_names)
     n_outer = points // max(1, n_inner)
-    if n_outer == 1 or n_inner == 1:  # one group (as SweepDefinition.chunks)
+    if n_outer == 1 or n_inner == 1 or tuple(defn.evaluators) == ("first_order",):  # one group (as chunks())
         n_outer, n_inner = 1, points
     return max(1, n_outer * math.ceil(n_inner / max(1, defn.run.chunk_points)))
 
