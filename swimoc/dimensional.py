@@ -28,6 +28,7 @@ string parses with pint.
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any, Mapping
 
@@ -35,7 +36,8 @@ import numpy as np
 
 from swimoc.units import DimensionalSwimmer, load_swimmer
 
-__all__ = ["dimensional_block", "quantities", "mean_actuation_power", "entry", "format_block", "UNITS"]
+__all__ = ["dimensional_block", "quantities", "mean_actuation_power", "entry", "format_block", "dimensionalise_atlas",
+           "UNITS"]
 
 #: Output units of the dimensional block (SI factor to the output unit in brackets).
 UNITS: dict[str, tuple[str, float]] = {
@@ -160,3 +162,56 @@ def format_block(block: Mapping[str, Mapping[str, Any]]) -> str:
         unit = "" if e["unit"] == "1" else f" {e['unit']}"
         lines.append(f"  {k.replace('_', ' ')} = {txt}{unit}")
     return "\n".join(lines)
+
+
+#: Atlas variables and how to convert them: (output name, source, kind); kind in length/rate/torque.
+_ATLAS = (("speed", "dQ_abs", "velocity"), ("velocity_x", "dQ_x", "velocity"), ("velocity_y", "dQ_y", "velocity"),
+          ("speed_fo", "dQ_abs_fo", "velocity"), ("rotation_rate", "dphi", "rate"),
+          ("rotation_rate_fo", "dphi_fo", "rate"), ("peak_torque", "torque_max", "torque"),
+          ("opt_velocity_x", "opt_dQ_x", "velocity"), ("opt_velocity_y", "opt_dQ_y", "velocity"),
+          ("opt_rotation_rate", "opt_dphi", "rate"), ("opt_peak_torque", "opt_torque_max", "torque"))
+_ATLAS_UNITS = {"velocity": "um/s", "rate": "rad/s", "torque": "pN um"}
+
+
+def dimensionalise_atlas(ds, swimmer):
+    """Add physical-unit variables to an atlas (``xarray.Dataset``) for a physical ``swimmer``.
+
+    The swimmer fixes ``L, a, r_f, B, mu``; the atlas's ``eps`` (axis or fixed) is read as a beat
+    frequency, ``f = eps / (xi_perp L^4 / B)``, added as the coordinate ``frequency`` [Hz].  Added
+    variables (where their source exists): ``speed``, ``velocity_x/_y``, ``speed_fo`` [um/s],
+    ``rotation_rate(_fo)`` [rad/s], ``peak_torque`` [pN um] and their ``opt_`` counterparts.
+
+    Raises
+    ------
+    ValueError
+        If the atlas's ``rho`` or ``rf_over_L`` differ from the swimmer's (an axis over them has no
+        single physical swimmer).
+    """
+    import xarray as xr
+
+    sw = load_swimmer(swimmer)
+    p = sw.params
+    for name, mine in (("rho", p.rho), ("rf_over_L", None if sw.filament_radius is None
+                                        else sw.filament_radius / sw.tail_length)):
+        if name not in ds.coords and name not in ds:
+            continue
+        vals = np.atleast_1d(np.asarray(ds[name].values, dtype=float))
+        if mine is not None and not np.allclose(vals, mine, rtol=1e-9, atol=0.0):
+            raise ValueError(f"atlas {name} = {vals.tolist()} differs from the swimmer's {mine:.6g}; "
+                             f"dimensionalise an atlas at the swimmer's {name}")
+    eps = ds["eps"]
+    per_hz = sw.machin / sw.frequency  # eps per Hz at fixed L, r_f, B, mu
+    freq = eps / per_hz
+    L_um = sw.tail_length * 1e6
+    torque_pn_um = eps * sw.bending_stiffness / sw.tail_length * 1e18  # eps B / L per unit tau~
+    out = ds.assign_coords(frequency=freq.assign_attrs(units="Hz", long_name="beat frequency f = eps / (xi_perp L^4 / B)")) \
+        if "eps" in ds.dims else ds.assign_attrs(frequency_Hz=float(freq))
+    f = out["frequency"] if "eps" in ds.dims else float(freq)
+    scale = {"velocity": L_um * f, "rate": f, "torque": torque_pn_um}
+    for new, src, kind in _ATLAS:
+        if src in ds:
+            out[new] = (ds[src] * scale[kind]).assign_attrs(units=_ATLAS_UNITS[kind],
+                                                            long_name=f"{ds[src].attrs.get('long_name', src)} "
+                                                                      "(physical units)")
+    out.attrs["swimmer_table"] = json.dumps(sw.to_table())
+    return xr.Dataset(out) if not isinstance(out, xr.Dataset) else out

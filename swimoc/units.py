@@ -382,6 +382,19 @@ class DimensionalSwimmer:
                        "assumed)")
         return out
 
+    def _repr_html_(self) -> str:
+        """Short HTML summary: the inputs and the derived numbers (what a notebook shows)."""
+        import html
+
+        p = self.params
+        rows = [(k, v) for k, v in self.to_table().items()]
+        rows += [("Machin number eps", f"{self.machin:.4g}"), ("Sperm number", f"{self.sperm:.4g}"),
+                 ("rho = a/L", f"{p.rho:.4g}"), ("gamma, eta, eta_rot", f"{p.gamma:.4g}, {p.eta:.4g}, {p.eta_rot:.4g}")]
+        rows += [("warning", w) for w in self.validity_warnings()]
+        body = "".join(f"<tr><th style='text-align:left'>{html.escape(str(k))}</th>"
+                       f"<td style='text-align:left'>{html.escape(str(v))}</td></tr>" for k, v in rows)
+        return f"<div><strong>DimensionalSwimmer</strong><table>{body}</table></div>"
+
     def to_table(self) -> dict[str, Any]:
         """The ``[swimmer]`` table in SI (strings with units; round-trips through :meth:`from_mapping`)."""
         out: dict[str, Any] = {}

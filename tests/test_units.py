@@ -217,3 +217,38 @@ def test_cli_simulate_with_swimmer_file(capsys, tmp_path):
     assert "tail_length" in err and "has dimension [time]" in err and len(err.splitlines()) == 1
     assert main(["simulate", "external", "--gait", "sine:amplitude=1"]) == 2
     assert "--rho is required" in capsys.readouterr().err
+
+
+def test_dimensionalise_atlas_matches_orbit_block(tmp_path):
+    """An atlas over eps read as a frequency sweep: its speed at the swimmer's eps is the orbit's block speed."""
+    from swimoc.atlas import RunOptions, open_atlas, parse_definition, run_sweep
+    from swimoc.dimensional import dimensionalise_atlas
+
+    sw = DimensionalSwimmer.from_toml(EXAMPLES["micro"])
+    p = sw.params
+    defn = parse_definition({"atlas": {"name": "t", "swimmer": "external", "evaluators": ["orbit"]},
+                             "physics": {"rho": p.rho, "rf_over_L": sw.filament_radius / sw.tail_length},
+                             "gait": {"family": "sinusoid", "amplitude": 1.0},
+                             "axes": {"eps": [p.eps, 2 * p.eps]}})
+    run_sweep(defn, tmp_path / "t.nc", RunOptions(workers=0, progress=False))
+    ds = dimensionalise_atlas(open_atlas(tmp_path / "t.nc"), sw)
+    assert ds["frequency"].values == pytest.approx([sw.frequency, 2 * sw.frequency], rel=1e-12)
+    block = dimensional_block(sw, periodic_orbit(ExternalSwimmer(p, "angle"), Sinusoid(1.0)))
+    assert float(ds["speed"][0]) == pytest.approx(block["speed"]["value"], rel=1e-9)
+    assert float(ds["peak_torque"][0]) == pytest.approx(block["peak_torque"]["value"], rel=1e-9)
+    # at twice the frequency the same swimmer has twice the Machin number: speed = |dQ(2 eps)| L (2 f)
+    twice = sw.replace(frequency=2 * sw.frequency)
+    b2 = dimensional_block(twice, periodic_orbit(ExternalSwimmer(twice.params, "angle"), Sinusoid(1.0)))
+    assert float(ds["speed"][1]) == pytest.approx(b2["speed"]["value"], rel=1e-9)
+    assert ds["speed"].attrs["units"] == "um/s" and ds["frequency"].attrs["units"] == "Hz"
+    other = DimensionalSwimmer.from_toml(EXAMPLES["robot"])  # rf_over_L = 1/400, not the atlas's 1e-3
+    with pytest.raises(ValueError, match="rf_over_L"):
+        dimensionalise_atlas(open_atlas(tmp_path / "t.nc"), other)
+
+
+def test_swimmer_html_summary_and_table_round_trip():
+    sw = DimensionalSwimmer.from_mapping(MICRO)
+    h = sw._repr_html_()
+    assert "Machin number" in h and f"{sw.machin:.4g}" in h
+    again = DimensionalSwimmer.from_mapping(sw.to_table())
+    assert again.params.to_dict() == pytest.approx(sw.params.to_dict(), rel=1e-12)
