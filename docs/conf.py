@@ -11,7 +11,13 @@ sys.path.insert(0, str(DOCS / "_ext"))  # the gallery extension (docs/_ext/swimo
 if not any((Path(p) / "swimoc" / "__init__.py").exists() for p in sys.path if p):
     sys.path.insert(0, str(ROOT))  # building from a checkout without installing swimoc
 
+import types  # noqa: E402
+
 import swimoc  # noqa: E402
+
+# ``python -m`` entry points run the CLI when imported; the API scan must not execute them.
+for _name in ("swimoc.__main__", "swimoc.atlas.__main__"):
+    sys.modules.setdefault(_name, types.ModuleType(_name, "entry point of python -m (not imported by the docs)"))
 
 project = "swimoc"
 author = "swimoc developers"

@@ -173,8 +173,10 @@ _ATLAS = (("speed", "dQ_abs", "velocity"), ("velocity_x", "dQ_x", "velocity"), (
 _ATLAS_UNITS = {"velocity": "um/s", "rate": "rad/s", "torque": "pN um"}
 
 
-def dimensionalise_atlas(ds, swimmer):
+def dimensionalise_atlas(ds, swimmer=None):
     """Add physical-unit variables to an atlas (``xarray.Dataset``) for a physical ``swimmer``.
+
+    Without ``swimmer`` the ``[swimmer]`` table of the atlas's own definition (its stored TOML) is used.
 
     The swimmer fixes ``L, a, r_f, B, mu``; the atlas's ``eps`` (axis or fixed) is read as a beat
     frequency, ``f = eps / (xi_perp L^4 / B)``, added as the coordinate ``frequency`` [Hz].  Added
@@ -187,8 +189,15 @@ def dimensionalise_atlas(ds, swimmer):
         If the atlas's ``rho`` or ``rf_over_L`` differ from the swimmer's (an axis over them has no
         single physical swimmer).
     """
+    import tomllib
+
     import xarray as xr
 
+    if swimmer is None:
+        src = ds.attrs.get("definition_toml", "")
+        swimmer = tomllib.loads(src).get("swimmer") if src else None
+        if not swimmer:
+            raise ValueError("no swimmer given and the atlas's definition has no [swimmer] table")
     sw = load_swimmer(swimmer)
     p = sw.params
     for name, mine in (("rho", p.rho), ("rf_over_L", None if sw.filament_radius is None

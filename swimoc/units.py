@@ -42,6 +42,7 @@ from typing import Any, Mapping
 from swimoc.params import PAPER_LAMBDA_PAR, PAPER_LAMBDA_PERP, Params
 
 __all__ = ["DimensionalSwimmer", "parse_quantity", "si_arguments", "unit_registry", "load_swimmer", "resolve_swimmer_table",
+           "physics_from_swimmer",
            "QUANTITY_KEYS", "NUMBER_KEYS"]
 
 #: Dimensional keys of the ``[swimmer]`` table: (pint dimension, SI unit, example, required).
@@ -430,3 +431,32 @@ def resolve_swimmer_table(table: Mapping[str, Any], where: str = "[swimmer]") ->
     return {"rho": sw.cargo_radius / sw.tail_length, "eps": sw.machin,
             "rf_over_L": sw.filament_radius / sw.tail_length, "lambda_par": sw.lambda_par,
             "lambda_perp": sw.lambda_perp, "swimmer": sw}
+
+
+def physics_from_swimmer(swimmer_t: Mapping[str, Any], physics_t: Mapping[str, Any] | None = None,
+                         axis_names: tuple[str, ...] = (), where: str = "[swimmer]") -> dict[str, Any]:
+    """The ``[physics]`` table of a definition completed from its ``[swimmer]`` table.
+
+    The swimmer fixes ``rho``, ``rf_over_L`` and ``eps``; an ``eps`` axis is allowed (read as a sweep of
+    the beat frequency, :func:`swimoc.dimensional.dimensionalise_atlas`), ``rho``/``rf_over_L`` axes and
+    the same keys in ``[physics]`` are refused (one place only).  Definitions use the paper's Cox
+    constants, so other ``lambda_par``/``lambda_perp`` are refused too.
+
+    Returns
+    -------
+    dict
+        ``physics_t`` with ``rho``, ``rf_over_L`` and (unless an axis) ``eps`` filled in.
+    """
+    r = resolve_swimmer_table(swimmer_t, where=where)
+    if (r["lambda_par"], r["lambda_perp"]) != (PAPER_LAMBDA_PAR, PAPER_LAMBDA_PERP):
+        raise ValueError(f"{where}.lambda_par/lambda_perp: definitions use the paper's Cox constants "
+                         f"({PAPER_LAMBDA_PAR}, {PAPER_LAMBDA_PERP}); drop them or use the API")
+    out = dict(physics_t or {})
+    for k in ("rho", "eps", "rf_over_L"):
+        if k in out:
+            raise ValueError(f"[physics].{k} is fixed by {where}; give it in one place only")
+        if k in axis_names and k != "eps":
+            raise ValueError(f"[axes].{k}: {where} fixes {k} (a/L, r_f/L); drop the axis or the {where} table")
+        if k not in axis_names:
+            out[k] = r[k]
+    return out

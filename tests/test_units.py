@@ -252,3 +252,18 @@ def test_swimmer_html_summary_and_table_round_trip():
     assert "Machin number" in h and f"{sw.machin:.4g}" in h
     again = DimensionalSwimmer.from_mapping(sw.to_table())
     assert again.params.to_dict() == pytest.approx(sw.params.to_dict(), rel=1e-12)
+
+
+def test_physics_from_swimmer_table():
+    from swimoc.units import physics_from_swimmer
+
+    sw = DimensionalSwimmer.from_mapping(MICRO)
+    phys = physics_from_swimmer(MICRO)
+    assert phys == pytest.approx({"rho": 0.15, "eps": sw.machin, "rf_over_L": 1e-3}, rel=1e-12)
+    assert "eps" not in physics_from_swimmer(MICRO, {}, ("eps", "amplitude"))  # eps axis = frequency sweep
+    with pytest.raises(ValueError, match=r"\[physics\]\.rho is fixed by \[swimmer\]"):
+        physics_from_swimmer(MICRO, {"rho": 0.2})
+    with pytest.raises(ValueError, match=r"\[axes\]\.rho"):
+        physics_from_swimmer(MICRO, {}, ("rho",))
+    with pytest.raises(ValueError, match="Cox constants"):
+        physics_from_swimmer({**MICRO, "lambda_perp": 0.0})
