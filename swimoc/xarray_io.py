@@ -27,7 +27,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-__all__ = ["orbit_to_xarray", "ocp_to_xarray", "result_html", "VARIABLE_KINDS", "DIMENSIONAL_UNITS"]
+__all__ = ["orbit_to_xarray", "ocp_to_xarray", "plan_to_xarray", "result_html", "VARIABLE_KINDS", "DIMENSIONAL_UNITS"]
 
 #: Physical kind of each known variable (decides its scale and units).
 VARIABLE_KINDS = {
@@ -215,6 +215,51 @@ def ocp_to_xarray(result, swimmer=None, n_s: int = 41):
                                 {"units": ds["t"].attrs["units"], "long_name": "collocation mesh points"}))
     ds["tau_knots"] = ("knot", np.asarray(result.tau_knots, dtype=float) * tq,
                        _attrs_for("tau", "torque", fac is not None) | {"long_name": "torque at the mesh points"})
+    return ds
+
+
+def plan_to_xarray(plan, swimmer=None):
+    """A :class:`~swimoc.planning.Plan` as an ``xarray.Dataset``: the predicted cycle-start poses.
+
+    Parameters
+    ----------
+    plan : Plan
+    swimmer : DimensionalSwimmer, mapping or path, optional
+        Convert to physical units (t in s, x and y in um).
+
+    Returns
+    -------
+    xarray.Dataset
+        Coordinate ``t`` (the start of every cycle, in periods or seconds; ``cycles + 1`` values), variables
+        ``x, y, phi`` (predicted by the cycle map), and over ``cycle`` (one per executed cycle) the run
+        index and the gait-family parameters ``gait(cycle, parameter)``.  A plan has no tail, so no ``s``.
+        Attributes: the plan's summary (schedule, status, problem statement) as JSON strings.
+    """
+    import xarray as xr
+
+    fac = _factors(swimmer)
+    dim = fac is not None
+    path = np.asarray(plan.predicted_path, dtype=float)
+    n = path.shape[0]
+    t = np.arange(n, dtype=float) * (fac["time"] if dim else 1.0)
+    lscale = fac["length"] if dim else 1.0
+    run_index = np.concatenate([np.full(int(r.cycles), i) for i, r in enumerate(plan.runs)] or [np.zeros(0)])
+    gait = np.asarray(plan.gait_per_cycle(), dtype=float)
+    names = list(getattr(plan.cycle_map.family, "names", [f"p{i}" for i in range(gait.shape[1])]))
+    ds = xr.Dataset(
+        {"x": ("t", path[:, 0] * lscale, _attrs_for("Qx", "length", dim) | {"long_name": "predicted cargo x"}),
+         "y": ("t", path[:, 1] * lscale, _attrs_for("Qy", "length", dim) | {"long_name": "predicted cargo y"}),
+         "phi": ("t", path[:, 2], {"units": "rad", "long_name": "predicted cargo orientation"}),
+         "run": ("cycle", run_index.astype(int), {"units": "1", "long_name": "index of the run in the schedule"}),
+         "gait": (("cycle", "parameter"), gait, {"units": "1", "long_name": "gait-family parameters per cycle"})},
+        coords={"t": ("t", t, _attrs_for("t", "time", dim) | {"long_name": "cycle start time"}),
+                "cycle": ("cycle", np.arange(gait.shape[0])), "parameter": ("parameter", np.array(names))})
+    meta = {"title": "swimoc plan", "swimoc_result": "Plan", "source": "swimoc", **plan.summary()}
+    if dim:
+        from swimoc.units import load_swimmer
+
+        meta["swimmer_table"] = load_swimmer(swimmer).to_table()
+    ds.attrs = {k: _json_attr(v) for k, v in meta.items() if v is not None}
     return ds
 
 
