@@ -135,9 +135,11 @@ defn = parse_definition({
 with tempfile.TemporaryDirectory() as tmp:
     run_sweep(defn, Path(tmp) / "tutorial.nc", RunOptions(workers=0, progress=False))
     atlas = open_atlas(Path(tmp) / "tutorial.nc")
-atlas = atlas.assign_coords(frequency=("eps", atlas["eps"].values * swimmer.frequency / swimmer.machin,
-                                       {"units": "Hz"}))
-atlas[["dQ_x", "dQ_x_fo"]]"""),
+# the Machin-number axis read as a beat-frequency sweep of this swimmer: speeds in um/s
+from swimoc.dimensional import dimensionalise_atlas
+
+atlas = dimensionalise_atlas(atlas, swimmer)
+atlas[["dQ_x", "dQ_x_fo", "speed", "peak_torque"]]"""),
     ("code", """fig, ax = plt.subplots(figsize=(6, 3.5))
 for i, eps in enumerate(atlas["eps"].values):
     f = float(atlas["frequency"][i])
@@ -147,6 +149,13 @@ ax.axhline(0, color="0.5", lw=0.8)
 ax.set_xlabel("amplitude A [rad]")
 ax.set_ylabel("dQ . e1 / eps  [L]")
 ax.set_title("numerical (solid) and first order (dashed): direction switches")
+ax.legend(fontsize=8);"""),
+    ("code", """fig, ax = plt.subplots(figsize=(6, 3.5))
+for i, eps in enumerate(atlas["eps"].values):
+    ax.semilogy(atlas["amplitude"], atlas["speed"].sel(eps=eps), color=f"C{i}",
+                label=f"f = {float(atlas['frequency'][i]):.0f} Hz")
+ax.set_xlabel("amplitude A [rad]")
+ax.set_ylabel(f"speed [{atlas['speed'].attrs['units']}]")
 ax.legend(fontsize=8);"""),
     ("md", """The first-order curves collapse (the displacement is $\\varepsilon C (2\\pi)^2 A J_1(A)$); the numerical
 ones leave them as $\\varepsilon$ grows, which is where the small-$\\varepsilon$ model, and this swimmer's
