@@ -208,6 +208,11 @@ def _penetration(orbit, x: np.ndarray, y: np.ndarray) -> float:
     return float(max(0.0, np.max(rho - r)))
 
 
+def indicator_grid(n_x: int = 41) -> np.ndarray:
+    """The tail points at which :func:`indicators` evaluates the deflection."""
+    return np.linspace(0.0, 1.0, n_x)
+
+
 def indicators(orbit, n_x: int = 41) -> Indicators:
     """The :class:`Indicators` of an :class:`~swimoc.solvers.OrbitResult` (cost: one modal evaluation).
 
@@ -220,7 +225,7 @@ def indicators(orbit, n_x: int = 41) -> Indicators:
     params = orbit.model["params"]
     swimmer = orbit.model.get("swimmer")
     model = orbit.model.get("model", "linear")
-    x = np.linspace(0.0, 1.0, n_x)
+    x = indicator_grid(n_x)
     defl = angle = pen = None
     if getattr(orbit, "basis", None) is not None:
         y = np.asarray(orbit.tail_shape(x), dtype=float)

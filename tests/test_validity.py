@@ -174,7 +174,7 @@ rho = 0.15
 family = "sinusoid"
 [resolution]
 nodes = 6
-n_time = 64
+n_time = 128  # every point within the 1e-6 error estimate
 [axes]
 eps = [0.4, 2.0]
 amplitude = [1.0, 4.0]

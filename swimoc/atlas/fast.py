@@ -145,13 +145,16 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
         return None  # (a model axis, or a nonlinear tail: the point-by-point evaluators)
     from swimoc.atlas.evaluate import point_variables
 
-    if set(point_variables(defn)[0]) != {"dQ_x", "dQ_y", "dphi", "torque_max", "residual", "wall_s"} | (
+    if set(point_variables(defn)[0]) != {"dQ_x", "dQ_y", "dphi", "torque_max", "residual", "max_deflection",
+                                         "validity_flags", "wall_s"} | (
             {"dQ_x_fo", "dQ_y_fo", "dphi_fo"} if "first_order" in defn.evaluators else set()):
         return None
+    from swimoc.validity import Indicators, estimate, flags, indicator_grid
     from swimoc.solvers.spectral import spectral_orbits
 
     n = arrays["amplitude"].size
-    vals = {k: np.full(n, np.nan) for k in ("dQ_x", "dQ_y", "dphi", "torque_max", "residual")}
+    vals = {k: np.full(n, np.nan) for k in ("dQ_x", "dQ_y", "dphi", "torque_max", "residual", "max_deflection",
+                                            "validity_flags")}
     orbit_status = ["ok"] * n
     msgs = [""] * n
     keys = list(zip(arrays["rho"].tolist(), arrays["eps"].tolist(), arrays["rf_over_L"].tolist()))
@@ -170,18 +173,26 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
                              2.0 * math.pi * a_g[sub, None] * np.cos(arg)], axis=1)
 
         # the external swimmer takes any sinusoid (no gait check): the inputs alone define the batch
-        b = spectral_orbits(model, [None] * len(idx), n_time=defn.resolution.n_time, inputs=sine_inputs)
+        b = spectral_orbits(model, [None] * len(idx), n_time=defn.resolution.n_time, inputs=sine_inputs,
+                            deflection_x=indicator_grid())
         sel = np.asarray(idx)
         vals["dQ_x"][sel], vals["dQ_y"][sel] = b.dQ[:, 0], b.dQ[:, 1]
         vals["dphi"][sel], vals["torque_max"][sel], vals["residual"][sel] = b.dphi, b.torque_max, b.residual
+        vals["max_deflection"][sel] = b.max_deflection
         for j, i in enumerate(idx):
-            if b.status[j] != "success":
+            ok = b.status[j] == "success"
+            ind = Indicators(eps=float(eps), rho=float(rho), max_deflection=float(b.max_deflection[j]) if ok else None,
+                             swimmer="external", model="linear")
+            vals["validity_flags"][i] = float(flags(estimate(ind)))  # as the point-by-point evaluator
+            if not ok:
                 orbit_status[i] = "not_converged"
                 msgs[i] = (f"orbit: not converged: error estimate {b.error_estimate[j]:.3g} relative (tolerance "
                            f"1e-06) at n_time={int(b.n_time[j])}; raise [resolution].n_time")
                 for k in vals:
-                    vals[k][i] = np.nan
-    out = {"values": {k: v.tolist() for k, v in vals.items()}, "status": {"orbit": orbit_status}, "message": msgs}
+                    if k != "validity_flags":
+                        vals[k][i] = np.nan
+    out = {"values": {k: [None if not math.isfinite(x) else x for x in v.tolist()] for k, v in vals.items()},
+           "status": {"orbit": orbit_status}, "message": msgs}  # (None: missing, as the point-by-point chunks)
     if "first_order" in defn.evaluators:
         from swimoc.theory.external import C
 

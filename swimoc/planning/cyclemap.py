@@ -50,7 +50,7 @@ def make_model(swimmer: str, params: Params, nodes: int | None = None):
     return cls(params, "angle") if nodes is None else cls(params, "angle", nodes)
 
 
-def orbit_outputs(model, gait, intervals: int | None = None) -> np.ndarray:
+def orbit_outputs(model, gait, intervals: int | None = None, rtol: float | None = None) -> np.ndarray:
     """The :data:`OUTPUTS` of one gait from its periodic orbit (raises if the solver fails).
 
     Parameters
@@ -59,11 +59,15 @@ def orbit_outputs(model, gait, intervals: int | None = None) -> np.ndarray:
         Angle-driven swimmer model.
     gait : Gait
     intervals : int, optional
-        Collocation intervals (internal swimmer; default the model's).
+        Collocation intervals (internal swimmer; default: adaptive).
+    rtol : float, optional
+        Tolerance of the orbit's error estimate (default the solver's, 1e-6).
     """
     from swimoc.solvers import periodic_orbit
 
     kw = {} if intervals is None else {"intervals": intervals}
+    if rtol is not None:
+        kw["rtol"] = rtol
     orb = periodic_orbit(model, gait, **kw)
     if not getattr(orb, "success", True):
         raise RuntimeError(f"periodic orbit failed for {gait.spec()}: {orb.message}")
@@ -343,8 +347,9 @@ def measure_error(cmap: CycleMap, params: Params, n: int = 6, seed: int = 0, int
     centre = 0.5 * (lo + hi)
     if cmap.swimmer == "internal":
         base = intervals or model.default_intervals
-        a = orbit_outputs(model, fam.gait(centre), base)
-        b = orbit_outputs(model, fam.gait(centre), 2 * base)
+        # fixed resolutions, compared here: the solver's own 1e-6 check is loosened for them
+        a = orbit_outputs(model, fam.gait(centre), base, rtol=1e-2)
+        b = orbit_outputs(model, fam.gait(centre), 2 * base, rtol=1e-2)
         err["orbit_discretisation_rel"] = float(np.hypot(*(a[:2] - b[:2])) / np.hypot(*b[:2]))
     return CycleMap(family=fam, grid=cmap.grid, values=cmap.values, source=cmap.source, swimmer=cmap.swimmer,
                     params=cmap.params, error=err, build=cmap.build)

@@ -152,18 +152,24 @@ def _apply(T: np.ndarray, U: np.ndarray) -> np.ndarray:
     return (T @ U.transpose(2, 1, 0)).transpose(2, 1, 0)
 
 
-def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True) -> dict:
+def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True, deflection_x=None) -> dict:
     """The spectral orbit of a batch of drives ``u (G, nu, M)`` in numpy (external swimmer).
 
     ``full``: also the tail modes ``c`` (G, N, M) and the cargo path ``Q`` (for
-    trajectories); without, only what the per-cycle results need.
+    trajectories); without, only what the per-cycle results need.  With
+    ``deflection_x``: ``max_deflection``, max |y(x, t)| over those tail points and the samples.
     """
     dae = model.dae
     tr = _transfer(model, M)
     t = tr["t"]
     U = np.fft.rfft(u, axis=-1)  # (G, nu, M/2+1)
     FX = _apply(tr["TF"], U)
-    fc = np.fft.irfft(FX, n=M, axis=-1)
+    if full or deflection_x is not None:  # the tail modes themselves (trajectories, tail deflection)
+        c = np.fft.irfft(_apply(tr["T"], U), n=M, axis=-1)
+        fc = model.numpy_functionals() @ c
+    else:
+        c = None
+        fc = np.fft.irfft(FX, n=M, axis=-1)
     G = u.shape[0]
     Pd = model.numpy_angle_rate(FX, U)  # spectrum of phidot
     torque_drive = "phi" in dae.x_names
@@ -179,8 +185,11 @@ def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True
     Fq = np.fft.rfft(qdot, axis=-1)
     dQ = Fq[..., 0].real / M
     r = {}
+    if deflection_x is not None:
+        y = model.basis.modes(np.asarray(deflection_x, dtype=float)).T @ c  # (G, n_x, M)
+        r["max_deflection"] = np.max(np.abs(y), axis=(1, 2)) if y.size else np.zeros(G)
     if full:
-        r["c"] = np.fft.irfft(_apply(tr["T"], U), n=M, axis=-1)
+        r["c"] = c
         Q = _periodic_primitive(Fq, M)
         r["Q"] = Q - Q[..., :1] + dQ[..., None] * t
         r["phi"] = out["phi"]
@@ -392,6 +401,8 @@ class OrbitBatch:
         'success' or 'not_converged' per gait.
     floquet_multipliers, neutral, stable
         Shared by all gaits (the linear core's multipliers do not depend on the gait).
+    max_deflection : (G,) array or None
+        Max tail deflection over the cycle (with ``deflection_x``), NaN otherwise.
     """
 
     dQ: np.ndarray
@@ -404,6 +415,7 @@ class OrbitBatch:
     floquet_multipliers: np.ndarray
     neutral: dict
     stable: bool
+    max_deflection: np.ndarray | None = None
 
     @property
     def success(self) -> np.ndarray:
@@ -415,7 +427,8 @@ class OrbitBatch:
 
 
 def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 0.0, *, rtol: float = DEFAULT_RTOL,
-                    max_n_time: int = MAX_TIME_SAMPLES, batch: int = 256, inputs=None) -> OrbitBatch:
+                    max_n_time: int = MAX_TIME_SAMPLES, batch: int = 256, inputs=None,
+                    deflection_x=None) -> OrbitBatch:
     """Per-cycle results of many gaits at once (same model): the batched spectral solver.
 
     Parameters
@@ -431,6 +444,8 @@ def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 
         ``inputs(indices, t) -> (len(indices), nu, len(t))``: the drive inputs of
         those gaits at times ``t``, vectorised (e.g. a family of sinusoids); by
         default ``model.inputs`` per gait.
+    deflection_x : array, optional
+        Tail points at which ``max_deflection`` (max |y| over the cycle) is evaluated.
 
     Returns
     -------
@@ -449,6 +464,7 @@ def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 
     tmax, res, rel_all = np.zeros(G), np.zeros(G), np.full(G, np.inf)
     nt = np.zeros(G, dtype=int)
     ok_all = np.zeros(G, dtype=bool)
+    defl = np.full(G, np.nan)
     todo = np.arange(G)
     M = min(DEFAULT_TIME_SAMPLES, cap) if auto else cap
     while todo.size:
@@ -462,7 +478,9 @@ def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 
                 u = np.asarray(inputs(idx, t), dtype=float)
                 if not np.all(np.isfinite(u)):
                     raise ValueError("gait evaluates to NaN or inf")
-            r = _core_batch(model, u, M, phi_mean, full=False)
+            r = _core_batch(model, u, M, phi_mean, full=False, deflection_x=deflection_x)
+            if deflection_x is not None:
+                defl[idx] = r["max_deflection"]
             # the verdict of swimoc.solvers.accuracy, vectorised
             e = np.maximum(r["e_dq"], r["e_dphi"])
             scale = np.maximum(np.linalg.norm(r["dQ"], axis=1), np.abs(r["dphi"]))
@@ -481,4 +499,4 @@ def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 
     fl = floquet_linear_core(model)
     return OrbitBatch(dQ=dQ, dphi=dphi, torque_max=tmax, residual=res, error_estimate=rel_all, n_time=nt,
                       status=tuple("success" if o else "not_converged" for o in ok_all),
-                      floquet_multipliers=fl[0], neutral=fl[1], stable=fl[2])
+                      floquet_multipliers=fl[0], neutral=fl[1], stable=fl[2], max_deflection=defl)

@@ -301,6 +301,8 @@ def signed_area(curve_x: ArrayLike, curve_y: ArrayLike, *, interpolation: str = 
         return float(0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
     n = x.size
     s = np.arange(n + 1, dtype=float)
+    from scipy.interpolate import CubicSpline  # on use
+
     sx = CubicSpline(s, np.append(x, x[0]), bc_type="periodic")
     sy = CubicSpline(s, np.append(y, y[0]), bc_type="periodic")
     # x(s) y'(s) is a quintic on each knot interval: 3-point Gauss-Legendre is exact.
