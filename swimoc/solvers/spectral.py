@@ -171,7 +171,10 @@ def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True
         c = None
         fc = np.fft.irfft(FX, n=M, axis=-1)
     G = u.shape[0]
-    Pd = model.numpy_angle_rate(FX, U)  # spectrum of phidot
+    if c is not None:  # from the samples, as the trajectory's phidot
+        Pd = np.fft.rfft(model.numpy_angle_rate(fc, u), axis=-1)
+    else:
+        Pd = model.numpy_angle_rate(FX, U)  # spectrum of phidot
     torque_drive = "phi" in dae.x_names
     if torque_drive:
         dphi = Pd[:, 0].real / M
