@@ -118,14 +118,14 @@ def main() -> int:
         f"{d:.2e} (eps={e:g})" for e, d in zip(epss, diff)) + f" -- slope {slope(epss, diff):.2f} "
         f"(last pair {last_slope(epss, diff):.2f}; relative: slope {slope(epss, reld):.2f}).", ""]
     # (2b) A -> 0 at eps = 0.4
-    amps = np.array([0.3, 0.1, 0.03, 0.01])
+    amps = np.array([0.3, 0.1, 0.03, 0.01, 0.003])
     rel, relf = [], []
     p = Params.paper(0.15, 0.4)
-    lm = ExternalSwimmer(p)
-    nm = NonlinearExternalSwimmer(p, modes=8)
+    lm = ExternalSwimmer(p, modes=14)
+    nm = NonlinearExternalSwimmer(p, modes=10)  # resolution: the restored difference reaches ~1e-7 at A = 0.003
     for a in amps:
-        nl = mapped_collocation_orbit(nm, Sinusoid(a), intervals=24).dQ[0]
-        lo = periodic_orbit(lm, Sinusoid(a))
+        nl = mapped_collocation_orbit(nm, Sinusoid(a), intervals=40).dQ[0]
+        lo = periodic_orbit(lm, Sinusoid(a), n_time=512)
         rel.append(abs(nl - lo.dQ[0]) / abs(nl))
         relf.append(abs(nl - lo.dQ[0] - longitudinal_defect(lo, lm)[0][0]) / abs(nl))
     arrays["amp_limit"], arrays["rel_amp"], arrays["rel_amp_restored"] = amps, np.array(rel), np.array(relf)

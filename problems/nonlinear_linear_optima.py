@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from swimoc.gaits.spec import gait_from_dict
+from swimoc.gaits.spline import PeriodicSpline
 from swimoc.io import write_json
 from swimoc.params import Params
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
@@ -59,14 +60,26 @@ def case(name: str) -> dict:
     kw = {"phi_mean": prob.get("phi_mean") or 0.0} if swimmer == "external" else {}
     out = {"swimmer": swimmer, "eps": params.eps, "rho": params.rho, "tau_max": s["tau_max"],
            "objective": s["objective"]}
+    guess_lin = guess_nl = None
+    if swimmer == "internal":
+        # the joint angle of a torque drive is only weakly pinned (no joint spring): start both models from
+        # the optimiser's own alpha(t), through its angle-driven orbit, so they find the orbit it optimised
+        z = np.load(ROOT / "results" / name / "optimal_gait.npz")
+        alpha = PeriodicSpline(z["opt_t"][:-1], z["opt_angle"][:-1])
+        guess_lin = periodic_orbit(make_model(swimmer, params, "angle", 12), alpha, intervals=80)
+        guess_nl = nonlinear_orbit(make_model(swimmer, params, "angle", 10, model="nonlinear"), alpha,
+                                   intervals=80, estimate_error=False)
     for label, gait, drive in (("optimum", tau, "torque"), ("sine", sine, "angle")):
-        lin = periodic_orbit(make_model(swimmer, params, drive, 12), gait, **({"intervals": 80} if swimmer ==
-                                                                                 "internal" else {}), **kw)
-        nl = nonlinear_orbit(make_model(swimmer, params, drive, 10, model="nonlinear"), gait, intervals=80, **kw)
+        extra = {"intervals": 80, "guess": guess_lin if drive == "torque" else None} if swimmer == "internal" else {}
+        lin = periodic_orbit(make_model(swimmer, params, drive, 12), gait, **extra, **kw)
+        nl = nonlinear_orbit(make_model(swimmer, params, drive, 10, model="nonlinear"), gait, intervals=80,
+                             guess=guess_nl if drive == "torque" else None, **kw)
         out[label] = {"linear": objective(name, lin.dQ, lin.dphi), "nonlinear": objective(name, nl.dQ, nl.dphi),
                       "torque_max_linear": float(lin.torque_max), "torque_max_nonlinear": float(nl.torque_max),
                       "nonlinear_error_estimate": float(nl.convergence["error_estimate"]),
-                      "dQ_nonlinear": [float(v) for v in nl.dQ], "dphi_nonlinear": float(nl.dphi)}
+                      "dQ_nonlinear": [float(v) for v in nl.dQ], "dphi_nonlinear": float(nl.dphi),
+                      "dQ_linear": [float(v) for v in lin.dQ], "dphi_linear": float(lin.dphi),
+                      "ocp_reported": s["objective_value"] if label == "optimum" else s["baseline"].get("objective")}
     out["ratio_linear"] = out["optimum"]["linear"] / out["sine"]["linear"]
     out["ratio_nonlinear"] = out["optimum"]["nonlinear"] / out["sine"]["nonlinear"]
     return out

@@ -62,6 +62,8 @@ def derive(case: str):
     out = xr.Dataset({k: v.drop_vars("model", errors="ignore") for k, v in rel.items()})
     out["error_estimate"] = nl["error_estimate"].drop_vars("model", errors="ignore")
     out["ok"] = ((lin["status"] == 1) & (nl["status"] == 1)).drop_vars("model", errors="ignore")
+    out["deflection_linear"] = (("amplitude", "eps"), _linear_deflection(case, ds["eps"].values, ds["amplitude"].values),
+                                {"long_name": "max |y(x, t)| of the linear model's tail (tail lengths)"})
     out["rel_dQ"].attrs["long_name"] = "|dQ_linear - dQ_nonlinear| / |dQ_nonlinear|"
     if "rel_dphi" in out:
         out["rel_dphi"].attrs["long_name"] = "|dphi_linear - dphi_nonlinear| / |dphi_nonlinear|"
@@ -71,6 +73,27 @@ def derive(case: str):
     ds.close()
     path = OUT / f"validity_{case}_map.nc"
     out.to_netcdf(path)
+    return out
+
+
+def _linear_deflection(case: str, eps_grid, amp_grid) -> np.ndarray:
+    """max |y| over tail and cycle of the linear model on the map's grid (rows: amplitude)."""
+    from swimoc.gaits.sinusoid import Sinusoid
+    from swimoc.params import Params
+    from swimoc.physics.external import ExternalSwimmer
+    from swimoc.physics.internal import InternalSwimmer
+    from swimoc.solvers import periodic_orbit
+
+    x = np.linspace(0.0, 1.0, 41)
+    out = np.full((len(amp_grid), len(eps_grid)), np.nan)
+    for j, eps in enumerate(eps_grid):
+        if case == "external":
+            model, kw, offset = ExternalSwimmer(Params.paper(0.15, float(eps)), modes=10), {}, 0.0
+        else:
+            model, kw, offset = InternalSwimmer(Params.paper(0.2, float(eps)), modes=8), {"intervals": 32}, 0.3
+        for i, a in enumerate(amp_grid):
+            orbit = periodic_orbit(model, Sinusoid(float(a), offset=offset), **kw)
+            out[i, j] = float(np.max(np.abs(orbit.tail_shape(x))))
     return out
 
 
@@ -110,13 +133,15 @@ def write_table(maps: dict) -> Path:
              "",
              "Written by problems/nonlinear_validity.py from results/nonlinear/validity_*_map.nc; do not edit.",
              "``TABLES[swimmer]``: ``eps`` and ``amplitude`` grids, ``rho``, ``offset``, and per quantity a",
-             "list of rows (one per amplitude) of relative errors (NaN where a solve failed).",
+             "list of rows (one per amplitude) of relative errors (NaN where a solve failed);",
+             "``deflection``: the linear model's max tail deflection (tail lengths) on the same grid.",
              '"""', "", "nan = float(\"nan\")", "", "TABLES = {"]
     for case, m in maps.items():
         lines.append(f"    {case!r}: {{")
         lines.append(f"        'rho': {0.15 if case == 'external' else 0.2!r}, 'offset': {0.0 if case == 'external' else 0.3!r},")
         lines.append(f"        'eps': {[float(v) for v in m['eps'].values]!r},")
         lines.append(f"        'amplitude': {[float(v) for v in m['amplitude'].values]!r},")
+        lines.append(f"        'deflection': {[[float(f'{v:.4g}') for v in row] for row in m['deflection_linear'].values]!r},")
         for name in ("rel_dQ", "rel_dphi"):
             if name not in m:
                 continue

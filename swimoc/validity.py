@@ -126,6 +126,12 @@ def linear_model_estimate(ind: Indicators) -> list[str]:
     elif ind.eps > T["eps_warn"]:
         out.append(f"eps = {ind.eps:g} > {T['eps_warn']:g}: the linear model's dQ may be off by 10-20 % "
                    "(eps in 1..5, phi = sin 2 pi t)")
+    if linear:  # the validity map against the nonlinear tail (issue #12), read by eps and tail deflection
+        from swimoc.physics.nonlinear.validity import map_warning
+
+        w = map_warning(ind)
+        if w:
+            out.append(w)
     if ind.rho > T["rho_warn"]:
         out.append(f"rho = {ind.rho:g} > {T['rho_warn']:g}: the cargo is larger than the tail; the model has no "
                    "hydrodynamic interaction between cargo and tail (valid for rho of order 1 or below)")

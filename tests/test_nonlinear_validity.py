@@ -6,7 +6,7 @@ import pytest
 
 from swimoc.gaits.sinusoid import Sinusoid
 from swimoc.params import Params
-from swimoc.physics.nonlinear.validity import compare_models, linear_model_error
+from swimoc.physics.nonlinear.validity import compare_models, linear_model_error, linear_model_error_from_deflection
 
 
 def test_map_agrees_with_a_direct_computation_off_the_grid():
@@ -33,3 +33,20 @@ def test_known_regimes():
 def test_bad_input(args, match):
     with pytest.raises(ValueError, match=match):
         linear_model_error(*args)
+
+
+def test_deflection_reading_and_warning():
+    from swimoc.physics.external import ExternalSwimmer
+    from swimoc.solvers import periodic_orbit
+    from swimoc.validity import indicators, orbit_warnings
+
+    # the reference gait itself: reading by its linear deflection gives back the map value
+    for eps, amp in ((0.4, 1.0), (5.0, 0.5)):
+        orbit = periodic_orbit(ExternalSwimmer(Params.paper(0.15, eps)), Sinusoid(amp))
+        ind = indicators(orbit)
+        assert linear_model_error_from_deflection("external", eps, ind.max_deflection) == pytest.approx(
+            linear_model_error("external", eps, amp), rel=0.05)
+    ok = periodic_orbit(ExternalSwimmer(Params.paper(0.15, 0.4)), Sinusoid(1.0))
+    bad = periodic_orbit(ExternalSwimmer(Params.paper(0.15, 10.0)), Sinusoid(1.0))  # ~40 % off
+    assert not any("validity map" in w for w in orbit_warnings(ok))
+    assert any("validity map" in w for w in orbit_warnings(bad))

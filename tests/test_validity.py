@@ -145,10 +145,12 @@ def test_cli_warnings_json_and_text(capsys):
     assert main(argv + ["--json"]) == 0
     out, err = capsys.readouterr()
     d = json.loads(out)
-    assert len(d["warnings"]) == 2 and d["validity"]["max_deflection"] > 0.5 and err == ""
+    # the two threshold warnings, plus the nonlinear validity map's number (issue #12)
+    assert len(d["warnings"]) == 3 and d["validity"]["max_deflection"] > 0.5 and err == ""
+    assert sum("validity map" in w for w in d["warnings"]) == 1
     assert main(argv) == 0
     out, err = capsys.readouterr()
     lines = err.strip().splitlines()
-    assert len(lines) == 2 and all(line.startswith("swimoc: warning: ") for line in lines)
+    assert len(lines) == 3 and all(line.startswith("swimoc: warning: ") for line in lines)
     assert main(["simulate", "external", "--rho", "0.15", "--eps", "0.4", "--gait", "sine:amplitude=1", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["warnings"] == []

@@ -28,7 +28,8 @@ import numpy as np
 
 from swimoc.params import finite_float
 
-__all__ = ["linear_model_error", "compare_models", "VALIDITY_THRESHOLD"]
+__all__ = ["linear_model_error", "linear_model_error_from_deflection", "map_warning", "compare_models",
+           "VALIDITY_THRESHOLD"]
 
 #: Relative error past which the linear model's results should carry a warning.
 VALIDITY_THRESHOLD = 0.10
@@ -91,6 +92,52 @@ def linear_model_error(swimmer: str, eps: float, amplitude: float, quantity: str
     if eps < t["eps"][0]:
         out *= (eps / t["eps"][0]) ** 2
     return out
+
+
+def linear_model_error_from_deflection(swimmer: str, eps: float, deflection: float, quantity: str = "dQ") -> float:
+    """:func:`linear_model_error` at the reference-family amplitude with the same linear tail deflection.
+
+    For results of any gait the validity map is read at the amplitude A of the
+    reference gait (external sinusoid, internal offset gait) whose *linear* max
+    tail deflection (tail lengths) at this eps equals ``deflection``: an
+    indication, not a computation (:func:`compare_models` computes it).
+    """
+    eps = finite_float("eps", eps)
+    deflection = finite_float("deflection", deflection)
+    if eps <= 0:
+        raise ValueError(f"eps must be > 0, got {eps!r}")
+    if deflection <= 0:
+        raise ValueError(f"deflection must be > 0, got {deflection!r}")
+    t = _table(swimmer)
+    le, la = np.log(np.asarray(t["eps"])), np.log(np.asarray(t["amplitude"]))
+    ld = np.log(np.maximum(np.asarray(t["deflection"], dtype=float), 1e-300))  # rows: amplitude
+    i, wi = _interp(le, math.log(eps))
+    col = (1 - wi) * ld[:, i] + wi * ld[:, i + 1]  # log deflection against log A at this eps (increasing)
+    la_eq = float(np.interp(math.log(deflection), col, la, left=np.nan, right=np.nan))
+    if not math.isfinite(la_eq):  # outside the tabulated deflections: deflection ~ A (linear model)
+        k = 0 if math.log(deflection) < col[0] else -1
+        la_eq = la[k] + math.log(deflection) - col[k]
+    return linear_model_error(swimmer, eps, math.exp(la_eq), quantity)
+
+
+def map_warning(ind) -> str | None:
+    """A warning sentence if the validity map puts the linear model's error past :data:`VALIDITY_THRESHOLD`.
+
+    ``ind`` is a :class:`swimoc.validity.Indicators` of a *linear*-model result
+    (``swimmer``, ``eps``, ``max_deflection`` used); None when within the
+    threshold, for other models, or when the indicators lack the deflection.
+    """
+    if getattr(ind, "model", None) not in (None, "linear") or ind.swimmer not in ("external", "internal"):
+        return None
+    if ind.max_deflection is None or not ind.max_deflection > 0:
+        return None
+    err = linear_model_error_from_deflection(ind.swimmer, ind.eps, ind.max_deflection)
+    if not err > VALIDITY_THRESHOLD:
+        return None
+    ref = "phi = A sin 2 pi t" if ind.swimmer == "external" else "alpha = 0.3 + A sin 2 pi t"
+    return (f"validity map (nonlinear tail, issue #12): the linear model's dQ is off by about {100 * err:.0f} % at "
+            f"eps = {ind.eps:g} with tail deflection {ind.max_deflection:.3g} L (read for the reference gait {ref}; "
+            "swimoc simulate --model nonlinear computes it)")
 
 
 def compare_models(swimmer: str, params, gait, drive: str = "angle", modes: int = 8,
