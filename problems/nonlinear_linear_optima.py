@@ -40,13 +40,22 @@ OUT = ROOT / "results" / "nonlinear" / "linear_optima"
 CASES = ("external_thrust", "external_lateral", "internal_turn", "internal_thrust")
 
 
-def objective(name: str, dQ, dphi) -> float:
-    """Objective per period as in results/ocp_table.md (thrust: head-first displacement along -e1)."""
+def objective(name: str, orbit) -> float:
+    """Objective per period as in results/ocp_table.md.
+
+    thrust: head-first displacement along -e1 of the mean beat axis (internal swimmer: dQ turned into the
+    frame of the cycle-mean cargo angle, as the optimiser reports it); lateral: |dQ.e2|; turn: |dphi|.
+    """
+    dQ = np.asarray(orbit.dQ, dtype=float)
+    if orbit.model["swimmer"] == "internal":
+        phi = np.asarray(orbit.sample("phi"), dtype=float)[:-1]
+        m = float(np.mean(phi))
+        dQ = np.array([np.cos(m) * dQ[0] + np.sin(m) * dQ[1], -np.sin(m) * dQ[0] + np.cos(m) * dQ[1]])
     if name.endswith("thrust"):
         return float(-dQ[0])
     if name.endswith("lateral"):
         return float(abs(dQ[1]))
-    return float(abs(dphi))
+    return float(abs(orbit.dphi))
 
 
 def case(name: str) -> dict:
@@ -74,7 +83,7 @@ def case(name: str) -> dict:
         lin = periodic_orbit(make_model(swimmer, params, drive, 12), gait, **extra, **kw)
         nl = nonlinear_orbit(make_model(swimmer, params, drive, 10, model="nonlinear"), gait, intervals=80,
                              guess=guess_nl if drive == "torque" else None, **kw)
-        out[label] = {"linear": objective(name, lin.dQ, lin.dphi), "nonlinear": objective(name, nl.dQ, nl.dphi),
+        out[label] = {"linear": objective(name, lin), "nonlinear": objective(name, nl),
                       "torque_max_linear": float(lin.torque_max), "torque_max_nonlinear": float(nl.torque_max),
                       "nonlinear_error_estimate": float(nl.convergence["error_estimate"]),
                       "dQ_nonlinear": [float(v) for v in nl.dQ], "dphi_nonlinear": float(nl.dphi),
