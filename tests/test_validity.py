@@ -185,7 +185,8 @@ amplitude = [1.0, 4.0]
     ds = open_atlas(tmp_path / "flags.nc")
     f = ds["validity_flags"].values.astype(int)
     assert f[0, 0] == 0  # eps = 0.4, A = 1: the reference case
-    assert f[0, 1] == FLAG_BITS["deflection_severe"]  # A = 4: tip 0.8 L
+    assert f[0, 1] & ~FLAG_BITS["validity_map"] == FLAG_BITS["deflection_severe"]  # A = 4: tip 0.8 L
+    assert f[0, 1] & FLAG_BITS["validity_map"]  # and the nonlinear validity map (issue #12) puts it > 10 % off
     assert f[1, 0] & FLAG_BITS["eps"] and f[1, 1] & FLAG_BITS["eps"]
     assert ds["max_deflection"].values[0, 1] > 0.5 > ds["max_deflection"].values[0, 0]
     assert "bitmask" in ds["validity_flags"].attrs["long_name"]
