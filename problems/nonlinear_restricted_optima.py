@@ -9,7 +9,8 @@ Problem solved (stated plainly)
     models.  Instead the torque is restricted to the family
         tau~(t) = tau_max * g(t) / max|g|,   g(t) = tanh(k (sin(2 pi t) + b sin(4 pi t + c)))
     (k: from sinusoidal (k -> 0) to square (k large) torque; b, c: a second harmonic that breaks the time
-    symmetry), the peak |tau~| = tau_max exactly, and the objective (thrust -dQ_x, or lateral dQ_y) is
+    symmetry), shifted to zero cycle mean and scaled to peak |tau~| = tau_max exactly, with the OCPs' torque-rate
+    bound (a full swing in 5 % of the period) as a constraint, and the objective (thrust -dQ_x, or lateral dQ_y) is
     maximised over (log k, b, c) by Nelder-Mead from several starts: a local optimum of a restricted
     family.  Each optimum is compared with the best sinusoidal angle gait of the same peak torque on the
     nonlinear tail (bisection in the amplitude) and with the linear model's optimal torque gait
@@ -45,12 +46,22 @@ CASES = (("thrust", 10.0), ("thrust", 0.4), ("lateral", 0.4))
 MODES, K = 8, 32
 
 
-def torque_gait(tau_max: float, k: float, b: float, c: float) -> Expression:
-    """The restricted family (see module docs), normalised on a fine grid to peak |tau~| = tau_max."""
-    t = np.linspace(0.0, 1.0, 4001)
+#: torque-rate bound of the OCPs (TorqueRate(ramp=0.05)): a full swing 2 tau_max in 5 % of the period
+RAMP = 0.05
+
+
+def torque_gait(tau_max: float, k: float, b: float, c: float) -> tuple[Expression, float]:
+    """The restricted family (see module docs): zero cycle mean, peak |tau~| = tau_max (fine grid).
+
+    Returns the gait and its peak rate over the OCPs' rate bound ``2 tau_max / RAMP`` (must be <= 1).
+    """
+    t = np.linspace(0.0, 1.0, 8001)[:-1]
     g = np.tanh(k * (np.sin(2 * np.pi * t) + b * np.sin(4 * np.pi * t + c)))
-    scale = tau_max / float(np.max(np.abs(g)))
-    return Expression(f"({scale!r})*tanh(({k!r})*(sin(2*pi*t) + ({b!r})*sin(4*pi*t + ({c!r}))))")
+    mean = float(np.mean(g))
+    scale = tau_max / float(np.max(np.abs(g - mean)))
+    rate = float(np.max(np.abs(np.diff(np.append(g, g[0]))))) * t.size * scale
+    text = f"({scale!r})*(tanh(({k!r})*(sin(2*pi*t) + ({b!r})*sin(4*pi*t + ({c!r})))) - ({mean!r}))"
+    return Expression(text), rate / (2.0 * tau_max / RAMP)
 
 
 def value(objective: str, dQ) -> float:
@@ -94,7 +105,9 @@ def case(objective: str, eps: float) -> dict:
     evals, last = [], {"orbit": nonlinear_orbit(ma, Sinusoid(1.0), intervals=K, estimate_error=False)}
 
     def neg(x):
-        gait = torque_gait(tau_max, float(np.exp(x[0])), float(x[1]), float(x[2]))
+        gait, rate = torque_gait(tau_max, float(np.exp(x[0])), float(x[1]), float(x[2]))
+        if rate > 1.0:  # the OCPs' torque-rate bound
+            return 1.0 + rate
         try:  # warm start: the previous evaluation's orbit
             o = nonlinear_orbit(mt, gait, intervals=K, estimate_error=False, guess=last.get("orbit"))
         except (SolverError, ValueError):
@@ -104,20 +117,21 @@ def case(objective: str, eps: float) -> dict:
         evals.append(v)
         return -v
 
-    starts = [(1.0, 0.4, 1.0), (1.0, -0.4, 1.0)] if objective == "lateral" else [(0.0, 0.0, 0.0), (2.0, 0.0, 0.0)]
+    starts = [(1.0, 0.4, 1.0), (1.0, -0.4, 1.0)] if objective == "lateral" else [(0.0, 0.0, 0.0), (1.5, 0.0, 0.0)]
     best = None
     for x0 in starts:
         r = minimize(neg, np.array(x0), method="Nelder-Mead", options={"xatol": 1e-3, "fatol": 1e-7, "maxfev": 60})
         if best is None or r.fun < best.fun:
             best = r
     k, b, c = float(np.exp(best.x[0])), float(best.x[1]), float(best.x[2])
-    opt = nonlinear_orbit(mt, torque_gait(tau_max, k, b, c), intervals=K, guess=last.get("orbit"))
+    opt_gait, opt_rate = torque_gait(tau_max, k, b, c)
+    opt = nonlinear_orbit(mt, opt_gait, intervals=K, guess=last.get("orbit"))
     sine = best_sine(ma, tau_max, objective)
     lin_gait, lin_value, lin_source = linear_optimum(objective, eps, p, tau_max)
     lin_on_nl = nonlinear_orbit(mt, lin_gait, intervals=80, guess=opt)
     return {
         "objective": objective, "eps": eps, "rho": 0.15, "tau_max": tau_max,
-        "restricted_optimum": {"k": k, "b": b, "c": c, "objective": value(objective, opt.dQ),
+        "restricted_optimum": {"k": k, "b": b, "c": c, "objective": value(objective, opt.dQ), "rate_over_bound": opt_rate,
                                "dQ": [float(v) for v in opt.dQ], "torque_max": float(opt.torque_max),
                                "error_estimate": float(opt.convergence["error_estimate"]),
                                "nelder_mead": {"message": str(best.message), "evaluations": len(evals)}},

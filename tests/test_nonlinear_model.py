@@ -148,3 +148,11 @@ def test_registered_for_both_swimmers_and_cli_reports_an_error_estimate(capsys):
     ref = mapped_collocation_orbit(NonlinearExternalSwimmer(Params.paper(0.15, 10.0), modes=10), Sinusoid(1.0),
                                    intervals=32).dQ
     assert abs(out["dQ"][0] - ref[0]) <= out["error_estimate"] * abs(ref[0])
+
+
+def test_external_torque_with_nonzero_mean_is_rejected():
+    from swimoc.gaits import parse_gait_spec
+
+    m = NonlinearExternalSwimmer(P, "torque", modes=3)
+    with pytest.raises(ValueError, match="nonzero cycle mean"):
+        mapped_collocation_orbit(m, parse_gait_spec("expr:0.3 + sin(2*pi*t)"), intervals=8)
