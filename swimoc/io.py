@@ -61,8 +61,9 @@ def save_arrays(path: str | Path, arrays: Mapping[str, np.ndarray], meta: Mappin
     """
     path = Path(path).with_suffix(".npz")
     path.parent.mkdir(parents=True, exist_ok=True)
+    prov = provenance()  # before writing: overwriting a tracked file must not make the tree look dirty
     np.savez_compressed(path, **{k: np.asarray(v) for k, v in arrays.items()})
-    write_json(path.with_suffix(".json"), dict(meta or {}))
+    write_json(path.with_suffix(".json"), {"provenance": prov, **dict(meta or {})})
     return path
 
 
