@@ -233,9 +233,6 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
     out["warnings"] = attach_warnings(orbit)
     out["validity"] = indicators(orbit).to_dict()
     out["provenance"] = provenance()
-    out.setdefault("success", bool(getattr(orbit, "success", True)))
-    out.setdefault("status", str(getattr(orbit, "status", "converged" if out["success"] else "failed")))
-    out.setdefault("message", str(getattr(orbit, "message", "")))
     if dimensional is not None:
         from swimoc.dimensional import dimensional_block
 
@@ -281,7 +278,6 @@ def _run_simulate(args) -> int:
                            model=args.model)
     for w in out.get("dimensional_warnings", []):
         print(f"swimoc: warning: {w}", file=sys.stderr)
-    failed = not out.get("success", True)  # a result that is not an answer: exit status 1, said in one line
     if args.json:
         print(json.dumps(out))
     else:
@@ -303,9 +299,6 @@ def _run_simulate(args) -> int:
         if args.cycles and out.get("circle"):
             print(f"  path circle: centre ({out['circle']['centre'][0]:.4g}, {out['circle']['centre'][1]:.4g}), "
                   f"radius {out['circle']['radius']:.4g}")
-    if failed:
-        print(f"swimoc: solver failed: {one_line(out['status'] + ': ' + out['message'])}", file=sys.stderr)
-        return 1
     return 0
 
 

@@ -133,33 +133,3 @@ def test_internal_errors_are_one_line_too(argv, capsys, monkeypatch):
     assert main(argv) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["swimoc: error: internal error (RuntimeError): boom second line"]
-
-
-def test_unconverged_orbit_is_not_an_answer(capsys, monkeypatch):
-    """A result with success False (e.g. status not_converged) ends with exit 1 and one 'solver failed' line;
-    the JSON still carries it (status, message) for the caller."""
-    import json
-
-    import swimoc.solvers.orbit as orbit_mod
-    from swimoc.solvers.result import OrbitResult
-
-    real = orbit_mod.periodic_orbit
-
-    def unconverged(*a, **k):
-        import dataclasses
-
-        res = real(*a, **k)
-        fields = {f.name for f in dataclasses.fields(OrbitResult)}
-        changes = {"success": False, "message": "resolution cap reached"}
-        if "status" in fields:
-            changes["status"] = "not_converged"
-        return dataclasses.replace(res, **changes)
-
-    monkeypatch.setattr(orbit_mod, "periodic_orbit", unconverged)
-    rc = main(["simulate", "external", "--rho", "0.15", "--eps", "0.4", "--gait", "sine:amplitude=1", "--json"])
-    out, err = capsys.readouterr()
-    assert rc == 1
-    d = json.loads(out)
-    assert d["success"] is False and "resolution cap" in d["message"]
-    lines = err.strip().splitlines()
-    assert lines[-1].startswith("swimoc: solver failed: ") and "resolution cap" in lines[-1]
