@@ -120,13 +120,18 @@ def _check_cli(argv: list[str], rc: int, out: str, err: str) -> None:
 
 
 def _check_error_estimate(d: dict) -> None:
-    """A successful orbit's error estimate (when reported) is finite and within its tolerance."""
+    """A successful orbit's error estimate (when reported) is finite and within its tolerance.
+
+    The tolerance is the relative ``error_detail.tol`` (or ``rtol``) the solver worked to.
+    """
+    assert d.get("status", "success") in ("success", "converged"), d.get("status")
     est = d.get("error_estimate")
     if est is None:
         return
     assert isinstance(est, (int, float)) and math.isfinite(est) and est >= 0, est
-    tol = d.get("tolerance", d.get("tol"))
-    if isinstance(tol, (int, float)) and d.get("status", "converged") in ("converged", "success", "ok"):
+    detail = d.get("error_detail") or {}
+    tol = detail.get("tol", d.get("rtol"))
+    if isinstance(tol, (int, float)):
         assert est <= tol, (est, tol)
 
 
