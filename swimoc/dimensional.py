@@ -36,7 +36,7 @@ import numpy as np
 
 from swimoc.units import DimensionalSwimmer, load_swimmer
 
-__all__ = ["dimensional_block", "quantities", "mean_actuation_power", "entry", "format_block", "dimensionalise_atlas",
+__all__ = ["dimensional_block", "check_consistent", "result_params", "quantities", "mean_actuation_power", "entry", "format_block", "dimensionalise_atlas",
            "UNITS"]
 
 #: Output units of the dimensional block (SI factor to the output unit in brackets).
@@ -108,6 +108,36 @@ def quantities(result: Any) -> dict[str, Any]:
             "mean_power": None if power is None or not math.isfinite(float(power)) else float(power)}
 
 
+def result_params(result: Any) -> dict[str, float] | None:
+    """The non-dimensional parameters a result was computed with (None if it does not say)."""
+    if isinstance(result, Mapping):
+        return result.get("params")
+    model = getattr(result, "model", None)
+    if isinstance(model, Mapping) and "params" in model:
+        return dict(model["params"])
+    for holder in (getattr(result, "problem", None), result):
+        p = getattr(holder, "params", None)
+        if p is not None and hasattr(p, "to_dict"):
+            return p.to_dict()
+    return None
+
+
+def check_consistent(swimmer: DimensionalSwimmer, result: Any, rtol: float = 1e-6) -> None:
+    """Raise ``ValueError`` if ``result`` was computed for other non-dimensional numbers than ``swimmer``'s.
+
+    Converting a result with another swimmer's scales would give physical numbers for a swimmer that was
+    never solved.
+    """
+    got = result_params(result)
+    if not got:
+        return
+    mine = swimmer.params.to_dict()
+    for k in ("eps", "rho", "gamma", "eta", "eta_rot"):
+        if k in got and not math.isclose(float(got[k]), mine[k], rel_tol=rtol):
+            raise ValueError(f"the result was computed with {k} = {float(got[k]):.6g}, the swimmer has "
+                             f"{k} = {mine[k]:.6g}: solve for swimmer.params first")
+
+
 def dimensional_block(swimmer: DimensionalSwimmer | Mapping | str, result: Any = None) -> dict[str, dict]:
     """The ``dimensional`` block (see the module docstring) of ``result`` for ``swimmer``.
 
@@ -128,6 +158,7 @@ def dimensional_block(swimmer: DimensionalSwimmer | Mapping | str, result: Any =
     sc = sw.scales()
     out: dict[str, dict] = {}
     if result is not None:
+        check_consistent(sw, result)
         q = quantities(result)
         dq = q["dQ"] * sc["length"]
         out["displacement_per_cycle"] = entry("displacement_per_cycle", dq)

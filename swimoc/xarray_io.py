@@ -54,13 +54,16 @@ _LONG = {"Qx": "cargo position x", "Qy": "cargo position y", "tip": "tail-tip de
          "tau": "actuation torque (control state)", "v": "torque rate (control)"}
 
 
-def _factors(swimmer) -> dict[str, float] | None:
-    """Multiplier from non-dimensional values to the dimensional units of each kind."""
+def _factors(swimmer, result=None) -> dict[str, float] | None:
+    """Multiplier from non-dimensional values to the dimensional units of each kind (checked against ``result``)."""
     if swimmer is None:
         return None
+    from swimoc.dimensional import check_consistent
     from swimoc.units import load_swimmer
 
     sw = load_swimmer(swimmer)
+    if result is not None:
+        check_consistent(sw, result)
     sc = sw.scales()
     f = sw.frequency
     return {"time": sc["time"], "arclength": sc["length"] * 1e6, "length": sc["length"] * 1e6, "angle": 1.0,
@@ -208,7 +211,7 @@ def ocp_to_xarray(result, swimmer=None, n_s: int = 41):
 
         attrs["dimensional"] = dimensional_block(swimmer, result)
     ds = _dataset(np.asarray(result.t, dtype=float), samples, basis, modal, n_s, swimmer, attrs)
-    fac = _factors(swimmer)
+    fac = _factors(swimmer, result)
     tq = 1.0 if fac is None else fac["torque"]
     tt = 1.0 if fac is None else fac["time"]
     ds = ds.assign_coords(knot=("knot", np.asarray(result.knots, dtype=float) * tt,
@@ -237,7 +240,7 @@ def plan_to_xarray(plan, swimmer=None):
     """
     import xarray as xr
 
-    fac = _factors(swimmer)
+    fac = _factors(swimmer, plan)
     dim = fac is not None
     path = np.asarray(plan.predicted_path, dtype=float)
     n = path.shape[0]
@@ -274,7 +277,16 @@ def _fmt(v: Any) -> str:
 def result_html(result: Any) -> str:
     """A short HTML table summarising an orbit or OCP result (for ``_repr_html_``)."""
     rows: list[tuple[str, Any]] = []
-    if hasattr(result, "return_status"):  # OCPResult
+    if hasattr(result, "predicted_path") and hasattr(result, "runs"):  # planning.Plan
+        title = f"Plan: {result.swimmer} swimmer, {result.cycles} cycles in {len(result.runs)} runs"
+        rows += [("status", f"{'success' if result.success else 'FAILED'} ({result.status}): {result.message}"),
+                 ("params", ", ".join(f"{k}={v:.4g}" for k, v in result.params.to_dict().items())),
+                 ("target", result.target.to_dict() if hasattr(result.target, "to_dict") else result.target),
+                 ("predicted final pose (x, y, phi)", list(result.predicted_pose)),
+                 ("path length [L]", result.path_length()), ("torque bound |tau~| <=", result.torque_max),
+                 ("schedule", "; ".join(f"{r.spec} x {r.cycles}" for r in result.runs)),
+                 ("wall", f"{result.wall_s:.3g} s")]
+    elif hasattr(result, "return_status"):  # OCPResult
         pr = result.problem
         title = f"OCPResult: {pr.swimmer} swimmer, objective {pr.objective}"
         rows += [("status", f"{'success' if result.success else 'FAILED'} ({result.return_status})"),

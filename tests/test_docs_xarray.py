@@ -97,7 +97,8 @@ def test_ocp_dataset_round_trip(ocp_result, tmp_path):
     with xr.open_dataset(path) as back:
         back.load()
     xr.testing.assert_identical(back.drop_vars("component"), ds.drop_vars("component"))
-    dim = res.to_xarray(DimensionalSwimmer.from_toml(MICRO))
+    micro = DimensionalSwimmer.from_toml(MICRO)
+    dim = res.to_xarray(micro.replace(frequency=micro.frequency * 0.4 / micro.machin))
     assert dim["tau"].attrs["units"] == "pN um" and "dimensional" in dim.attrs
 
 
@@ -114,3 +115,27 @@ def test_import_swimoc_stays_light():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
                          env={"PYTHONPATH": str(ROOT), "PATH": ""}, check=True)
     assert out.stdout.split() == ["0", "0"]
+
+
+def test_plan_dataset_and_html(tmp_path):
+    from swimoc.planning import orbit_cycle_map, plan
+
+    P = Params.paper(0.2, 0.7)
+    pl = plan("internal", P, (-1.5, 0.4), cycle_map=orbit_cycle_map(P, "internal", sizes=(5, 7), check_points=0))
+    ds = pl.to_xarray()
+    np.testing.assert_array_equal(np.column_stack([ds["x"], ds["y"], ds["phi"]]), pl.predicted_path)
+    assert ds.sizes["t"] == pl.cycles + 1 and ds.sizes["cycle"] == pl.cycles
+    np.testing.assert_array_equal(ds["gait"].values, pl.gait_per_cycle())
+    assert [int((ds["run"] == i).sum()) for i in range(len(pl.runs))] == [r.cycles for r in pl.runs]
+    assert json.loads(ds.attrs["schedule"]) == json.loads(json.dumps(pl.schedule))
+    ds.to_netcdf(tmp_path / "plan.nc")
+    with pytest.raises(ValueError, match="computed with eps"):
+        pl.to_xarray(DimensionalSwimmer.from_toml(MICRO))  # another swimmer's scales: refused
+    micro = DimensionalSwimmer.from_toml(MICRO)
+    sw = micro.replace(cargo_radius=0.2 * micro.tail_length, frequency=micro.frequency * 0.7 / micro.machin)
+    dim = pl.to_xarray(sw)
+    np.testing.assert_allclose(dim["x"].values, ds["x"].values * sw.tail_length * 1e6, rtol=1e-14)
+    np.testing.assert_allclose(dim["t"].values[1], 1.0 / sw.frequency, rtol=1e-14)
+    assert dim["x"].attrs["units"] == "um" and dim["t"].attrs["units"] == "s"
+    h = pl._repr_html_()
+    assert "Plan: internal swimmer" in h and str(pl.cycles) in h

@@ -267,3 +267,12 @@ def test_physics_from_swimmer_table():
         physics_from_swimmer(MICRO, {}, ("rho",))
     with pytest.raises(ValueError, match="Cox constants"):
         physics_from_swimmer({**MICRO, "lambda_perp": 0.0})
+
+
+def test_converting_another_swimmers_result_is_refused():
+    sw = DimensionalSwimmer.from_mapping(MICRO)
+    orbit = periodic_orbit(ExternalSwimmer(Params.paper(0.15, 0.4), "angle"), Sinusoid(1.0))  # eps 0.4, not 0.216
+    with pytest.raises(ValueError, match="computed with eps = 0.4"):
+        dimensional_block(sw, orbit)
+    with pytest.raises(ValueError, match="computed with eps = 0.4"):
+        orbit.to_xarray(sw)

@@ -158,6 +158,18 @@ class Plan:
 
         return execute(self, noise=noise, seed=seed, steps_per_period=steps_per_period)
 
+    def to_xarray(self, swimmer=None):
+        """Predicted cycle-start poses as an ``xarray.Dataset`` (coord t; CF units): :mod:`swimoc.xarray_io`."""
+        from swimoc.xarray_io import plan_to_xarray
+
+        return plan_to_xarray(self, swimmer)
+
+    def _repr_html_(self) -> str:
+        """Short HTML summary (what a notebook shows)."""
+        from swimoc.xarray_io import result_html
+
+        return result_html(self)
+
     def summary(self) -> dict:
         """JSON-ready summary (schedule, predicted pose, status, problem statement)."""
         return {"success": self.success, "status": self.status, "message": self.message, "cycles": self.cycles,
