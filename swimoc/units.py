@@ -42,7 +42,7 @@ from typing import Any, Mapping
 from swimoc.params import PAPER_LAMBDA_PAR, PAPER_LAMBDA_PERP, Params
 
 __all__ = ["DimensionalSwimmer", "parse_quantity", "si_arguments", "unit_registry", "load_swimmer", "resolve_swimmer_table",
-           "physics_from_swimmer",
+           "physics_from_swimmer", "definition_with_swimmer",
            "QUANTITY_KEYS", "NUMBER_KEYS"]
 
 #: Dimensional keys of the ``[swimmer]`` table: (pint dimension, SI unit, example, required).
@@ -438,8 +438,8 @@ def physics_from_swimmer(swimmer_t: Mapping[str, Any], physics_t: Mapping[str, A
     """The ``[physics]`` table of a definition completed from its ``[swimmer]`` table.
 
     The swimmer fixes ``rho``, ``rf_over_L`` and ``eps``; an ``eps`` axis is allowed (read as a sweep of
-    the beat frequency, :func:`swimoc.dimensional.dimensionalise_atlas`), ``rho``/``rf_over_L`` axes and
-    the same keys in ``[physics]`` are refused (one place only).  Definitions use the paper's Cox
+    the beat frequency, :func:`swimoc.dimensional.dimensionalise_atlas`); ``rho``/``rf_over_L`` axes and
+    other values of the same keys in ``[physics]`` are refused (equal ones are accepted).  Definitions use the paper's Cox
     constants, so other ``lambda_par``/``lambda_perp`` are refused too.
 
     Returns
@@ -454,9 +454,29 @@ def physics_from_swimmer(swimmer_t: Mapping[str, Any], physics_t: Mapping[str, A
     out = dict(physics_t or {})
     for k in ("rho", "eps", "rf_over_L"):
         if k in out:
-            raise ValueError(f"[physics].{k} is fixed by {where}; give it in one place only")
+            v = out[k]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isclose(v, r[k], rel_tol=1e-9):
+                raise ValueError(f"[physics].{k} = {v!r} is fixed by {where} to {r[k]:.6g}; give it in one place only")
+            out[k] = r[k]
+            continue
         if k in axis_names and k != "eps":
             raise ValueError(f"[axes].{k}: {where} fixes {k} (a/L, r_f/L); drop the axis or the {where} table")
         if k not in axis_names:
             out[k] = r[k]
+    return out
+
+
+def definition_with_swimmer(data: Mapping[str, Any]) -> dict[str, Any]:
+    """A definition (atlas or plan, as parsed TOML) with its ``[swimmer]`` table turned into ``[physics]`` values.
+
+    The ``[swimmer]`` table is removed and :func:`physics_from_swimmer` fills ``[physics]`` (the axes are
+    read from ``[axes]``, a table or a list of ``{name, values}``).  The stored TOML source keeps the
+    table, so the physical units can be recovered from a stored atlas
+    (:func:`swimoc.dimensional.dimensionalise_atlas`).
+    """
+    out = dict(data)
+    table = out.pop("swimmer")
+    axes = out.get("axes", {})
+    names = tuple(a.get("name") for a in axes if isinstance(a, Mapping)) if isinstance(axes, list) else tuple(axes)
+    out["physics"] = physics_from_swimmer(table, out.get("physics", {}), names)
     return out

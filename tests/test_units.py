@@ -261,8 +261,9 @@ def test_physics_from_swimmer_table():
     phys = physics_from_swimmer(MICRO)
     assert phys == pytest.approx({"rho": 0.15, "eps": sw.machin, "rf_over_L": 1e-3}, rel=1e-12)
     assert "eps" not in physics_from_swimmer(MICRO, {}, ("eps", "amplitude"))  # eps axis = frequency sweep
-    with pytest.raises(ValueError, match=r"\[physics\]\.rho is fixed by \[swimmer\]"):
+    with pytest.raises(ValueError, match=r"\[physics\]\.rho = 0.2 is fixed by \[swimmer\] to 0.15"):
         physics_from_swimmer(MICRO, {"rho": 0.2})
+    assert physics_from_swimmer(MICRO, {"rho": 0.15})["rho"] == pytest.approx(0.15)  # the same value: accepted
     with pytest.raises(ValueError, match=r"\[axes\]\.rho"):
         physics_from_swimmer(MICRO, {}, ("rho",))
     with pytest.raises(ValueError, match="Cox constants"):
@@ -276,3 +277,47 @@ def test_converting_another_swimmers_result_is_refused():
         dimensional_block(sw, orbit)
     with pytest.raises(ValueError, match="computed with eps = 0.4"):
         orbit.to_xarray(sw)
+
+
+ATLAS_TOML = """[atlas]
+name = "micro_freq"
+swimmer = "external"
+evaluators = ["first_order", "orbit"]
+
+[gait]
+family = "sinusoid"
+amplitude = 1.0
+
+[axes]
+eps = [{eps}, {eps2}]
+"""
+
+
+def test_atlas_swimmer_table_and_cli_flag(tmp_path, capsys):
+    """[swimmer] in an atlas definition (or --swimmer) fixes rho, r_f/L; the eps axis is a frequency sweep."""
+    from swimoc.atlas import load_definition, open_atlas, parse_definition
+    from swimoc.cli import main
+    from swimoc.dimensional import dimensionalise_atlas
+
+    sw = DimensionalSwimmer.from_toml(EXAMPLES["micro"])
+    text = ATLAS_TOML.format(eps=sw.machin, eps2=2 * sw.machin)
+    table = "".join(f'{k} = "{v}"\n' for k, v in MICRO.items())
+    (tmp_path / "a.toml").write_text(text + "\n[swimmer]\n" + table)
+    defn = load_definition(tmp_path / "a.toml")
+    assert defn.physics.rho == pytest.approx(0.15) and defn.physics.rf_over_L == pytest.approx(1e-3)
+    assert parse_definition(defn.to_dict()).hash == defn.hash  # canonical form: plain physics numbers
+    with pytest.raises(ValueError, match=r"\[physics\]\.rho = 0.2 is fixed by \[swimmer\]"):
+        parse_definition({**__import__("tomllib").loads(text), "physics": {"rho": 0.2}, "swimmer": MICRO})
+    # the same through the CLI flag, then physical units from the stored definition alone
+    (tmp_path / "b.toml").write_text(text)
+    out = tmp_path / "b.nc"
+    rc = main(["atlas", "run", str(tmp_path / "b.toml"), "--swimmer", str(EXAMPLES["micro"]), "--workers", "0",
+               "--no-progress", "--out", str(out)])
+    assert rc == 0, capsys.readouterr().err
+    ds = dimensionalise_atlas(open_atlas(out))  # reads the stored [swimmer] table
+    block = dimensional_block(sw, periodic_orbit(ExternalSwimmer(sw.params, "angle"), Sinusoid(1.0)))
+    assert ds["frequency"].values == pytest.approx([sw.frequency, 2 * sw.frequency], rel=1e-12)
+    assert float(ds["speed"][0]) == pytest.approx(block["speed"]["value"], rel=1e-9)
+    assert main(["atlas", "run", str(tmp_path / "a.toml"), "--swimmer", str(EXAMPLES["micro"]),
+                 "--workers", "0", "--no-progress", "--out", str(tmp_path / "c.nc")]) == 2
+    assert "has a [swimmer] table already" in capsys.readouterr().err

@@ -75,6 +75,9 @@ def add_atlas_parser(subparsers) -> argparse.ArgumentParser:
         "Run the sweep FILE.toml, or resume it: finished chunks are journaled next to the output and never "
         "recomputed; a changed definition is refused."))
     r.add_argument("file", help="sweep definition (.toml)")
+    from swimoc.cli import add_swimmer_file_arg
+
+    add_swimmer_file_arg(r)
     r.add_argument("--workers", type=_workers, default=None,
                    help="local worker processes (default: all cores; 0: in this process)")
     r.add_argument("--dask-scheduler", dest="scheduler", default=None, metavar="ADDR",
@@ -134,7 +137,7 @@ def _cmd_run(args) -> int:
     from swimoc.atlas.definition import load_definition
     from swimoc.atlas.runner import RunOptions, run_sweep
 
-    defn = load_definition(args.file)
+    defn = load_definition(args.file) if args.swimmer_file is None else _with_swimmer(args.file, args.swimmer_file)
     out = Path(args.out) if args.out else default_output(defn)
     opts = RunOptions(workers=args.workers, scheduler=args.scheduler, progress=args.progress,
                       keep_journal=args.keep_journal, verbose_log=args.verbose_log, throttle=args.throttle,
@@ -157,6 +160,33 @@ def _cmd_run(args) -> int:
         print("rerun the same command to resume", file=sys.stderr)
         return 130
     return 0
+
+
+def _with_swimmer(file: str, swimmer_file: str):
+    """The definition ``file`` with the ``[swimmer]`` table of ``swimmer_file`` (``--swimmer``), source kept."""
+    import tomllib
+
+    from swimoc.atlas.budget import MAX_DEFINITION_BYTES
+    from swimoc.atlas.definition import parse_definition
+
+    texts = []
+    for f in (file, swimmer_file):
+        try:
+            if Path(f).stat().st_size > MAX_DEFINITION_BYTES:
+                raise ValueError(f"{f}: above {MAX_DEFINITION_BYTES:,} bytes")
+            texts.append(Path(f).read_text())
+        except OSError as e:
+            raise ValueError(f"cannot read {str(f)!r}: {e.strerror}") from None
+    try:
+        data, sw = tomllib.loads(texts[0]), tomllib.loads(texts[1])
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{file} or {swimmer_file}: invalid TOML: {e}") from None
+    if "swimmer" in data:
+        raise ValueError(f"{file} has a [swimmer] table already; drop it or --swimmer")
+    data["swimmer"] = table = sw.get("swimmer", sw)
+    source = (texts[0].rstrip() + f"\n\n# from --swimmer {swimmer_file}\n[swimmer]\n"
+              + "".join(f"{k} = {json.dumps(v)}\n" for k, v in table.items()))
+    return parse_definition(data, source=source)
 
 
 def _resolve(path: str, out: str | None = None):

@@ -517,6 +517,10 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
         or value, or inconsistent combination.
     """
     data = _table("definition", data)
+    if "swimmer" in data:  # a physical [swimmer] table fixes rho, eps, rf_over_L (swimoc.units)
+        from swimoc.units import definition_with_swimmer
+
+        data = definition_with_swimmer(data)
     fmt = data.get("format", FORMAT)
     if fmt != FORMAT:
         _fail("format", f"unsupported format {fmt!r} (this swimoc reads {FORMAT!r})")
