@@ -85,7 +85,10 @@ class TailBasis:
         """
         x = np.asarray(x, dtype=float)
         vals = self.modes(x, derivative)  # (n_modes,) + x.shape
-        return np.tensordot(np.moveaxis(vals, 0, -1), np.asarray(c, dtype=float), axes=(-1, 0))
+        c = np.asarray(c, dtype=float)
+        if vals.ndim == 2:  # the common case, one matrix product (no tensordot bookkeeping)
+            return vals.T @ c
+        return np.tensordot(np.moveaxis(vals, 0, -1), c, axes=(-1, 0))
 
     def modes(self, x: np.ndarray, derivative: int = 0) -> np.ndarray:
         """Mode values ``psi_k^(derivative)(x)``, shape ``(n_modes,) + x.shape`` (cached for small grids)."""

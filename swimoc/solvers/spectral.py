@@ -171,11 +171,13 @@ def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True
         c = None
         fc = np.fft.irfft(FX, n=M, axis=-1)
     G = u.shape[0]
-    if c is not None:  # from the samples, as the trajectory's phidot
+    torque_drive = "phi" in dae.x_names
+    if not torque_drive and "phidot" in dae.u_names:  # the angle drive: phidot is an input, its spectrum is in U
+        Pd = U[:, dae.u_names.index("phidot")]
+    elif c is not None:  # from the samples, as the trajectory's phidot
         Pd = np.fft.rfft(model.numpy_angle_rate(fc, u), axis=-1)
     else:
         Pd = model.numpy_angle_rate(FX, U)  # spectrum of phidot
-    torque_drive = "phi" in dae.x_names
     if torque_drive:
         dphi = Pd[:, 0].real / M
         phi = phi_mean + dphi[:, None] * (t - t.mean()) + _periodic_primitive(Pd, M)
@@ -198,11 +200,13 @@ def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True
         r["phi"] = out["phi"]
     # embedded error estimate: spectral tails of Qdot and phidot, and the drive's own tail
     # (relative, transferred by the peak velocities)
-    Umax = np.max(np.abs(U[..., :-1]), axis=-1)
-    utail = np.max(np.abs(U[..., M // 4:-1]), axis=-1)
+    aU = np.abs(U[..., :-1])
+    Umax = np.max(aU, axis=-1)
+    utail = np.max(aU[..., M // 4:], axis=-1)
     drive_rel = np.max(np.where(Umax > 0, utail / np.where(Umax > 0, Umax, 1.0), 0.0), axis=-1)
     qpeak = np.max(np.hypot(qdot[:, 0], qdot[:, 1]), axis=-1)
-    qtail = np.max(_tail(Fq, M), axis=-1)
+    aFq = np.abs(Fq)
+    qtail = np.max(2.0 * np.max(aFq[..., M // 4:], axis=-1) / M, axis=-1)  # _tail(Fq, M), abs taken once
     e_dq = qtail + drive_rel * qpeak
     ppeak = np.max(np.abs(phidot), axis=-1)
     e_dphi = (_tail(Pd, M) + drive_rel * ppeak) if torque_drive else np.zeros(G)
@@ -212,7 +216,7 @@ def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True
     res = np.max(BU, axis=-1) / np.where(fmax > 0, fmax, 1.0)
     r.update({"z": z, "u": u, "out": out, "dQ": dQ, "dphi": dphi, "e_dq": e_dq, "e_dphi": e_dphi,
               "floor": ROUNDOFF * (qpeak + ppeak), "res": res, "ppeak": ppeak,
-              "tail": qtail / np.maximum(2.0 * np.max(np.abs(Fq), axis=(1, 2)) / M, 1e-300)})
+              "tail": qtail / np.maximum(2.0 * np.max(aFq, axis=(1, 2)) / M, 1e-300)})
     return r
 
 
@@ -231,7 +235,8 @@ def _needed_by_rate(ppeak: float) -> int:
 
 
 def _drives(model, gait, M: int) -> np.ndarray:
-    return model.inputs(gait, np.arange(M) / M)
+    t = _transfer(model, M)["t"] if _fast(model) else np.arange(M) / M
+    return model.inputs(gait, t)
 
 
 def spectral_orbit(model, gait, n_time: int | str = "auto", phi_mean: float = 0.0, *, rtol: float = DEFAULT_RTOL,
@@ -317,15 +322,16 @@ def _needed_from_history(history, rtol: float) -> int | None:
 
 def _result(model, r: dict, M: int, phi_mean: float, t0: float) -> dict:
     dae = model.dae
-    t = np.arange(M) / M
+    t = _transfer(model, M)["t"] if _fast(model) else np.arange(M) / M
     x = np.zeros((dae.nx, M))
     N = model.modes
-    x[:N] = r.get("x_core", r.get("c"))
+    x[:N] = r["x_core"] if "x_core" in r else r["c"]
     if "phi" in dae.x_names:
         x[dae.x_names.index("phi")] = r["phi"]
     iq = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
     x[iq] = r["Q"]
-    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(r["z"])):
+    # a NaN or inf anywhere makes the sums non-finite (one reduction each instead of isfinite + all)
+    if not (math.isfinite(float(np.sum(x))) and math.isfinite(float(np.sum(r["z"])))):
         raise SolverError("spectral orbit produced non-finite values", status="nonfinite")
     outputs = r["out"]
     traj = Trajectory(t=t, x=x, z=r["z"], u=r["u"], outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,

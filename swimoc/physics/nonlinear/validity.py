@@ -45,9 +45,22 @@ def _table(swimmer: str) -> dict:
 
 def _interp(x: np.ndarray, xq: float) -> tuple[int, float]:
     """Cell index and weight of ``xq`` in the increasing grid ``x`` (clamped)."""
-    xq = min(max(xq, x[0]), x[-1])
-    i = int(np.clip(np.searchsorted(x, xq) - 1, 0, x.size - 2))
+    xq = min(max(xq, float(x[0])), float(x[-1]))
+    i = min(max(int(np.searchsorted(x, xq)) - 1, 0), x.size - 2)
     return i, (xq - x[i]) / (x[i + 1] - x[i])
+
+
+_LOGS: dict = {}
+
+
+def _logs(swimmer: str, key: str, floor: float) -> np.ndarray:
+    """``log(max(table[key], floor))`` of a validity table, computed once per (swimmer, key)."""
+    k = (swimmer, key, floor)
+    if k not in _LOGS:
+        v = np.log(np.maximum(np.asarray(_table(swimmer)[key], dtype=float), floor))
+        v.setflags(write=False)
+        _LOGS[k] = v
+    return _LOGS[k]
 
 
 def linear_model_error(swimmer: str, eps: float, amplitude: float, quantity: str = "dQ") -> float:
@@ -82,8 +95,8 @@ def linear_model_error(swimmer: str, eps: float, amplitude: float, quantity: str
     if quantity not in t:
         raise ValueError(f"quantity must be one of {tuple(k for k in ('dQ', 'dphi') if k in t)} for the "
                          f"{swimmer} swimmer, got {quantity!r}")
-    le, la = np.log(np.asarray(t["eps"])), np.log(np.asarray(t["amplitude"]))
-    z = np.log(np.maximum(np.asarray(t[quantity], dtype=float), 1e-12))  # rows: amplitude, columns: eps
+    le, la = _logs(swimmer, "eps", 0.0), _logs(swimmer, "amplitude", 0.0)
+    z = _logs(swimmer, quantity, 1e-12)  # rows: amplitude, columns: eps
     i, wi = _interp(le, math.log(eps))
     j, wj = _interp(la, math.log(amplitude))
     v = ((1 - wi) * (1 - wj) * z[j, i] + wi * (1 - wj) * z[j, i + 1] + (1 - wi) * wj * z[j + 1, i]
@@ -109,8 +122,8 @@ def linear_model_error_from_deflection(swimmer: str, eps: float, deflection: flo
     if deflection <= 0:
         raise ValueError(f"deflection must be > 0, got {deflection!r}")
     t = _table(swimmer)
-    le, la = np.log(np.asarray(t["eps"])), np.log(np.asarray(t["amplitude"]))
-    ld = np.log(np.maximum(np.asarray(t["deflection"], dtype=float), 1e-300))  # rows: amplitude
+    le, la = _logs(swimmer, "eps", 0.0), _logs(swimmer, "amplitude", 0.0)
+    ld = _logs(swimmer, "deflection", 1e-300)  # rows: amplitude
     i, wi = _interp(le, math.log(eps))
     col = (1 - wi) * ld[:, i] + wi * ld[:, i + 1]  # log deflection against log A at this eps (increasing)
     la_eq = float(np.interp(math.log(deflection), col, la, left=np.nan, right=np.nan))
