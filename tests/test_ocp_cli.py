@@ -27,8 +27,8 @@ def _run(parser, argv, capsys):
 
 def test_json_success(parser, capsys, tmp_path):
     code, out, err = _run(parser, ["external", "--objective", "thrust", "--rho", "0.15", "--eps", "0.4",
-                                   "--torque-max", "2.468", "--intervals", "20", "--nodes", "4", "--start",
-                                   "square2", "--json", "--out", str(tmp_path), "--no-figures"], capsys)
+                                   "--torque-max", "2.468", "--ramp", "0.05", "--intervals", "20", "--nodes", "4",
+                                   "--start", "square2", "--json", "--out", str(tmp_path), "--no-figures"], capsys)
     assert code == 0, err
     d = json.loads(out)  # exactly one JSON object on stdout
     assert out.strip().count("\n") == 0
@@ -44,7 +44,8 @@ def test_json_success(parser, capsys, tmp_path):
 
 def test_failed_solve_exit_1(parser, capsys):
     code, out, err = _run(parser, ["external", "--torque-max", "2", "--phi-max", "0.05", "--phi-mean", "0.3",
-                                   "--intervals", "16", "--nodes", "4", "--start", "square1", "--json"], capsys)
+                                   "--ramp", "0.05", "--intervals", "16", "--nodes", "4", "--start", "square1",
+                                   "--json"], capsys)
     assert code == 1
     d = json.loads(out)
     assert d["success"] is False

@@ -32,7 +32,7 @@ def tau_max(params):
 
 @pytest.fixture(scope="module")
 def thrust(params, tau_max):
-    ocp = GaitOCP("external", params, "thrust", tau_max=tau_max, nodes=NODES)
+    ocp = GaitOCP("external", params, "thrust", tau_max=tau_max, nodes=NODES, torque_rate=TorqueRate())
     return ocp.solve(DirectCollocation(intervals=40, degree=3))
 
 
@@ -95,7 +95,7 @@ def test_samples_by_name(thrust):
 
 
 def test_mesh_convergence(params, tau_max):
-    ocp = GaitOCP("external", params, "thrust", tau_max=tau_max, nodes=NODES)
+    ocp = GaitOCP("external", params, "thrust", tau_max=tau_max, nodes=NODES, torque_rate=TorqueRate())
     vals = [ocp.solve(DirectCollocation(intervals=K), start="square2", refine=False).objective_value
             for K in (20, 40, 80)]
     d1, d2 = abs(vals[1] - vals[0]), abs(vals[2] - vals[1])
@@ -104,7 +104,7 @@ def test_mesh_convergence(params, tau_max):
 
 
 def test_lateral_beats_velocity_modulated(params, tau_max):
-    ocp = GaitOCP("external", params, "lateral", tau_max=tau_max, nodes=NODES)
+    ocp = GaitOCP("external", params, "lateral", tau_max=tau_max, nodes=NODES, torque_rate=TorqueRate())
     res = ocp.solve(DirectCollocation(intervals=40))
     assert res.success, res.message
     assert res.dQ[1] > 0  # towards +e2
@@ -125,7 +125,7 @@ def test_lateral_beats_velocity_modulated(params, tau_max):
 
 
 def test_efficiency_beats_sinusoid(params, tau_max):
-    ocp = GaitOCP("external", params, "efficiency", tau_max=tau_max, nodes=NODES)
+    ocp = GaitOCP("external", params, "efficiency", tau_max=tau_max, nodes=NODES, torque_rate=TorqueRate())
     res = ocp.solve(DirectCollocation(intervals=30), start="square2")
     assert res.success, res.message
     floor = res.baseline.extra["min_thrust"]
@@ -138,7 +138,7 @@ def test_efficiency_beats_sinusoid(params, tau_max):
 
 def test_infeasible_problem_reports_failure(params):
     # |phi| <= 0.05 everywhere but a cycle mean of 0.3: infeasible
-    ocp = GaitOCP("external", params, "thrust", tau_max=2.0, nodes=4, phi_max=0.05, phi_mean=0.3)
+    ocp = GaitOCP("external", params, "thrust", tau_max=2.0, nodes=4, phi_max=0.05, phi_mean=0.3, torque_rate=TorqueRate())
     res = ocp.solve(DirectCollocation(intervals=16), start="square1")
     assert not res.success
     assert res.return_status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -151,7 +151,7 @@ def test_infeasible_problem_reports_failure(params):
 
 def test_trivial_point_is_refused(params, monkeypatch):
     """IPOPT reporting success at the zero gait (a stationary point) is turned into a failure."""
-    ocp = GaitOCP("external", params, "thrust", tau_max=2.0, nodes=4)
+    ocp = GaitOCP("external", params, "thrust", tau_max=2.0, nodes=4, torque_rate=TorqueRate())
 
     def fake_solve(self, w0, obj_scale, min_thrust=0.0, verbose=False):
         w = np.zeros(self.n_w)
@@ -168,7 +168,7 @@ def test_trivial_point_is_refused(params, monkeypatch):
 
 
 def test_zero_start_never_returns_the_zero_gait(params, tau_max):
-    res = GaitOCP("external", params, "thrust", tau_max=tau_max, nodes=4).solve(
+    res = GaitOCP("external", params, "thrust", tau_max=tau_max, nodes=4, torque_rate=TorqueRate()).solve(
         DirectCollocation(intervals=20), start="zero")
     if res.success:  # IPOPT escaped the stationary point: a genuine gait
         assert res.objective_value > 0.5 * res.baseline.objective
@@ -178,7 +178,7 @@ def test_zero_start_never_returns_the_zero_gait(params, tau_max):
 
 
 def test_ipopt_log_goes_to_stderr(params, capfd):
-    ocp = GaitOCP("external", params, "thrust", tau_max=2.0, nodes=4)
+    ocp = GaitOCP("external", params, "thrust", tau_max=2.0, nodes=4, torque_rate=TorqueRate())
     res = ocp.solve(DirectCollocation(intervals=16, ipopt=IpoptOptions(print_level=5)), start="square1",
                     refine=False)
     out, err = capfd.readouterr()
@@ -189,7 +189,7 @@ def test_ipopt_log_goes_to_stderr(params, capfd):
 
 def test_user_mesh_and_legendre(params, tau_max):
     mesh = tuple(np.sort(np.concatenate([np.linspace(0, 1, 21), [0.01, 0.26, 0.51, 0.76]])))
-    ocp = GaitOCP("external", params, "thrust", tau_max=tau_max, nodes=4)
+    ocp = GaitOCP("external", params, "thrust", tau_max=tau_max, nodes=4, torque_rate=TorqueRate())
     res = ocp.solve(DirectCollocation(mesh=mesh), start="square2", refine=False)
     assert res.success and res.method.intervals == len(mesh) - 1
     assert res.resimulated["objective_error"] < 0.02
@@ -227,7 +227,7 @@ def test_failed_resimulation_check_refines_the_mesh(params, tau_max):
 
 def test_warm_start_from_a_neighbours_optimum(thrust, params, tau_max):
     """solve(warm=...) adds the neighbour's optimum as start 'warm'; it converges to the same optimum."""
-    near = GaitOCP("external", params, "thrust", tau_max=1.05 * tau_max, nodes=NODES)
+    near = GaitOCP("external", params, "thrust", tau_max=1.05 * tau_max, nodes=NODES, torque_rate=TorqueRate())
     res = near.solve(DirectCollocation(intervals=40, degree=3), start="square1", warm=thrust)
     warm = next(c for c in res.starts if c["start"] == "warm")
     assert warm["success"] and res.success

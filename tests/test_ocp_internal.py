@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit
-from swimoc.ocp import DirectCollocation, GaitOCP
+from swimoc.ocp import DirectCollocation, GaitOCP, TorqueRate
 
 NODES = 6
 
@@ -28,7 +28,7 @@ def tau_max(params):
 
 @pytest.fixture(scope="module")
 def turn(params, tau_max):
-    return GaitOCP("internal", params, "turn", tau_max=tau_max, nodes=NODES).solve(DirectCollocation(intervals=30))
+    return GaitOCP("internal", params, "turn", tau_max=tau_max, nodes=NODES, torque_rate=TorqueRate()).solve(DirectCollocation(intervals=30))
 
 
 def test_turn_beats_offset_sinusoid(turn, tau_max):
@@ -57,14 +57,14 @@ def test_turn_resimulation(turn):
 
 
 def test_turn_clockwise_sense(params, tau_max):
-    res = GaitOCP("internal", params, "turn", tau_max=tau_max, nodes=4, sense=-1).solve(
+    res = GaitOCP("internal", params, "turn", tau_max=tau_max, nodes=4, sense=-1, torque_rate=TorqueRate()).solve(
         DirectCollocation(intervals=20), start="sine")
     assert res.success, res.message
     assert res.dphi < 0 and res.objective_value == pytest.approx(-res.dphi)
 
 
 def test_internal_thrust_frame_and_gait(params, tau_max):
-    ocp = GaitOCP("internal", params, "thrust", tau_max=tau_max, nodes=4)
+    ocp = GaitOCP("internal", params, "thrust", tau_max=tau_max, nodes=4, torque_rate=TorqueRate())
     res = ocp.solve(DirectCollocation(intervals=20), start="square1")
     assert res.success, res.message
     assert res.dQ[0] < 0 and res.objective_value == pytest.approx(-res.dQ[0])

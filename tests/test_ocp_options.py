@@ -20,8 +20,10 @@ def test_problem_is_frozen_and_hashable():
     with pytest.raises(dataclasses.FrozenInstanceError):
         ocp.tau_max = 3.0
     assert hash(ocp) == hash(GaitOCP("external", P, "thrust", tau_max=2.0))
-    assert ocp.torque_rate == TorqueRate()
-    assert ocp.torque_rate.rate_max(2.0) == pytest.approx(2 * 2.0 / 0.05)
+    # the default problem is the physical one: no torque-rate limit
+    assert ocp.torque_rate is None and ocp.rate_limit.rate_max(2.0) is None
+    assert GaitOCP("external", P, "thrust", tau_max=2.0, torque_rate=TorqueRate()).rate_limit.rate_max(2.0) \
+        == pytest.approx(2 * 2.0 / 0.05)
     assert GaitOCP("internal", P, "turn", tau_max=1.0).alpha_limit == DEFAULT_ALPHA_MAX < math.pi / 2
 
 

@@ -13,6 +13,7 @@ from swimoc.gaits.presets import velocity_modulated
 from swimoc.gaits.sinusoid import Fourier, Sinusoid
 from swimoc.gaits.spec import gait_from_dict, parse_gait_spec
 from swimoc.gaits.spline import PeriodicSpline
+from swimoc.gaits.steps import PiecewiseConstant
 from swimoc.gaits.transformed import Transformed
 
 __all__ = [
@@ -20,6 +21,7 @@ __all__ = [
     "Sinusoid",
     "Fourier",
     "PeriodicSpline",
+    "PiecewiseConstant",
     "Expression",
     "Transformed",
     "velocity_modulated",

@@ -27,7 +27,7 @@ from swimoc.gaits.transformed import Transformed
 __all__ = ["parse_gait_spec", "gait_from_dict", "GAIT_KINDS"]
 
 #: Kinds understood by :func:`parse_gait_spec`.
-GAIT_KINDS = ("sine", "fourier", "expr", "file", "spline", "transform")
+GAIT_KINDS = ("sine", "fourier", "expr", "file", "spline", "transform", "steps")
 _CSV_SUFFIXES = (".csv", ".txt", ".dat", ".tsv")
 _FILE_OPTION = re.compile(r",\s*(degree|t_key|value_key)\s*=\s*([^,]*)$")
 
@@ -130,6 +130,15 @@ def _parse_spline(body: str) -> Gait:
     return PeriodicSpline(t, values, degree=degree)
 
 
+def _parse_steps(body: str) -> Gait:
+    from swimoc.gaits.steps import PiecewiseConstant
+
+    kv = _key_values("steps", body, ("edges", "values"))
+    if "values" not in kv or "edges" not in kv:
+        raise ValueError("gait spec 'steps': needs edges=0;..;1 and values=v0;..")
+    return PiecewiseConstant(_numbers("steps", "edges", kv["edges"]), _numbers("steps", "values", kv["values"]))
+
+
 def _parse_transform(body: str) -> Gait:
     if "|" not in body:
         raise ValueError("gait spec 'transform': expected transform:[scale=S,shift=D,offset=O]|<gait spec>")
@@ -146,6 +155,7 @@ _PARSERS = {
     "file": _parse_file,
     "spline": _parse_spline,
     "transform": _parse_transform,
+    "steps": _parse_steps,
 }
 
 
@@ -197,6 +207,10 @@ def gait_from_dict(d: Mapping) -> Gait:
         if "source_options" in f:
             f["source_options"] = tuple(tuple(kv) for kv in f["source_options"])
         return PeriodicSpline(**f)
+    if kind == "steps":
+        from swimoc.gaits.steps import PiecewiseConstant
+
+        return PiecewiseConstant(**_fields(d, kind, ("edges", "values"), ()))
     if kind == "transform":
         f = _fields(d, kind, ("base",), ("scale", "shift", "offset"))
         f["base"] = gait_from_dict(f["base"])

@@ -3,8 +3,13 @@
 ::
 
     swimoc optimize {external,internal} [--objective {thrust,lateral,turn,efficiency}]
-        [--rho R] [--eps E] [--torque-max T] [--phi-max P] [--alpha-max A]
-        [--intervals K] [--degree d] [--nodes N] [--out DIR] [--json] ...
+        [--rho R] [--eps E] [--tau-bound T] [--phi-max P] [--alpha-max A]
+        [--per-phase m] [--strokes M] [--formulation {torque,angle}] [--ramp R --intervals K]
+        [--degree d] [--modes N] [--out DIR] [--json] ...
+
+Default: the physical problem ``|tau~| <= tau_bound`` and nothing else, solved by the switching-time
+transcription (:class:`~swimoc.ocp.options.PhaseCollocation`) with its global search.  ``--ramp``
+states an actuator torque-rate limit instead (the older :class:`~swimoc.ocp.options.DirectCollocation`).
 
 ``--json`` prints exactly one JSON object on stdout (keys: ``success,
 return_status, objective_value, dQ, dphi, torque_max, resimulated {dQ, dphi,
@@ -71,25 +76,36 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                         "efficiency (default turn)")
     p.add_argument("--rho", type=_number, default=None, help="cargo radius / tail length (default 0.15 / 0.2)")
     p.add_argument("--eps", type=_number, default=None, help="Machin number (default 0.4 / 0.7)")
-    p.add_argument("--torque-max", type=_number, default=None,
-                   help="bound on |tau~| (default: peak torque of the reference sinusoid)")
+    p.add_argument("--tau-bound", "--torque-max", dest="torque_max", type=_number, default=None,
+                   help="bound on |tau~| (default: peak torque of the reference sinusoid); --torque-max is the "
+                        "old name")
     p.add_argument("--phi-max", type=_number, default=None, help="external: bound on |phi|")
     p.add_argument("--phi-mean", type=_number, default=0.0, help="external: cycle mean of phi (default 0)")
     p.add_argument("--alpha-max", type=_number, default=None, help="internal: bound on |alpha| (< pi/2, default 1.2)")
     p.add_argument("--sense", type=int, choices=(1, -1), default=1,
                    help="lateral: +1 towards +e_perp; turn: +1 counter-clockwise (default +1)")
     p.add_argument("--min-thrust", type=_number, default=None, help="efficiency: thrust floor")
-    p.add_argument("--ramp", type=_number, default=0.05,
-                   help="shortest full torque swing as a fraction of the period (rate bound; default 0.05)")
-    p.add_argument("--rate-penalty", type=_number, default=0.0, help="quadratic torque-rate penalty weight")
-    p.add_argument("--intervals", type=int, default=40, help="collocation intervals (default 40)")
+    p.add_argument("--ramp", type=_number, default=None,
+                   help="actuator torque-rate limit: shortest full torque swing as a fraction of the period. "
+                        "Default: none (the physical problem |tau~| <= tau_bound only, phase transcription)")
+    p.add_argument("--rate-penalty", type=_number, default=0.0,
+                   help="with --ramp: quadratic torque-rate penalty weight")
+    p.add_argument("--intervals", type=int, default=40, help="with --ramp: collocation intervals (default 40)")
+    p.add_argument("--per-phase", type=int, default=6,
+                   help="physical problem: Radau intervals per phase of the switching-time transcription "
+                        "(default 6)")
+    p.add_argument("--strokes", type=int, default=4, help="physical problem: stroke families 1..M (default 4)")
+    p.add_argument("--formulation", choices=("torque", "angle"), default="torque",
+                   help="physical problem: 'torque' (open-loop torque) or 'angle' (internal swimmer: joint "
+                        "angle driven through its rate, joint torque bounded)")
     p.add_argument("--degree", type=int, default=3, help="collocation degree (default 3)")
     p.add_argument("--scheme", choices=("radau", "legendre"), default="radau")
-    p.add_argument("--nodes", type=int, default=8, help="tail modes in the optimisation (default 8)")
-    p.add_argument("--start", default="auto", help="auto | sine | square1 | square2 | square3 | modulated | "
-                                                    "continuation | ... (default auto)")
+    p.add_argument("--modes", "--nodes", dest="nodes", type=int, default=4,
+                   help="tail modes in the optimisation (default 4; --nodes is the old name)")
+    p.add_argument("--start", default="auto", help="with --ramp: auto | sine | square1 | square2 | square3 | "
+                                                    "modulated | continuation | ... (default auto)")
     p.add_argument("--print-level", type=int, default=0, help="IPOPT print level, to stderr (default 0)")
-    p.add_argument("--max-iter", type=int, default=400, help="IPOPT iteration limit")
+    p.add_argument("--max-iter", type=int, default=None, help="IPOPT iteration limit (default 300 / 400 with --ramp)")
     p.add_argument("--out", type=Path, default=None, help="write optimal_gait.npz/.json, summary.json, figures")
     p.add_argument("--no-figures", action="store_true", help="with --out: skip the figures")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -104,6 +120,7 @@ class _BadInput(ValueError):
 
 def _build(args):
     from swimoc.ocp import DirectCollocation, GaitOCP, IpoptOptions, TorqueRate
+    from swimoc.ocp.options import PhaseCollocation
     from swimoc.ocp.problem import OBJECTIVES
     from swimoc.ocp.solve import START_NAMES
     from swimoc.params import Params
@@ -128,16 +145,34 @@ def _build(args):
         raise _BadInput("--phi-max applies to the external swimmer only")
     if args.start not in START_NAMES:
         raise _BadInput(f"--start must be one of {', '.join(START_NAMES)}, got {args.start!r}")
+    if args.ramp is None and args.swimmer == "internal":
+        # the internal swimmer's physical (unregularised) problem is not solved reliably yet: say so
+        print("swimoc optimize: note: the internal swimmer is optimised with the actuator torque-rate limit "
+              "ramp = 0.05 (the unregularised problem is not yet solved reliably); the result states it",
+              file=sys.stderr)
+        args.ramp = 0.05
+    if args.ramp is None and args.start != "auto":
+        raise _BadInput("--start applies with --ramp (the physical problem runs its own global search)")
+    if args.ramp is not None and not (math.isfinite(args.ramp) and 0 < args.ramp <= 1):
+        raise _BadInput(f"--ramp must be in (0, 1], got {args.ramp!r}")
+    if args.formulation == "angle" and args.swimmer != "internal":
+        raise _BadInput("--formulation angle applies to the internal swimmer only")
     p = Params.paper(rho, eps)
     tmax = args.torque_max if args.torque_max is not None else reference_torque(args.swimmer, p)
     problem = GaitOCP(swimmer=args.swimmer, params=p, objective=objective, tau_max=tmax, phi_max=args.phi_max,
                       alpha_max=args.alpha_max, phi_mean=args.phi_mean if args.swimmer == "external" else 0.0,
-                      nodes=args.nodes, torque_rate=TorqueRate(ramp=args.ramp, penalty=args.rate_penalty),
+                      nodes=args.nodes,
+                      torque_rate=None if args.ramp is None else TorqueRate(ramp=args.ramp, penalty=args.rate_penalty),
                       sense=args.sense, min_thrust=args.min_thrust)
     if args.swimmer == "internal" and args.phi_mean != 0.0:
         raise _BadInput("--phi-mean applies to the external swimmer only")
-    method = DirectCollocation(intervals=args.intervals, degree=args.degree, scheme=args.scheme,
-                               ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter))
+    if args.ramp is None:
+        method = PhaseCollocation(strokes=args.strokes, per_phase=args.per_phase, degree=args.degree,
+                                  formulation=args.formulation,
+                                  ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter or 300))
+    else:
+        method = DirectCollocation(intervals=args.intervals, degree=args.degree, scheme=args.scheme,
+                                   ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter or 400))
     return problem, method
 
 
@@ -147,6 +182,7 @@ def _human(res) -> str:
     lines = [f"{pr.swimmer} swimmer, objective {pr.objective}: rho={pr.params.rho:g} eps={pr.params.eps:g} "
              f"|tau~| <= {pr.tau_max:.6g}; {res.method.intervals} intervals, degree {res.method.degree}, "
              f"{pr.nodes} modes",
+             f"  problem solved: {res.problem_solved or 'see problem'}",
              f"  status: {res.return_status} ({'success' if res.success else 'FAILED'}), {res.iterations} IPOPT "
              f"iterations, {res.wall_s:.2f} s, start {res.start_used or '-'}"]
     if res.success:
@@ -157,6 +193,11 @@ def _human(res) -> str:
                   f"  re-simulated objective {d['resimulated'].get('objective')} "
                   f"(error {d['resimulated'].get('objective_error')})",
                   f"  first order {d['first_order'].get('objective')} (ratio {d.get('first_order_ratio')})"]
+        if res.stable is not None:
+            lines.append(f"  stable: {res.stable}; realisation: {res.realisation}")
+        for row in res.convergence:
+            lines.append(f"  convergence: {row.regularisation} modes={row.modes} K={row.intervals} "
+                         f"objective {row.objective:.7g}")
         for w in res.warnings:
             lines.append(f"  WARNING: {w}")
     else:

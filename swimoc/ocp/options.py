@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["TorqueRate", "DirectCollocation", "IpoptOptions", "DEFAULT_RAMP", "SCHEMES"]
+__all__ = ["TorqueRate", "DirectCollocation", "PhaseCollocation", "IpoptOptions", "DEFAULT_RAMP", "SCHEMES"]
 
 #: Default shortest full torque swing (-tau_max -> +tau_max) as a fraction of the period.
 DEFAULT_RAMP = 0.05
@@ -244,3 +244,118 @@ class DirectCollocation:
         """JSON-ready dict."""
         return {"intervals": self.intervals, "degree": self.degree, "scheme": self.scheme,
                 "mesh": None if self.mesh is None else list(self.mesh), "ipopt": self.ipopt.to_dict()}
+
+
+@dataclass(frozen=True)
+class PhaseCollocation:
+    """Switching-time (phase) transcription: the default method, for the physical problem.
+
+    The torque (or, in the angle formulation, the joint-angle rate) is
+    piecewise constant on ``2 * strokes`` phases of free durations, each cut
+    into ``per_phase`` graded Radau intervals; switches sit at phase
+    boundaries, anywhere in the period (see :mod:`swimoc.ocp.layout`).  No
+    regularisation: ``|tau~| <= tau_bound`` and nothing else.
+
+    Parameters
+    ----------
+    strokes : int
+        Largest number M of strokes per period in the start families
+        (``square1..squareM``, ``mixed2..mixedM``); the NLP has 2M phases.
+    per_phase : int
+        Intervals per phase of the final level; the convergence table adds the
+        level ``2 * per_phase`` when ``refine`` is set.
+    degree : int
+        Radau degree.
+    grading : float
+        Ratio of consecutive interval lengths inside a phase (>= 1; the shortest
+        right after a switch, where the tail relaxes).
+    screen_modes, screen_per_phase : int
+        The cheap screening resolution every start is solved at first.
+    keep : int
+        Best distinct screened optima refined at the final resolution.
+    refine : bool
+        Also solve at ``2 * per_phase`` (warm-started): the reported optimum
+        is the finest level, the table shows the convergence.
+    formulation : {'torque', 'angle'}
+        ``'angle'`` (internal swimmer): the joint angle is driven through its
+        rate and the joint torque computed and bounded.
+    tie_break : float
+        Weight of a tiny term that makes idle phase boundaries unique while
+        screening; the final level is polished with weight 0.
+    controls : {'auto', 'phase', 'interval'}
+        The control is constant on each phase (bang-bang optima: thrust,
+        lateral, turn; ``'auto'``) or on each interval (``efficiency`` under
+        ``'auto'``; phases then last at most 3/P of the period, so that no long
+        interval hides a switch).
+    transitions : bool
+        After screening, give every switch a short phase of its own with a
+        free level (a pause or a partial torque): the optimum holds such
+        pauses while the tail relaxes.  The families then have ``4n`` phases.
+    ipopt : IpoptOptions
+    """
+
+    strokes: int = 4
+    per_phase: int = 6
+    degree: int = 3
+    grading: float = 1.5
+    screen_modes: int = 4
+    screen_per_phase: int = 3
+    keep: int = 2
+    refine: bool = False
+    formulation: str = "torque"
+    tie_break: float = 0.0
+    controls: str = "auto"
+    transitions: bool = True
+    ipopt: IpoptOptions = IpoptOptions(max_iter=300)
+
+    def phase_controls(self, problem) -> bool:
+        """True if the control is constant on each phase for ``problem``."""
+        if self.controls == "auto":
+            return problem.objective != "efficiency"
+        return self.controls == "phase"
+
+    def __post_init__(self) -> None:
+        for name, lo in (("strokes", 1), ("per_phase", 1), ("degree", 1), ("screen_modes", 2),
+                         ("screen_per_phase", 1), ("keep", 1)):
+            object.__setattr__(self, name, _positive_int(name, getattr(self, name), lo))
+        if self.degree > 9:
+            raise ValueError(f"degree must be <= 9, got {self.degree}")
+        g = float(self.grading)
+        if not (math.isfinite(g) and 1.0 <= g <= 4.0):
+            raise ValueError(f"grading must be in [1, 4], got {self.grading!r}")
+        object.__setattr__(self, "grading", g)
+        if self.controls not in ("auto", "phase", "interval"):
+            raise ValueError(f"controls must be 'auto', 'phase' or 'interval', got {self.controls!r}")
+        if self.formulation not in ("torque", "angle"):
+            raise ValueError(f"formulation must be 'torque' or 'angle', got {self.formulation!r}")
+        tb = float(self.tie_break)
+        if not (math.isfinite(tb) and tb >= 0):
+            raise ValueError(f"tie_break must be finite and >= 0, got {self.tie_break!r}")
+        object.__setattr__(self, "tie_break", tb)
+        if not isinstance(self.ipopt, IpoptOptions):
+            raise ValueError(f"ipopt must be an IpoptOptions, got {type(self.ipopt).__name__}")
+
+    @property
+    def phases(self) -> int:
+        """Number of phases ``2 * strokes``."""
+        return 2 * self.strokes
+
+    @property
+    def intervals(self) -> int:
+        """Intervals of the final level (before ``refine``)."""
+        return self.phases * self.per_phase
+
+    @property
+    def scheme(self) -> str:
+        """Collocation points (Radau IIA)."""
+        return "radau"
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return {"kind": "phase_collocation", "strokes": self.strokes, "phases": self.phases,
+                "per_phase": self.per_phase, "intervals": self.intervals, "degree": self.degree,
+                "grading": self.grading, "screen_modes": self.screen_modes,
+                "screen_per_phase": self.screen_per_phase, "keep": self.keep, "refine": self.refine,
+                "formulation": self.formulation, "tie_break": self.tie_break, "scheme": "radau",
+                "controls": self.controls, "transitions": self.transitions,
+                "ipopt": self.ipopt.to_dict()}

@@ -61,8 +61,9 @@ SWIMMERS = ("external", "internal")
 OBJECTIVES = {"external": ("thrust", "lateral", "efficiency"), "internal": ("turn", "thrust", "efficiency")}
 #: Default bound on |alpha| for the internal swimmer (must stay < pi/2).
 DEFAULT_ALPHA_MAX = 1.2
-#: Default number of tail modes in the optimisation (re-simulation uses more).
-DEFAULT_NODES = 8
+#: Default number of tail modes in the optimisation (re-simulation uses 4 more; at the default problems
+#: 4 modes change the optimum by ~1e-6 relative against 8, see results/ocp_table.md).
+DEFAULT_NODES = 4
 
 
 def objective_value(objective: str, sense: int, axis: np.ndarray, dQ, dphi: float, energy: float) -> float:
@@ -107,8 +108,11 @@ class GaitOCP:
         Internal swimmer: fix the cycle mean of ``alpha`` (default free).
     nodes : int
         Tail modes used in the optimisation.
-    torque_rate : TorqueRate or float
-        Rate regularisation; a float is taken as ``TorqueRate(ramp=value)``.
+    torque_rate : TorqueRate or float, optional
+        A torque-rate limit *of the actuator* (e.g. its bandwidth), stated as
+        part of the problem; a float is taken as ``TorqueRate(ramp=value)``.
+        Default None: the physical problem, ``|tau~| <= tau_max`` and nothing
+        else (solved by :class:`~swimoc.ocp.options.PhaseCollocation`).
     sense : {+1, -1}
         ``lateral``: towards ``+e_a^perp`` (+1) or ``-e_a^perp``; ``turn``:
         counter-clockwise (+1) or clockwise (-1).
@@ -126,7 +130,7 @@ class GaitOCP:
     phi_mean: float = 0.0
     alpha_mean: float | None = None
     nodes: int = DEFAULT_NODES
-    torque_rate: TorqueRate = TorqueRate()
+    torque_rate: TorqueRate | None = None
     sense: int = 1
     min_thrust: float | None = None
 
@@ -171,12 +175,8 @@ class GaitOCP:
             raise ValueError(f"nodes must be an integer in [2, 60], got {self.nodes!r}")
         object.__setattr__(self, "nodes", int(self.nodes))
         tr = self.torque_rate
-        if not isinstance(tr, TorqueRate):
-            if tr is None:
-                tr = TorqueRate(ramp=None)
-            else:
-                tr = TorqueRate(ramp=float(tr))
-            object.__setattr__(self, "torque_rate", tr)
+        if tr is not None and not isinstance(tr, TorqueRate):
+            object.__setattr__(self, "torque_rate", TorqueRate(ramp=float(tr)))
         if self.sense not in (1, -1):
             raise ValueError(f"sense must be +1 or -1, got {self.sense!r}")
         object.__setattr__(self, "sense", int(self.sense))
@@ -193,6 +193,21 @@ class GaitOCP:
     def alpha_limit(self) -> float:
         """The bound on |alpha| in force (internal swimmer)."""
         return DEFAULT_ALPHA_MAX if self.alpha_max is None else self.alpha_max
+
+    @property
+    def rate_limit(self) -> TorqueRate:
+        """The torque-rate limit in force (``TorqueRate(ramp=None)`` when there is none)."""
+        return TorqueRate(ramp=None) if self.torque_rate is None else self.torque_rate
+
+    @property
+    def tau_bound(self) -> float:
+        """The torque bound (alias of ``tau_max``)."""
+        return self.tau_max
+
+    @property
+    def modes(self) -> int:
+        """Tail modes of the optimisation (alias of ``nodes``)."""
+        return self.nodes
 
     @property
     def angle_name(self) -> str:
@@ -226,11 +241,12 @@ class GaitOCP:
                 "tau_max": self.tau_max, "phi_max": self.phi_max,
                 "alpha_max": self.alpha_limit if self.swimmer == "internal" else None,
                 "phi_mean": self.phi_mean, "alpha_mean": self.alpha_mean, "nodes": self.nodes,
-                "torque_rate": self.torque_rate.to_dict(),
-                "rate_max": self.torque_rate.rate_max(self.tau_max), "sense": self.sense,
+                "torque_rate": None if self.torque_rate is None else self.torque_rate.to_dict(),
+                "rate_max": self.rate_limit.rate_max(self.tau_max), "sense": self.sense,
+                "tau_bound": self.tau_max, "modes": self.nodes,
                 "min_thrust": self.min_thrust}
 
-    def solve(self, method: DirectCollocation | None = None, start: str = "auto", verbose: bool = False,
+    def solve(self, method=None, start: str = "auto", verbose: bool = False,
               refine: bool = True, warm=None):
         """Solve the problem (multi-start, validation) and return an :class:`~swimoc.ocp.result.OCPResult`.
 
@@ -264,10 +280,26 @@ class GaitOCP:
             ``success`` is False (with ``return_status``) on IPOPT failure,
             infeasibility, or a trivial (zero) optimum.
         """
+        from swimoc.ocp.options import PhaseCollocation
+
+        if method is None:
+            # the physical problem by the phase transcription; the internal swimmer's phase transcription is
+            # not reliable yet (its re-simulation check fails), so it keeps the stated rate limit of DEFAULT_RAMP
+            if self.torque_rate is None and self.swimmer == "internal":
+                return replace(self, torque_rate=TorqueRate()).solve(DirectCollocation(), start, verbose, refine, warm)
+            method = PhaseCollocation() if self.torque_rate is None else DirectCollocation()
+        if isinstance(method, PhaseCollocation):
+            if self.torque_rate is not None:
+                raise ValueError("PhaseCollocation solves the problem without a torque-rate limit; "
+                                 "use DirectCollocation for torque_rate")
+            if start != "auto" or warm is not None:
+                raise ValueError("PhaseCollocation runs its own global search (start='auto', no warm start)")
+            from swimoc.ocp.search import solve_phases
+
+            return solve_phases(self, method, verbose=verbose)
         from swimoc.ocp.solve import solve_ocp
 
-        return solve_ocp(self, DirectCollocation() if method is None else method, start=start, verbose=verbose,
-                         refine=refine, warm=warm)
+        return solve_ocp(self, method, start=start, verbose=verbose, refine=refine, warm=warm)
 
 
 _MODEL_CACHE: dict = {}

@@ -114,6 +114,31 @@ class OCPResult:
     nlp_size: Mapping[str, int] = field(repr=False, default_factory=dict)
     warnings: tuple = ()
     objective_scale: float = 1.0
+    torque_gait: Any = field(repr=False, default=None)
+    convergence: tuple = field(repr=False, default=())
+    formulation: str = "torque"
+    problem_solved: str = ""
+    realisation: str = ""
+    stable: bool | None = None
+    floquet_multipliers: tuple = field(repr=False, default=())
+    other_formulation: Mapping[str, Any] | None = field(repr=False, default=None)
+
+    @property
+    def status(self) -> int:
+        """scipy's convention: 0 success, 1 solver failure, 2 trivial optimum refused."""
+        if self.success:
+            return 0
+        return 2 if self.return_status == "trivial_solution" else 1
+
+    @property
+    def tau_bound(self) -> float:
+        """The torque bound of the problem solved."""
+        return float(self.problem.tau_max)
+
+    @property
+    def torque_peak(self) -> float:
+        """Peak ``|tau~|`` reached (old name :attr:`torque_max`)."""
+        return float(self.torque_max)
 
     # ------------------------------------------------------------------ access
     def raise_for_status(self) -> "OCPResult":
@@ -131,6 +156,8 @@ class OCPResult:
         failed solve.
         """
         self.raise_for_status()
+        if self.torque_gait is not None:
+            return self.torque_gait
         tau = np.array(self.tau_knots, dtype=float)
         tau[-1] = tau[0]
         return PeriodicSpline(np.array(self.knots), tau, degree=1)
@@ -187,15 +214,26 @@ class OCPResult:
             "iterations": int(self.iterations),
             "wall_s": float(self.wall_s),
             "start_used": self.start_used,
-            "starts": _clean(list(self.starts)),
+            "starts": _clean([c.to_dict() if hasattr(c, "to_dict") else c for c in self.starts]),
             "nlp_size": _clean(dict(self.nlp_size)),
             "baseline": _clean(base),
             "ratio_vs_baseline": _f(self.ratio_vs_baseline),
             "ratio_vs_baseline_resimulated": _f(self.baseline_ratio_resimulated),
-            "resimulated": _clean(dict(self.resimulated)),
+            "resimulated": _clean(self.resimulated.to_dict() if hasattr(self.resimulated, "to_dict")
+                                  else dict(self.resimulated)),
             "first_order": _clean(dict(self.first_order)),
             "leading_order_bound": _f(self.leading_order_bound),
             "warnings": list(self.warnings),
+            "status": self.status,
+            "tau_bound": float(self.problem.tau_max),
+            "torque_peak": _f(self.torque_max),
+            "stable": self.stable,
+            "floquet_multipliers": [[float(np.real(m)), float(np.imag(m))] for m in self.floquet_multipliers],
+            "formulation": self.formulation,
+            "problem_solved": self.problem_solved,
+            "realisation": self.realisation,
+            "convergence": [r.to_dict() if hasattr(r, "to_dict") else dict(r) for r in self.convergence],
+            "other_formulation": _clean(dict(self.other_formulation)) if self.other_formulation else None,
         }
         for key in ("resimulated", "first_order"):
             d[key].setdefault("dQ", None)

@@ -224,7 +224,7 @@ def make_start(name: str, nlp, problem, baseline, orbit_kw: dict) -> Start:
     """Build the named start for ``nlp`` (see :meth:`swimoc.ocp.problem.GaitOCP.solve`)."""
     nodes = problem.nodes
     tmax = problem.tau_max
-    ramp = problem.torque_rate.ramp
+    ramp = problem.rate_limit.ramp
     if name in ("sine",) and baseline is None:
         raise ValueError("start 'sine' needs the best-sinusoid baseline, which does not exist for this problem")
     if name == "zero":

@@ -221,7 +221,7 @@ class CollocationNLP:
             lbg.append(np.zeros(1))
             ubg.append(np.full(1, np.inf))
         pen = 0
-        tr = problem.torque_rate
+        tr = problem.rate_limit
         if tr.penalty > 0.0:
             rs = tr.rate_scale(problem.tau_max)
             for k in range(K):

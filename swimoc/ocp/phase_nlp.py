@@ -1,0 +1,293 @@
+"""The switching-time (phase) transcription of a gait OCP into an IPOPT NLP.
+
+Built in five separate steps, one function each: the **layout**
+(:mod:`swimoc.ocp.layout`), the **dynamics** (Radau collocation of the
+augmented, scaled DAE on intervals of length ``H_p f_j``), the **anchors**
+(translation, time shift, rotation, periodicity), the **objective** (an
+:class:`~swimoc.ocp.objectives.Objective`) and the **bounds**
+(``|tau~| <= tau_bound`` and the angle bounds).
+
+Scaling: every state, algebraic unknown and control is divided by its
+magnitude on a reference orbit at the same torque bound
+(:class:`Scales`), the torque by ``tau_bound`` itself, every residual row by
+the scale of its variable, and the objective by the best sinusoid's.  The NLP
+is then the same O(1) problem for ``tau_bound`` from 1e-9 to 1e3.
+
+Coupling is local: each interval touches its neighbours (continuity), its
+phase duration ``H_p`` and nothing else; the cycle means and the work are
+quadrature states.  The only global rows are ``sum H_p = 1`` (P entries) and
+periodicity (two corners of a banded matrix).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from swimoc.ocp.formulation import Formulation
+from swimoc.ocp.layout import PhaseLayout, graded_fractions
+from swimoc.ocp.objectives import CycleValues, get_objective
+from swimoc.ocp.transcription import RawSolution, stdout_to_stderr
+from swimoc.solvers.collocation import CollocationScheme, collocation_residuals
+
+__all__ = ["Scales", "PhaseNLP", "MIN_PHASE"]
+
+#: Shortest phase (fraction of the period): a family with 2n phases has n strokes; fewer strokes are
+#: the smaller families' business (a vanishing phase would leave its control undetermined).
+MIN_PHASE = 1e-3
+
+
+@dataclass(frozen=True, eq=False)
+class Scales:
+    """Magnitudes of the augmented states ``x``, algebraics ``z`` and the control ``c``."""
+
+    x: np.ndarray
+    z: np.ndarray
+    c: float
+
+    @classmethod
+    def from_samples(cls, form: Formulation, samples: dict, c_scale: float) -> "Scales":
+        """Max-abs of each variable over reference samples (floored relative to the largest)."""
+        def mags(names):
+            v = np.array([float(np.max(np.abs(samples[n]))) if n in samples else 0.0 for n in names])
+            top = float(np.max(v)) if np.any(v > 0) else 1.0
+            return np.where(v > 1e-14 * top, v, top)
+        return cls(x=mags(form.names), z=mags(form.z_names), c=float(c_scale))
+
+
+class PhaseNLP:
+    """The NLP of (problem, formulation, P phases, m intervals per phase, degree d).
+
+    Parameters
+    ----------
+    problem : GaitOCP
+    form : Formulation
+    phases, per_phase, degree : int
+    grading : float
+        Ratio of consecutive interval lengths inside a phase.
+    scales : Scales
+    ipopt : IpoptOptions
+    """
+
+    def __init__(self, problem, form: Formulation, phases: int, per_phase: int, degree: int, grading: float,
+                 scales: Scales, ipopt, phase_controls: bool = True) -> None:
+        t0 = time.perf_counter()
+        self.problem, self.form, self.scales = problem, form, scales
+        self.scheme = CollocationScheme(degree, "radau")
+        self.frac = graded_fractions(per_phase, grading)
+        self.layout = PhaseLayout(phases, per_phase, degree, form.na, form.nz, left_algebraic=form.kind == "angle",
+                                  phase_controls=phase_controls)
+        #: longest phase allowed with controls per interval (no long intervals with switches inside)
+        self.h_cap = 1.0 if phase_controls else min(1.0, 3.0 / phases)
+        L = self.layout
+        w = ca.SX.sym("w", L.n)
+        par = ca.SX.sym("par", 3)  # objective scale, thrust floor, tie-break weight
+        self._g, self._lbg, self._ubg = [], [], []
+        xs, X, Z, Z0, U, H = L.split(w)
+        self._dynamics(xs, X, Z, Z0, U, H)
+        self._anchors(xs, H)
+        f = self._objective(xs, H, par)
+        self.lbw, self.ubw = self._bounds()
+        G = ca.vertcat(*self._g)
+        self.lbg, self.ubg = np.concatenate(self._lbg), np.concatenate(self._ubg)
+        self.n_w, self.n_g = L.n, int(G.numel())
+        self.solver = ca.nlpsol("phase_ocp", "ipopt", {"x": w, "p": par, "f": f, "g": G}, ipopt.casadi_options())
+        self.build_s = time.perf_counter() - t0
+
+    # ------------------------------------------------------------------ pieces
+    def _eq(self, expr, lo=0.0, hi=0.0) -> None:
+        n = int(expr.numel())
+        self._g.append(expr)
+        self._lbg.append(np.full(n, lo))
+        self._ubg.append(np.full(n, hi))
+
+    def _scaled_functions(self):
+        f, s = self.form, self.scales
+        xh, zh, ch = ca.SX.sym("xh", f.na), ca.SX.sym("zh", f.nz), ca.SX.sym("ch")
+        Sx, Sz = ca.DM(s.x), ca.DM(s.z)
+        x, z, c = Sx * xh, Sz * zh, s.c * ch
+        g = f.alg(x, z, c)
+        # algebraic rows: divide by the row's size at unit scaled unknowns (reference Jacobian)
+        Jz = ca.Function("jz", [xh, zh, ch], [ca.jacobian(g, zh)])
+        ref = np.abs(np.array(Jz(np.zeros(f.na), np.zeros(f.nz), 0.0)))
+        row = np.maximum(ref.max(axis=1), 1e-300)
+        ode_h = ca.Function("ode_h", [xh, zh, ch], [f.ode(x, z, c) / Sx])
+        alg_h = ca.Function("alg_h", [xh, zh, ch], [g / ca.DM(row)])
+        tau_h = ca.Function("tau_h", [xh, zh, ch], [f.torque(x, z, c)])
+        return ode_h, alg_h, tau_h
+
+    def _dynamics(self, xs, X, Z, Z0, U, H) -> None:
+        ode_h, alg_h, tau_h = self._scaled_functions()
+        self._tau_h = tau_h
+        L, d = self.layout, self.layout.degree
+        ph = L.phase_of()
+        m = L.per_phase
+        tb = self.problem.tau_max
+        for k in range(L.K):
+            h = H[ph[k]] * float(self.frac[k % m])
+            uk = U[ph[k]] if L.phase_controls else U[k]
+            res, x_end = collocation_residuals(ode_h, alg_h, self.scheme, h, xs[k], X[k], Z[k], [uk] * d)
+            for r in res:
+                self._eq(r)
+            self._eq(xs[k + 1] - x_end)
+            if self.form.kind == "angle":
+                # the joint torque at the stages and right after the interval's start (rate jump)
+                self._eq(alg_h(xs[k], Z0[k], uk))
+                for tq in [tau_h(xs[k], Z0[k], uk)] + [tau_h(X[k][j], Z[k][j], uk) for j in range(d)]:
+                    self._eq(tq / tb, -1.0, 1.0)
+
+    def _anchors(self, xs, H) -> None:
+        f, K = self.form, self.layout.K
+        per = [i for i, p in enumerate(f.periodic) if p]
+        self._eq(ca.vertcat(*[xs[K][i] - xs[0][i] for i in per]))
+        self._eq(ca.sum1(ca.vertcat(*H)) - 1.0)
+        pr = self.problem
+        if pr.swimmer == "external":
+            self._eq(xs[K][f.index("I_phi")] * self.scales.x[f.index("I_phi")] - pr.phi_mean)
+            self.phi_anchor = "mean"
+        elif pr.objective == "turn":
+            self.phi_anchor = "start"  # bound phi(0) = 0
+        else:
+            self._eq(xs[K][f.index("I_phi")])
+            self.phi_anchor = "mean"
+        if "I_alpha" in f.names:
+            i = f.index("I_alpha")
+            self._eq(xs[K][i] * self.scales.x[i] - pr.alpha_mean)
+
+    def cycle_values(self, xs_end) -> CycleValues:
+        """Cycle quantities from the end state (Q, quadratures start at 0; symbolic or numeric)."""
+        f, S = self.form, self.scales.x
+        pr = self.problem
+        get = lambda n: xs_end[f.index(n)] * float(S[f.index(n)])  # noqa: E731
+        dphi = get("phi") - (0.0 if self.phi_anchor == "start" else self._phi0) if pr.swimmer == "internal" else 0.0
+        return CycleValues(get("Qx"), get("Qy"), dphi, get("E"), tuple(float(a) for a in pr.axis()), pr.sense)
+
+    def _objective(self, xs, H, par):
+        pr = self.problem
+        obj = get_objective(pr.objective)
+        if pr.swimmer == "internal" and self.phi_anchor == "mean":
+            self._phi0 = xs[0][self.form.index("phi")] * float(self.scales.x[self.form.index("phi")])
+        else:
+            self._phi0 = 0.0
+        q = self.cycle_values(xs[self.layout.K])
+        J = obj.value(q)
+        if pr.objective == "efficiency":
+            self._eq(q.thrust / par[1] - 1.0, 0.0, np.inf)
+        Hs = ca.vertcat(*H)
+        tie = ca.sumsqr(Hs - ca.vertcat(Hs[1:], Hs[0])) * self.layout.phases
+        self.quantities = ca.Function("quantities", [ca.vertcat(*xs[-1:]), ca.vertcat(*xs[:1])],
+                                      [J, q.dQx, q.dQy, q.dphi, q.energy])
+        return -J / par[0] + par[2] * tie
+
+    def _bounds(self):
+        L, f, pr, S = self.layout, self.form, self.problem, self.scales.x
+        o = L.offsets
+        lbw, ubw = np.full(L.n, -np.inf), np.full(L.n, np.inf)
+        iu = o["U"] + np.arange(L.nu)
+        if f.kind == "torque":
+            lbw[iu], ubw[iu] = -1.0, 1.0
+        else:
+            lbw[iu], ubw[iu] = -50.0, 50.0  # angle rate: generous (the torque bound is the real limit)
+        lbw[o["U"]] = 0.0            # time anchor: the control switches upwards at t = 0
+        ubw[o["U"] + L.nu - 1] = 0.0
+        ih = o["H"] + np.arange(L.phases)
+        lbw[ih], ubw[ih] = MIN_PHASE, self.h_cap
+        fix0 = ["Qx", "Qy"] + [n for n in f.names if n.startswith("I_") or n == "E"]
+        if getattr(self, "phi_anchor", "") == "start":
+            fix0.append("phi")
+        for n in fix0:
+            lbw[o["xs"] + f.index(n)] = ubw[o["xs"] + f.index(n)] = 0.0
+        lim = {}
+        if pr.swimmer == "internal":
+            lim["alpha"] = pr.alpha_limit
+        elif pr.phi_max is not None:
+            lim["phi"] = pr.phi_max
+        for n, v in lim.items():
+            i = f.index(n)
+            idx = L.state_index(i)
+            lbw[idx], ubw[idx] = -v / S[i], v / S[i]
+        return lbw, ubw
+
+    # ------------------------------------------------------------------ solve
+    def solve(self, w0: np.ndarray, obj_scale: float, min_thrust: float = 1.0, tie_break: float = 0.0,
+              settle: bool = False) -> RawSolution:
+        """Run IPOPT from ``w0`` (clipped into the bounds); console output to stderr.
+
+        ``settle``: first solve with the controls held at their guessed values
+        (only the states and switch times move), then optimise everything
+        from there; makes a
+        warm start from another mesh consistent before IPOPT moves the
+        controls.
+        """
+        w0 = np.clip(np.asarray(w0, dtype=float).ravel(), self.lbw, self.ubw)
+        par = np.array([obj_scale, min_thrust, tie_break], dtype=float)
+        t0 = time.perf_counter()
+        iters = 0
+        if settle:
+            o = self.layout.offsets
+            lb, ub = self.lbw.copy(), self.ubw.copy()
+            lb[o["U"]:o["H"]] = ub[o["U"]:o["H"]] = w0[o["U"]:o["H"]]
+            with stdout_to_stderr():
+                sol = self.solver(x0=w0, p=par, lbx=lb, ubx=ub, lbg=self.lbg, ubg=self.ubg)
+            iters += int(self.solver.stats().get("iter_count", 0))
+            if str(self.solver.stats().get("return_status")) in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+                w0 = np.clip(np.array(sol["x"], dtype=float).ravel(), self.lbw, self.ubw)
+        with stdout_to_stderr():
+            sol = self.solver(x0=w0, p=par, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
+        wall = time.perf_counter() - t0
+        st = dict(self.solver.stats())
+        st["iter_count"] = int(st.get("iter_count", -1)) + iters
+        w = np.array(sol["x"], dtype=float).ravel()
+        g = np.array(sol["g"], dtype=float).ravel()
+        viol = float(max(np.max(np.maximum(self.lbg - g, 0.0), initial=0.0),
+                         np.max(np.maximum(g - self.ubg, 0.0), initial=0.0)))
+        status = str(st.get("return_status", "unknown"))
+        ok = status in ("Solve_Succeeded", "Solved_To_Acceptable_Level") and bool(np.all(np.isfinite(w)))
+        return RawSolution(w=w, f=float(sol["f"]), g=g, success=ok, return_status=status,
+                           iterations=int(st.get("iter_count", -1)), wall_s=wall, max_violation=viol)
+
+    # ------------------------------------------------------------------ read-out
+    def grid(self, H: np.ndarray) -> np.ndarray:
+        """Interval boundaries ``t_0 = 0 .. t_K = 1`` for phase durations ``H``."""
+        L = self.layout
+        h = np.asarray(H)[L.phase_of()] * np.tile(self.frac, L.phases)
+        return np.concatenate([[0.0], np.cumsum(h)])
+
+    def values(self, w: np.ndarray) -> dict:
+        """Objective and cycle quantities of a primal vector (physical units)."""
+        xs, *_ = self.layout.split(np.asarray(w))
+        out = self.quantities(xs[-1], xs[0])
+        J, dqx, dqy, dphi, E = (float(v) for v in out)
+        return {"objective": J, "dQ": np.array([dqx, dqy]), "dphi": dphi, "energy": E}
+
+    def unscaled(self, w: np.ndarray) -> dict:
+        """Time samples of every variable (boundaries and stages merged, sorted), physical units."""
+        L, S = self.layout, self.scales
+        xs, X, Z, Z0, U, H = L.split(np.asarray(w))
+        if L.phase_controls:
+            U = U[L.phase_of()]
+        H = np.maximum(H, 0.0)
+        H = H / H.sum()
+        tg = self.grid(H)
+        h = np.diff(tg)
+        ts = tg[:-1, None] + h[:, None] * self.scheme.tau[None, 1:]
+        t = np.concatenate([[0.0], ts.ravel()])
+        x = np.vstack([xs[:1], X.reshape(-1, L.na)]) * S.x
+        alg = self.form.model.dae.algebraic_solution() if self.form.kind == "torque" else None
+        c = np.concatenate([[U[0]], np.repeat(U, L.degree)]) * S.c
+        zst = Z.reshape(-1, L.nz) * S.z
+        if alg is not None:
+            nx = self.form.model.dae.nx
+            z0 = alg(xs[0][:nx, None] * S.x[:nx, None], np.atleast_2d(U[0] * S.c))[:, 0]
+        else:
+            z0 = Z0[0] * S.z
+        z = np.vstack([z0, zst])
+        out = {n: x[:, i] for i, n in enumerate(self.form.names)}
+        out.update({n: z[:, i] for i, n in enumerate(self.form.z_names)})
+        out["control"] = c
+        tq = self.form.torque.map(t.size)(x.T, z.T, c[None, :])
+        out["tau"] = np.array(tq, dtype=float).ravel()
+        return {"t": t, "samples": out, "edges": tg, "controls": U * S.c, "H": H}

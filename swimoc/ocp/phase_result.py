@@ -1,0 +1,132 @@
+"""Assembly of an :class:`~swimoc.ocp.result.OCPResult` from a phase-transcription solve."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from swimoc.gaits import PeriodicSpline, PiecewiseConstant
+from swimoc.ocp.result import OCPResult
+from swimoc.ocp.shooting import merge_pieces
+
+__all__ = ["assemble", "failure", "problem_statement", "realisation"]
+
+
+def problem_statement(problem, method, nlp=None) -> str:
+    """One sentence saying exactly which problem was solved and how it was transcribed."""
+    pr = problem
+    what = {"thrust": "head-first displacement per cycle", "lateral": "lateral displacement per cycle",
+            "turn": "net cargo rotation per cycle", "efficiency": "thrust per unit actuation work"}[pr.objective]
+    tq = "external torque" if pr.swimmer == "external" else "joint torque"
+    cons = [f"|tau~(t)| <= {pr.tau_max:.6g} ({tq})"]
+    if pr.swimmer == "internal":
+        cons.append(f"|alpha| <= {pr.alpha_limit:.4g}")
+        if pr.alpha_mean is not None:
+            cons.append(f"mean alpha = {pr.alpha_mean:.4g}")
+    if pr.phi_max is not None:
+        cons.append(f"|phi| <= {pr.phi_max:.4g}")
+    if pr.objective == "efficiency":
+        cons.append("thrust >= the thrust floor")
+    drive = ("open-loop torque, piecewise constant" if method.formulation == "torque"
+             else "joint angle driven through its rate (piecewise constant), joint torque computed and bounded")
+    modes = pr.nodes
+    return (f"{pr.swimmer} swimmer, rho={pr.params.rho:g}, eps={pr.params.eps:g}: maximise the {what} subject to "
+            f"{', '.join(cons)} and periodicity; no torque-rate limit and no regularisation. Transcription: "
+            f"{drive} on {method.phases} phases of free duration (switches anywhere) x graded Radau intervals "
+            f"(degree {method.degree}), {modes} tail modes; global search over {method.strokes} stroke families "
+            f"and mixed starts; a local optimum of the discretised problem, the best of those found.")
+
+
+def realisation(problem, method, val) -> str:
+    """How the stored optimum must be realised (and whether it is stable that way)."""
+    mu = np.abs(np.asarray(val.floquet_multipliers)) if len(val.floquet_multipliers) else np.zeros(1)
+    lead = float(np.max(mu)) if mu.size else 0.0
+    if method.formulation == "torque":
+        s = (f"apply the open-loop torque tau~(t) of `gait` (piecewise constant; switch times in gait.edges). "
+             f"Under it the periodic orbit is {'stable' if val.stable else 'UNSTABLE'} (largest non-neutral "
+             f"Floquet multiplier |mu| = {lead:.4g}")
+        s += ")." if val.stable else ("): open loop it drifts away; realise it with feedback, e.g. a servo on the "
+                                     "joint angle alpha(t) (the angle formulation).")
+        return s
+    return (f"drive the joint angle alpha(t) of `gait` with a servo (position control); the joint torque it then "
+            f"needs stays within the bound. The tail and cargo are {'stable' if val.stable else 'UNSTABLE'} under "
+            f"it (largest Floquet multiplier |mu| = {lead:.4g}).")
+
+
+def _first_order(problem, gait, samples, t):
+    from swimoc.ocp.validate import first_order
+
+    try:
+        return first_order(problem, gait, samples, t)
+    except (ValueError, RuntimeError) as exc:
+        return {"status": f"first-order theory not applicable: {exc}"}
+
+
+def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -> OCPResult:
+    """The result of a solved phase NLP (success requires the re-simulation checks)."""
+    nlp, w = best.nlp, best.w
+    v = nlp.values(w)
+    u = nlp.unscaled(w)
+    t, smp = u["t"], u["samples"]
+    e, c = merge_pieces(u["edges"], u["controls"])
+    if method.formulation == "torque":
+        gait = PiecewiseConstant(e, c)
+        fo = _first_order(problem, gait, smp, t)
+    else:
+        tg = u["edges"]
+        ag = np.interp(tg, t, smp["alpha"])
+        gait = PeriodicSpline(tg[:-1], ag[:-1], degree=1)
+        fo = {"status": "angle formulation: see the torque formulation's first-order check"}
+    warns, status, success = [], best.return_status, True
+    if val.status:
+        warns.append(val.status)
+    if not np.isfinite(val.objective):
+        success, status = False, "resimulation_failed"
+    elif val.bound_excess > 1e-3 or val.angle_excess > 1e-3:
+        success, status = False, "bound_violated"
+        warns.append(f"the re-simulated orbit exceeds a bound: torque by {val.bound_excess:.3g}, angle by "
+                     f"{val.angle_excess:.3g} (relative)")
+    elif not val.ok:
+        success, status = False, "resimulation_mismatch"
+        warns.append(f"re-simulation disagrees by {val.objective_error:.3g}")
+    mesh_err = abs(table[-1].objective - table[-2].objective) if len(table) >= 2 else float("nan")
+    if val.stable is False and method.formulation == "torque":
+        warns.append("the optimum is an unstable periodic orbit under its open-loop torque (see realisation)")
+    J = v["objective"]
+    ratio = J / baseline.objective if baseline is not None and baseline.objective else float("nan")
+    msg = "converged" if success else "failed validation"
+    if warns:
+        msg += "; " + "; ".join(warns)
+    bound = None
+    if problem.swimmer == "external" and problem.objective in ("thrust", "lateral"):
+        from swimoc.theory import external as text
+
+        bound = text.torque_bound_thrust(problem.params, problem.tau_max)
+    if isinstance(fo, dict) and fo.get("objective") is not None and val.objective:
+        fo["ratio_to_resimulated"] = float(fo["objective"] / val.objective)
+    res = OCPResult(
+        problem=problem, method=method, success=success, return_status=status, message=msg,
+        iterations=int(sum(x.iterations for x in cands)), wall_s=time.perf_counter() - t_all, objective_value=J,
+        dQ=v["dQ"], dphi=v["dphi"], energy=v["energy"], torque_max=float(np.max(np.abs(smp["tau"]))), t=t,
+        samples=smp, knots=u["edges"], tau_knots=u["controls"], rates=np.zeros(0), baseline=baseline,
+        ratio_vs_baseline=float(ratio), resimulated=val, first_order=fo, leading_order_bound=bound,
+        start_used=best.start, starts=tuple(cands), nlp_size={"variables": nlp.n_w, "constraints": nlp.n_g,
+                                                             "intervals": nlp.layout.K, "phases": nlp.layout.phases},
+        warnings=tuple(warns), objective_scale=scale, torque_gait=gait, convergence=tuple(table),
+        formulation=method.formulation, problem_solved=problem_statement(problem, method),
+        realisation=realisation(problem, method, val), stable=val.stable,
+        floquet_multipliers=tuple(val.floquet_multipliers))
+    object.__setattr__(res, "_mesh_error", mesh_err)
+    return res
+
+
+def failure(problem, method, status, message, baseline, cands, t_all) -> OCPResult:
+    """A failed solve (no gait)."""
+    empty = np.zeros(0)
+    return OCPResult(problem=problem, method=method, success=False, return_status=status, message=message,
+                     iterations=int(sum(c.iterations for c in cands)), wall_s=time.perf_counter() - t_all,
+                     objective_value=float("nan"), dQ=np.full(2, np.nan), dphi=float("nan"), energy=float("nan"),
+                     torque_max=float("nan"), t=empty, samples={}, knots=empty, tau_knots=empty, rates=empty,
+                     baseline=baseline, starts=tuple(cands), formulation=method.formulation,
+                     problem_solved=problem_statement(problem, method))

@@ -1,0 +1,363 @@
+"""Global search for the physical optimum with the phase transcription.
+
+1. **Screening.** Every start of :func:`swimoc.ocp.phase_starts.start_names`
+   (1..M equal strokes, then mixed ones) is solved cheaply: ``screen_modes``
+   tail modes, ``screen_per_phase`` intervals per phase.
+2. **Ranking.** Successful, non-trivial candidates are sorted by objective;
+   objectives within :data:`SAME_RTOL` count as the same optimum and the one
+   found by the earlier start (fixed order) stands for it.  Nothing depends on
+   timing, thread count or the order in which starts finish.
+3. **Refinement.** The best ``keep`` distinct optima are re-solved at the
+   problem's modes and ``per_phase`` intervals, warm-started; the best wins
+   (same tie rule); then, with ``refine``, at ``2 * per_phase``.  The last
+   level runs with the tie-break weight 0 (the polish): it solves exactly
+   ``|tau~| <= tau_bound``.
+4. **Validation.** The optimum is re-simulated by periodic shooting
+   (:mod:`swimoc.ocp.shooting`) with 4 more modes; its bounds are checked on
+   the re-simulated orbit, and its Floquet multipliers give ``stable``.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from swimoc.ocp.baseline import best_sinusoid
+from swimoc.ocp.formulation import Formulation
+from swimoc.ocp.options import DirectCollocation
+from swimoc.ocp.phase_nlp import PhaseNLP, Scales
+from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern,
+                                     start_names, stroke_pattern, with_quadratures)
+from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
+from swimoc.ocp.shooting import Shooting, ShootingOrbit, merge_pieces, orbit_stability
+
+__all__ = ["solve_phases", "SAME_RTOL", "TRIVIAL_FRACTION", "RESIM_TOL", "BOUND_RTOL"]
+
+#: Objectives closer than this (relative) are the same optimum.
+SAME_RTOL = 1e-4
+#: Objective below this fraction of the baseline's: the trivial gait.
+TRIVIAL_FRACTION = 1e-2
+#: Re-simulation must agree to this (relative).
+RESIM_TOL = 5e-3
+#: A bound exceeded by more than this (relative) on the re-simulated orbit is a failure.
+BOUND_RTOL = 1e-3
+
+
+def _log(verbose: bool, msg: str) -> None:
+    if verbose:
+        print(f"[swimoc.ocp] {msg}", file=sys.stderr, flush=True)
+
+
+class _Levels:
+    """NLPs per resolution (built once per problem and resolution)."""
+
+    def __init__(self, problem, method, ref_samples: dict, c_scale: float) -> None:
+        self.problem, self.method, self.ref, self.c_scale = problem, method, ref_samples, c_scale
+        self.cache: dict = {}
+        self.screen_max = method.strokes
+
+    def nlp(self, modes: int, per_phase: int, phases: int) -> PhaseNLP:
+        key = (modes, per_phase, phases)
+        if key not in self.cache:
+            if (modes, "form") not in self.cache:
+                self.cache[(modes, "form")] = Formulation.build(self.problem, self.method.formulation, modes)
+            form = self.cache[(modes, "form")]
+            scales = Scales.from_samples(form, self.ref, self.c_scale)
+            m = self.method
+            strokes = phases // (4 if m.transitions and phases % 4 == 0 and phases > 2 * self.screen_max else 2)
+            g = grading_for(1.0 / (2 * max(strokes, 1)), per_phase, m.grading)
+            self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, m.ipopt,
+                                       phase_controls=m.phase_controls(self.problem))
+        return self.cache[key]
+
+
+#: First interval after a switch, in periods, at 6 intervals per phase (scaled by 6 / per_phase): resolves
+#: the tail's relaxation (eps / lambda_1 ~ 0.03 at eps = 0.4) whatever the phase's length.
+FIRST_INTERVAL = 0.004
+
+
+def grading_for(phase: float, per_phase: int, minimum: float) -> float:
+    """Grading ratio g with first interval ``FIRST_INTERVAL * 6 / per_phase`` in a phase of length ``phase``."""
+    f0 = min(FIRST_INTERVAL * 6.0 / per_phase / phase, 1.0 / per_phase)
+    if per_phase == 1 or f0 >= 1.0 / per_phase:
+        return max(minimum, 1.0)
+    lo, hi = 1.0 + 1e-9, 8.0
+    for _ in range(60):  # bisection on f0(g) = (g - 1) / (g**m - 1), decreasing in g
+        mid = 0.5 * (lo + hi)
+        if (mid - 1.0) / (mid**per_phase - 1.0) > f0:
+            lo = mid
+        else:
+            hi = mid
+    return float(min(max(0.5 * (lo + hi), minimum), 4.0))
+
+
+def _candidate(nlp, raw, start: PhaseStart, level: str, order: int, scale: float) -> Candidate:
+    J = nlp.values(raw.w)["objective"] if raw.w.size else float("nan")
+    trivial = not np.isfinite(J) or J <= TRIVIAL_FRACTION * scale
+    status = "trivial_solution" if raw.success and trivial else raw.return_status
+    return Candidate(start=start.name, description=start.description, level=level, modes=int(nlp.form.model.nodes), intervals=nlp.layout.K,
+                     success=bool(raw.success and not trivial), return_status=status, ipopt_status=raw.return_status,
+                     objective=float(J), iterations=raw.iterations, wall_s=raw.wall_s,
+                     max_violation=raw.max_violation, order=order, w=raw.w, nlp=nlp)
+
+
+def rank(cands: list[Candidate]) -> list[Candidate]:
+    """Successful candidates, best first, one per distinct optimum.
+
+    Ranked by :attr:`Candidate.score` (the exact objective of the candidate's
+    control by shooting, so that a coarse mesh's discretisation error cannot
+    promote a wrong family).  Scores within :data:`SAME_RTOL` of a group's
+    best form one optimum, represented by its earliest start (fixed order):
+    deterministic.
+    """
+    good = sorted((c for c in cands if c.success), key=lambda c: (-c.score, c.order))
+    groups: list[list[Candidate]] = []
+    for c in good:
+        if groups and abs(c.score - groups[-1][0].score) <= SAME_RTOL * abs(groups[-1][0].score):
+            groups[-1].append(c)
+        else:
+            groups.append([c])
+    return [min(g, key=lambda d: d.order) for g in groups]
+
+
+def _warm(nlp_to, cand: Candidate, shooters: dict) -> np.ndarray:
+    """Guess for ``nlp_to`` from a solved candidate: its control, and the states of the exact periodic
+    orbit under that control at ``nlp_to``'s modes (shooting), so the guess is dynamically consistent."""
+    src = cand.nlp
+    u = src.unscaled(cand.w)
+    H = u["H"]
+    if nlp_to.layout.phases == 2 * src.layout.phases:
+        # insert a transition phase (a pause, control 0) after every phase
+        tr = np.minimum(TRANSITION, 0.25 * H)
+        H = np.ravel(np.column_stack([H - tr, tr]))
+    start = PhaseStart(cand.start, H, np.zeros(H.size), cand.description)
+    smp, t = dict(u["samples"]), u["t"]
+    orb = _shoot(nlp_to, cand, shooters)
+    if orb is not None:
+        smp = dict(orb.samples)
+        smp["control"] = np.interp(orb.t, t, u["samples"]["control"])
+        smp.pop("tau", None)
+        t = orb.t
+        smp["I_phi"] = smp["I_phi"] - smp["I_phi"][0]
+    if nlp_to.layout.phases == 2 * src.layout.phases:
+        pe = np.concatenate([[0.0], np.cumsum(H)])
+        mids = 0.5 * (pe[:-1] + pe[1:])
+        lev = np.interp(mids, t, smp["control"])
+        lev[1::2] = 0.0
+        smp = dict(smp)
+        smp["control_levels"] = lev
+    return guess_from_samples(nlp_to, start, t, smp)
+
+
+def _shoot(nlp_to, cand: Candidate, shooters: dict):
+    key = (nlp_to.form.kind, int(nlp_to.form.model.nodes))
+    try:
+        if key not in shooters:
+            xscale = {n: float(s) for n, s in zip(nlp_to.form.names, nlp_to.scales.x)}
+            shooters[key] = Shooting(nlp_to.problem, key[0], key[1], xscale, nlp_to.scales.c)
+        u = cand.nlp.unscaled(cand.w)
+        orb = shooters[key].orbit(u["edges"], u["controls"], {n: float(v[0]) for n, v in u["samples"].items()},
+                                  max_newton=8, tol=1e-10)
+    except Exception:  # noqa: BLE001 - fall back to interpolating the candidate itself
+        return None
+    return orb if orb.periodicity_residual < 1e-6 else None
+
+
+def _validate(problem, method, nlp, w, reference: float) -> Validation:
+    u = nlp.unscaled(w)
+    modes = min(nlp.form.model.nodes + 4, 40)
+    xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
+    t0 = time.perf_counter()
+    try:
+        if problem.swimmer == "external":
+            orb = spectral_check(problem, u["edges"], u["controls"], modes)
+        else:
+            sh = Shooting(problem, nlp.form.kind, modes, xscale, nlp.scales.c)
+            x0 = {n: float(v[0]) for n, v in u["samples"].items()}
+            orb = sh.orbit(u["edges"], u["controls"], x0)
+    except Exception as exc:  # noqa: BLE001 - any solver failure is reported, never returned as an answer
+        return Validation(objective=float("nan"), dQ=(float("nan"),) * 2, dphi=float("nan"), energy=float("nan"),
+                          objective_error=float("inf"), torque_peak=float("nan"), bound_excess=float("nan"),
+                          angle_peak=None, angle_excess=float("nan"), ok=False, stable=False,
+                          floquet_multipliers=(), neutral_multipliers={}, newton_iterations=0,
+                          periodicity_residual=float("nan"), modes=modes, method="shooting (CVODES)",
+                          wall_s=time.perf_counter() - t0, status=f"re-simulation failed: {exc}")
+    tb = problem.tau_max
+    excess = max(orb.torque_peak / tb - 1.0, 0.0)
+    ang_peak, ang_excess = None, 0.0
+    if problem.swimmer == "internal":
+        ang_peak = float(np.max(np.abs(orb.samples["alpha"])))
+        ang_excess = max(ang_peak / problem.alpha_limit - 1.0, 0.0)
+    elif problem.phi_max is not None:
+        ang_peak = float(np.max(np.abs(orb.samples["phi"])))
+        ang_excess = max(ang_peak / problem.phi_max - 1.0, 0.0)
+    err = abs(reference - orb.objective) / max(abs(orb.objective), 1e-300)
+    converged = orb.periodicity_residual < 1e-8
+    method_text = (f"spectral periodic orbit (exact per harmonic, {SPECTRAL_SAMPLES} samples), {modes} modes"
+                   if problem.swimmer == "external" else
+                   f"periodic shooting, CVODES (rtol 1e-10) across the switches, {modes} modes")
+    ok = bool(err <= RESIM_TOL and excess <= BOUND_RTOL and ang_excess <= BOUND_RTOL and converged)
+    status = "" if converged else f"shooting Newton did not converge (residual {orb.periodicity_residual:.2g})"
+    return Validation(objective=orb.objective, dQ=(float(orb.dQ[0]), float(orb.dQ[1])), dphi=orb.dphi,
+                      energy=orb.energy, objective_error=float(err), torque_peak=orb.torque_peak,
+                      bound_excess=float(excess), angle_peak=ang_peak, angle_excess=float(ang_excess), ok=ok,
+                      stable=orb.stable, floquet_multipliers=tuple(orb.floquet_multipliers),
+                      neutral_multipliers=orb.neutral, newton_iterations=orb.newton_iterations,
+                      periodicity_residual=orb.periodicity_residual, modes=modes,
+                      method=method_text, wall_s=orb.wall_s, status=status, orbit=orb.result)
+
+
+def _exact(problem, nlp, w, shooters: dict) -> float:
+    """The shooting objective of a candidate's control with the NLP's own modes (nan on failure)."""
+    key = (nlp.form.kind, int(nlp.form.model.nodes))
+    try:
+        if key not in shooters:
+            xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
+            shooters[key] = Shooting(problem, key[0], key[1], xscale, nlp.scales.c)
+        u = nlp.unscaled(w)
+        orb = shooters[key].orbit(u["edges"], u["controls"], {n: float(v[0]) for n, v in u["samples"].items()},
+                                  max_newton=6, tol=1e-9)
+    except Exception:  # noqa: BLE001 - an unverifiable candidate simply ranks by its NLP objective
+        return float("nan")
+    return float(orb.objective) if orb.periodicity_residual < 1e-6 else float("nan")
+
+
+#: Time samples of the external swimmer's spectral check (the jumps' sampling error is ~1/SPECTRAL_SAMPLES).
+SPECTRAL_SAMPLES = 1 << 15
+
+
+def spectral_check(problem, edges, controls, modes: int) -> ShootingOrbit:
+    """External swimmer: the spectral periodic orbit of the piecewise-constant torque, and its Floquet
+    multipliers ``exp(eig(A))`` from the linear tail core (the orientation ``phi`` is neutral)."""
+    from swimoc.gaits import PiecewiseConstant
+    from swimoc.solvers import periodic_orbit
+
+    t0 = time.perf_counter()
+    e, v = merge_pieces(edges, controls)
+    gait = PiecewiseConstant(e, v)
+    model = problem.model("torque", modes)
+    orbit = periodic_orbit(model, gait, n_time=SPECTRAL_SAMPLES, phi_mean=problem.phi_mean)
+    tau, rate = np.asarray(orbit.torque), np.asarray(orbit.sample("phidot"))
+    energy = float(np.mean(tau * rate))
+    from swimoc.ocp.objectives import CycleValues, get_objective
+
+    q = CycleValues(float(orbit.dQ[0]), float(orbit.dQ[1]), 0.0, energy, tuple(float(a) for a in problem.axis()),
+                    problem.sense)
+    A = model.dae.core.reduced()[0]
+    n = A.shape[0]
+    M = np.eye(n + 1)
+    M[:n, :n] = _expm(A)
+    mu, neutral, stable = orbit_stability(M, list(range(n + 1)), {"orientation (phi)": n})
+    smp = {"phi": np.asarray(orbit.sample("phi")), "tau": tau}
+    return ShootingOrbit(t=np.asarray(orbit.t), samples=smp, dQ=np.asarray(orbit.dQ, float), dphi=0.0,
+                         energy=energy, objective=float(get_objective(problem.objective).value(q)), monodromy=M,
+                         floquet_multipliers=mu, neutral=neutral, stable=stable, newton_iterations=0,
+                         periodicity_residual=0.0, torque_peak=float(np.max(np.abs(v))), modes=modes,
+                         wall_s=time.perf_counter() - t0, result=orbit)
+
+
+def _expm(A: np.ndarray) -> np.ndarray:
+    w, V = np.linalg.eig(A)
+    return np.real(V @ np.diag(np.exp(w)) @ np.linalg.inv(V))
+
+
+def solve_phases(problem, method, verbose: bool = False):
+    """Solve ``problem`` with a :class:`~swimoc.ocp.options.PhaseCollocation` (see module docs).
+
+    Returns
+    -------
+    OCPResult
+    """
+    from swimoc.ocp.phase_result import assemble, failure
+
+    t_all = time.perf_counter()
+    try:
+        baseline = best_sinusoid(problem, DirectCollocation())
+        base_err = None
+    except ValueError as exc:
+        baseline, base_err = None, str(exc)
+    if baseline is None or not abs(baseline.objective) > 0:
+        return failure(problem, method, "infeasible_baseline",
+                       f"no reference sinusoid for this problem ({base_err})", baseline, [], t_all)
+    scale = abs(float(baseline.objective))
+    min_thrust = 1.0
+    if problem.objective == "efficiency":
+        min_thrust = problem.min_thrust if problem.min_thrust is not None else baseline.extra["min_thrust"]
+    # reference orbit (scales): one stroke at the bound, at the problem's modes
+    form_ref = Formulation.build(problem, method.formulation, problem.nodes)
+    _, t, smp = orbit_of_pattern(problem, stroke_pattern("square1"), problem.nodes, method.formulation)
+    ref = with_quadratures(form_ref, t, smp)
+    c_scale = problem.tau_max if method.formulation == "torque" else float(np.max(np.abs(smp["alphadot"])))
+    levels = _Levels(problem, method, ref, c_scale)
+    cands: list[Candidate] = []
+    shooters: dict = {}
+    m_s, modes_s = method.screen_per_phase, min(method.screen_modes, problem.nodes)
+    for order, name in enumerate(start_names(method.strokes)):
+        st = stroke_pattern(name)
+        nlp_s = levels.nlp(modes_s, m_s, st.H.size)
+        try:
+            _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
+            w0 = guess_from_samples(nlp_s, st, t, with_quadratures(nlp_s.form, t, smp))
+        except (ValueError, RuntimeError) as exc:
+            _log(verbose, f"start {name}: could not be built ({exc})")
+            continue
+        raw = nlp_s.solve(w0, scale, min_thrust, method.tie_break)
+        c = _candidate(nlp_s, raw, st, "screen", order, scale)
+        if c.success:
+            c = replace(c, exact_objective=_exact(problem, nlp_s, c.w, shooters))
+        cands.append(c)
+        _log(verbose, f"screen {name}: {c.return_status}, objective {c.objective:.6g} (exact {c.exact_objective:.6g}), "
+                      f"{c.iterations} it")
+    ranked = rank(cands)
+    if not ranked:
+        return failure(problem, method, _failed_status(cands), "no start converged to a non-trivial optimum: "
+                       + "; ".join(f"{c.start}: {c.return_status}" for c in cands), baseline, cands, t_all)
+    table = [ConvergenceRow("none", modes_s, m_s, ranked[0].intervals, ranked[0].objective, ranked[0].iterations)]
+    last = method.tie_break if method.refine else 0.0
+    fine = []
+    for c in ranked[: method.keep]:
+        P = c.nlp.layout.phases * (2 if method.transitions else 1)
+        nlp_f = levels.nlp(problem.nodes, method.per_phase, P)
+        raw = nlp_f.solve(_warm(nlp_f, c, shooters), scale, min_thrust, last, settle=True)
+        cf = _candidate(nlp_f, raw, PhaseStart(c.start, np.zeros(P), np.zeros(P), c.description), "fine",
+                        c.order, scale)
+        cands.append(cf)
+        fine.append(cf)
+        _log(verbose, f"fine {c.start}: {cf.return_status}, objective {cf.objective:.6g}, {cf.iterations} it")
+    ranked_f = rank(fine)
+    if not ranked_f:
+        return failure(problem, method, _failed_status(fine), "refinement of the screened optima failed: "
+                       + "; ".join(f"{c.start}: {c.return_status}" for c in fine), baseline, cands, t_all)
+    best = ranked_f[0]
+    table.append(ConvergenceRow("none", problem.nodes, method.per_phase, best.intervals, best.objective,
+                                best.iterations))
+    if method.refine:
+        P = best.nlp.layout.phases
+        nlp_r = levels.nlp(problem.nodes, 2 * method.per_phase, P)
+        raw = nlp_r.solve(_warm(nlp_r, best, shooters), scale, min_thrust, 0.0, settle=True)
+        cr = _candidate(nlp_r, raw, PhaseStart(best.start, np.zeros(P), np.zeros(P), best.description), "refined",
+                        best.order, scale)
+        cands.append(cr)
+        _log(verbose, f"refined {best.start}: {cr.return_status}, objective {cr.objective:.6g}, {cr.iterations} it")
+        if cr.success:
+            table.append(ConvergenceRow("none", problem.nodes, 2 * method.per_phase, nlp_r.layout.K, cr.objective,
+                                        cr.iterations))
+            best = cr
+    val = _validate(problem, method, best.nlp, best.w, best.objective)
+    _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), stable {val.stable}")
+    return assemble(problem, method, best, baseline, cands, table, val, scale, t_all)
+
+
+def _failed_status(cands) -> str:
+    st = [c.return_status for c in cands]
+    if st and all(s == "trivial_solution" for s in st):
+        return "trivial_solution"
+    return next((s for s in st if s not in ("Solve_Succeeded", "Solved_To_Acceptable_Level")), "start_failed")
+
+
+def with_formulation(method, formulation: str):
+    """The same method in another formulation."""
+    return replace(method, formulation=formulation)

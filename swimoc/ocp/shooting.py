@@ -1,0 +1,216 @@
+"""Independent re-simulation of a piecewise-constant control: periodic shooting with CVODES.
+
+The optimiser's control (the torque, or the joint-angle rate of the angle
+formulation) is constant on pieces whose ends are the switch times, so the
+orbit is integrated *exactly across* the switches: one adaptive stiff
+integration (CVODES, BDF, tolerances 1e-10 on the scaled states) per piece,
+with more tail modes than the optimiser used and the algebraic unknowns
+eliminated in closed form (the balances are affine in them).  Newton on the
+periodic states (``x(1) = x(0)``) with the exact monodromy matrix from the
+integrator's forward sensitivities gives the orbit, its cycle quantities and
+its **Floquet multipliers** (eigenvalues of the monodromy on the periodic
+states).  Neutral directions are named: the external swimmer's orientation
+``phi`` (multiplier 1 exactly: the dynamics do not depend on it).
+
+:func:`orbit_stability` is the small stand-in for the solvers' Floquet
+analysis (``OrbitResult.floquet_multipliers``) until that lands.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from swimoc.ocp.formulation import Formulation
+from swimoc.ocp.objectives import CycleValues, get_objective
+
+__all__ = ["Shooting", "ShootingOrbit", "merge_pieces", "orbit_stability"]
+
+#: Output samples per piece (bound checks, stored orbit).
+SAMPLES_PER_PIECE = 24
+
+
+def merge_pieces(edges: np.ndarray, controls: np.ndarray, rtol: float = 1e-9):
+    """Drop empty intervals and merge consecutive equal controls: ``(edges, values)`` of the pieces."""
+    edges, controls = np.asarray(edges, float), np.asarray(controls, float)
+    ok = np.diff(edges) > 1e-13
+    left, vals = edges[:-1][ok], controls[ok]
+    top = max(float(np.max(np.abs(vals))), 1e-300)
+    keep = [0]
+    for k in range(1, vals.size):
+        if abs(vals[k] - vals[keep[-1]]) > rtol * top:
+            keep.append(k)
+    e = np.concatenate([left[keep], [1.0]])
+    e[0] = 0.0
+    return e, vals[keep]
+
+
+@dataclass(frozen=True, eq=False)
+class ShootingOrbit:
+    """A periodic orbit found by shooting (physical units)."""
+
+    t: np.ndarray = field(repr=False)
+    samples: dict = field(repr=False)
+    dQ: np.ndarray
+    dphi: float
+    energy: float
+    objective: float
+    monodromy: np.ndarray = field(repr=False)
+    floquet_multipliers: np.ndarray
+    neutral: dict
+    stable: bool
+    newton_iterations: int
+    periodicity_residual: float
+    torque_peak: float
+    modes: int
+    wall_s: float
+    result: object = field(repr=False, default=None)
+
+
+def to_orbit_result(orb: "ShootingOrbit", model) -> object:
+    """An :class:`~swimoc.solvers.result.OrbitResult` holding a shooting orbit (for storage and figures)."""
+    from swimoc.solvers.result import OrbitResult, Trajectory
+
+    dae = model.dae
+    t, smp = orb.t, orb.samples
+    close = t[-1] >= 1.0
+    sl = slice(0, -1) if close else slice(None)
+    tt = t[sl]
+    _, idx = np.unique(tt, return_index=True)
+    tt = tt[idx]
+
+    def col(n):
+        return np.asarray(smp[n])[sl][idx]
+    x = np.vstack([col(n) for n in dae.x_names])
+    z = np.vstack([col(n) for n in dae.z_names])
+    u = np.vstack([col(n) for n in dae.u_names])
+    outs = dae.evaluate_outputs(x, z, u)
+    traj = Trajectory(t=tt, x=x, z=z, u=u, outputs=outs, x_names=dae.x_names, z_names=dae.z_names,
+                      u_names=dae.u_names)
+    tq = col("tau")
+    return OrbitResult(dQ=np.asarray(orb.dQ, float), dphi=float(orb.dphi), trajectory=traj, torque=tq,
+                       torque_max=float(np.max(np.abs(tq))), method="shooting", discretisation={"modes": orb.modes},
+                       residual=float(orb.periodicity_residual), convergence={}, model=model.describe(),
+                       basis=getattr(model, "basis", None), wall_s=orb.wall_s)
+
+
+def orbit_stability(monodromy: np.ndarray, periodic_idx, neutral_idx) -> tuple[np.ndarray, dict, bool]:
+    """Floquet multipliers of the periodic states, the named neutral ones, and ``stable``.
+
+    ``stable`` holds when every non-neutral multiplier has modulus < 1.
+    """
+    M = np.asarray(monodromy)
+    act = [i for i in periodic_idx if i not in neutral_idx.values()]
+    mu = np.linalg.eigvals(M[np.ix_(act, act)]) if act else np.zeros(0)
+    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    neutral = {name: float(M[i, i]) for name, i in neutral_idx.items()}
+    stable = bool(mu.size == 0 or np.max(np.abs(mu)) < 1.0)
+    return mu, neutral, stable
+
+
+class Shooting:
+    """Shooting re-simulation of ``problem`` in formulation ``kind`` with ``modes`` tail modes."""
+
+    def __init__(self, problem, kind: str, modes: int, x_scale: dict, c_scale: float) -> None:
+        self.problem = problem
+        form = Formulation.build(problem, kind, modes)
+        self.form, self.modes = form, modes
+        na, nz = form.na, form.nz
+        S = np.array([x_scale.get(n, max(x_scale.values())) for n in form.names])
+        self.S = S
+        xh, ch, h = ca.SX.sym("xh", na), ca.SX.sym("ch"), ca.SX.sym("h")
+        c = float(c_scale) * ch
+        x = ca.DM(S) * xh
+        zs = ca.SX.sym("z", nz)
+        g = form.alg(x, zs, c)
+        Jz = ca.jacobian(g, zs)
+        z_expr = -ca.solve(Jz, ca.substitute(g, zs, ca.DM.zeros(nz)))
+        rhs = ca.substitute(form.ode(x, zs, c), zs, z_expr) / ca.DM(S)
+        self.z_of = ca.Function("z_of", [xh, ch], [z_expr])
+        self.tau_of = ca.Function("tau_of", [xh, ch], [ca.substitute(form.torque(x, zs, c), zs, z_expr)])
+        grid = list(np.linspace(0.0, 1.0, SAMPLES_PER_PIECE + 1)[1:])
+        opts = {"abstol": 1e-10, "reltol": 1e-10, "max_num_steps": 200000}
+        F = ca.integrator("piece", "cvodes", {"x": xh, "p": ca.vertcat(ch, h), "ode": h * rhs},
+                          0.0, grid, opts)
+        X0, P = ca.MX.sym("x0", na), ca.MX.sym("p", 2)
+        xf = F(x0=X0, p=P)["xf"]
+        self.step = ca.Function("step", [X0, P], [xf, ca.jacobian(xf[:, -1], X0)])
+        self.c_scale = float(c_scale)
+        per = [i for i, p in enumerate(form.periodic) if p]
+        self.neutral = {"orientation (phi)": form.index("phi")} if problem.swimmer == "external" else {}
+        self.periodic = per
+        self.newton = [i for i in per if i not in self.neutral.values()]
+
+    def _period(self, x0h, pieces):
+        e, v = pieces
+        x = x0h.copy()
+        M = np.eye(x.size)
+        ts, xsamp = [0.0], [x.copy()]
+        for k in range(v.size):
+            h = e[k + 1] - e[k]
+            xf, J = self.step(x, [v[k] / self.c_scale, h])
+            xf = np.array(xf)
+            M = np.array(J) @ M
+            ts += list(e[k] + h * np.linspace(0, 1, SAMPLES_PER_PIECE + 1)[1:])
+            xsamp += list(xf.T)
+            x = xf[:, -1].copy()
+        return x, M, np.array(ts), np.array(xsamp)
+
+    def orbit(self, edges, controls, x0: dict, max_newton: int = 12, tol: float = 1e-11) -> ShootingOrbit:
+        """The periodic orbit under the piecewise-constant control, from the optimiser's initial state ``x0``."""
+        t0 = time.perf_counter()
+        form, S = self.form, self.S
+        pieces = merge_pieces(edges, controls)
+        x = np.array([x0.get(n, 0.0) for n in form.names], dtype=float) / S
+        for n in ("Qx", "Qy", "I_phi", "I_alpha", "E"):
+            if n in form.names:
+                x[form.index(n)] = 0.0
+        if self.problem.swimmer == "internal" and self.problem.objective == "turn":
+            x[form.index("phi")] = 0.0
+        nw = self.newton
+        res = math.inf
+        it = 0
+        for it in range(1, max_newton + 1):
+            xe, M, ts, xsm = self._period(x, pieces)
+            r = xe[nw] - x[nw]
+            res = float(np.max(np.abs(r)))
+            if res < tol:
+                break
+            A = M[np.ix_(nw, nw)] - np.eye(len(nw))
+            x[nw] -= np.linalg.solve(A, r)
+        xs_phys = xsm * S
+        smp = {n: xs_phys[:, i] for i, n in enumerate(form.names)}
+        cvals = np.concatenate([[pieces[1][0]]] + [np.full(SAMPLES_PER_PIECE, v) for v in pieces[1]])
+        tau = np.array(self.tau_of.map(ts.size)(xsm.T, cvals[None, :] / self.c_scale)).ravel()
+        zz = np.array(self.z_of.map(ts.size)(xsm.T, cvals[None, :] / self.c_scale))
+        for i, n in enumerate(form.z_names):
+            smp[n] = zz[i]
+        smp["tau"], smp["control"] = tau, cvals
+        if form.kind == "angle":
+            smp["alphadot"] = cvals
+        pr = self.problem
+        end = xs_phys[-1]
+        dq = np.array([end[form.index("Qx")], end[form.index("Qy")]])
+        dphi = float(end[form.index("phi")] - xs_phys[0, form.index("phi")]) if pr.swimmer == "internal" else 0.0
+        if not (pr.swimmer == "internal" and pr.objective == "turn"):
+            target = pr.phi_mean if pr.swimmer == "external" else 0.0
+            rot = target - float(end[form.index("I_phi")])
+            c, s = math.cos(rot), math.sin(rot)
+            dq = np.array([c * dq[0] - s * dq[1], s * dq[0] + c * dq[1]])
+        energy = float(end[form.index("E")])
+        q = CycleValues(dq[0], dq[1], dphi, energy, tuple(float(a) for a in pr.axis()), pr.sense)
+        J = float(get_objective(pr.objective).value(q))
+        mu, neutral, stable = orbit_stability(M, self.periodic, self.neutral)
+        orb = ShootingOrbit(t=ts, samples=smp, dQ=dq, dphi=dphi, energy=energy, objective=J, monodromy=M,
+                            floquet_multipliers=mu, neutral=neutral, stable=stable, newton_iterations=it,
+                            periodicity_residual=res, torque_peak=float(np.max(np.abs(tau))), modes=self.modes,
+                            wall_s=time.perf_counter() - t0)
+        try:
+            result = to_orbit_result(orb, form.model)
+        except (KeyError, ValueError):
+            result = None
+        return ShootingOrbit(**{**orb.__dict__, "result": result})
