@@ -291,6 +291,9 @@ class PhaseCollocation:
         After screening, give every switch a short phase of its own with a
         free level (a pause or a partial torque): the optimum holds such
         pauses while the tail relaxes.  The families then have ``4n`` phases.
+    max_refinements : int
+        While the re-simulation disagrees by more than 0.5 %, double the
+        intervals per phase and solve again (warm-started), at most this often.
     ipopt : IpoptOptions
     """
 
@@ -306,6 +309,7 @@ class PhaseCollocation:
     tie_break: float = 0.0
     controls: str = "auto"
     transitions: bool = True
+    max_refinements: int = 0
     ipopt: IpoptOptions = IpoptOptions(max_iter=300)
 
     def phase_controls(self, problem) -> bool:
@@ -316,7 +320,7 @@ class PhaseCollocation:
 
     def __post_init__(self) -> None:
         for name, lo in (("strokes", 1), ("per_phase", 1), ("degree", 1), ("screen_modes", 2),
-                         ("screen_per_phase", 1), ("keep", 1)):
+                         ("screen_per_phase", 1), ("keep", 1), ("max_refinements", 0)):
             object.__setattr__(self, name, _positive_int(name, getattr(self, name), lo))
         if self.degree > 9:
             raise ValueError(f"degree must be <= 9, got {self.degree}")
@@ -358,4 +362,5 @@ class PhaseCollocation:
                 "screen_per_phase": self.screen_per_phase, "keep": self.keep, "refine": self.refine,
                 "formulation": self.formulation, "tie_break": self.tie_break, "scheme": "radau",
                 "controls": self.controls, "transitions": self.transitions,
+                "max_refinements": self.max_refinements,
                 "ipopt": self.ipopt.to_dict()}

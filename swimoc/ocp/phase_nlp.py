@@ -269,6 +269,8 @@ class PhaseNLP:
         xs, X, Z, Z0, U, H = L.split(np.asarray(w))
         if L.phase_controls:
             U = U[L.phase_of()]
+        if self.form.kind == "torque":
+            U = np.clip(U, -1.0, 1.0)  # IPOPT may relax a bound by ~1e-8: the stored torque keeps it exactly
         H = np.maximum(H, 0.0)
         H = H / H.sum()
         tg = self.grid(H)

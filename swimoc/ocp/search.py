@@ -12,9 +12,12 @@
    (same tie rule); then, with ``refine``, at ``2 * per_phase``.  The last
    level runs with the tie-break weight 0 (the polish): it solves exactly
    ``|tau~| <= tau_bound``.
-4. **Validation.** The optimum is re-simulated by periodic shooting
-   (:mod:`swimoc.ocp.shooting`) with 4 more modes; its bounds are checked on
-   the re-simulated orbit, and its Floquet multipliers give ``stable``.
+4. **Validation.** The optimum is re-simulated with 4 more modes (external
+   swimmer: the spectral orbit of the piecewise-constant torque; internal:
+   periodic shooting, :mod:`swimoc.ocp.shooting`); its bounds are checked on
+   the re-simulated orbit, and its Floquet multipliers give ``stable``.  If
+   the objective disagrees by more than :data:`RESIM_TOL`, the mesh is
+   refined ``max_refinements`` times (warm-started) and checked again.
 """
 
 from __future__ import annotations
@@ -348,6 +351,25 @@ def solve_phases(problem, method, verbose: bool = False):
             best = cr
     val = _validate(problem, method, best.nlp, best.w, best.objective)
     _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), stable {val.stable}")
+    m_cur = best.nlp.layout.per_phase
+    for _ in range(method.max_refinements):
+        # the re-simulation disagrees: refine the mesh (warm-started) until it agrees
+        if val.ok or not np.isfinite(val.objective) or val.bound_excess > BOUND_RTOL:
+            break
+        m_cur *= 2
+        nlp_r = levels.nlp(problem.nodes, m_cur, best.nlp.layout.phases)
+        raw = nlp_r.solve(_warm(nlp_r, best, shooters), scale, min_thrust, 0.0, settle=True)
+        cr = _candidate(nlp_r, raw, PhaseStart(best.start, np.zeros(1), np.zeros(1), best.description),
+                        "refined", best.order, scale)
+        cands.append(cr)
+        _log(verbose, f"refined (re-simulation check) {best.start}: {cr.return_status}, objective "
+                      f"{cr.objective:.6g}, {cr.iterations} it")
+        if not cr.success:
+            break
+        table.append(ConvergenceRow("none", problem.nodes, m_cur, nlp_r.layout.K, cr.objective, cr.iterations))
+        best = cr
+        val = _validate(problem, method, best.nlp, best.w, best.objective)
+        _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e})")
     return assemble(problem, method, best, baseline, cands, table, val, scale, t_all)
 
 

@@ -1,0 +1,172 @@
+"""The physical OCP (|tau~| <= tau_bound and nothing else) by the phase transcription.
+
+Small resolutions (3 tail modes, 3 stroke families, 4 intervals per phase) keep
+the module short; the acceptance numbers at the default resolution are in
+results/ocp_table.md.  rho = 0.15, eps = 0.4, tau_bound from phi = sin 2 pi t.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from swimoc import ExternalSwimmer, Params, Sinusoid, periodic_orbit
+from swimoc.gaits import PiecewiseConstant, gait_from_dict, parse_gait_spec
+from swimoc.ocp import GaitOCP
+from swimoc.ocp.objectives import OBJECTIVES_BY_NAME, CycleValues, get_objective
+from swimoc.ocp.options import PhaseCollocation
+from swimoc.ocp.phase_starts import start_names, stroke_pattern
+from swimoc.ocp.records import Candidate
+from swimoc.ocp.search import grading_for, rank
+from swimoc.ocp.shooting import merge_pieces
+
+SMALL = PhaseCollocation(strokes=3, per_phase=4, keep=1)
+MODES = 3
+
+
+@pytest.fixture(scope="module")
+def params():
+    return Params.paper(0.15, 0.4)
+
+
+@pytest.fixture(scope="module")
+def tau_bound(params):
+    return periodic_orbit(ExternalSwimmer(params, "angle"), Sinusoid(1.0)).torque_max
+
+
+@pytest.fixture(scope="module")
+def thrust(params, tau_bound):
+    return GaitOCP("external", params, "thrust", tau_max=tau_bound, nodes=MODES).solve(SMALL)
+
+
+def test_physical_thrust_optimum(thrust, tau_bound):
+    res = thrust
+    assert res.success and res.status == 0, res.message
+    res.raise_for_status()
+    # the best known optimum (three strokes with short pauses at the switches): >= 1.93x the best sinusoid,
+    # judged on the re-simulated (exact) objective, not the optimiser's own
+    assert res.baseline_ratio_resimulated >= 1.93
+    assert res.resimulated["objective_error"] < 5e-3
+    assert res.resimulated["ok"]
+    # the bound holds on the re-simulated gait and is used
+    assert res.resimulated["torque_peak"] <= tau_bound * (1 + 1e-3)
+    assert res.torque_peak > 0.99 * tau_bound
+    # which problem was solved, and how to realise it
+    assert "no torque-rate limit" in res.problem_solved and "|tau~(t)| <=" in res.problem_solved
+    assert res.stable is True and "open-loop torque" in res.realisation
+    # the external tail relaxes: every non-neutral multiplier inside the unit circle, phi neutral
+    mu = np.abs(res.floquet_multipliers)
+    assert mu.size == res.resimulated["modes"] and np.all(mu < 1)
+    assert res.resimulated["neutral_multipliers"]["orientation (phi)"] == pytest.approx(1.0)
+    # a convergence table: screening, then the final level
+    assert len(res.convergence) >= 2 and res.convergence[-1].regularisation == "none"
+    d = json.loads(json.dumps(res.to_dict(), allow_nan=False))
+    assert d["stable"] is True and d["tau_bound"] == d["tau_max"] and d["torque_peak"] == d["torque_max"]
+    assert d["gait"]["kind"] == "steps"
+
+
+def test_optimal_gait_refed_into_the_spectral_orbit(thrust, params):
+    """Independent check: the stored piecewise-constant torque, through periodic_orbit with more modes."""
+    g = gait_from_dict(thrust.to_dict()["gait"])
+    orbit = periodic_orbit(ExternalSwimmer(params, "torque", 10), g, n_time=1 << 14)
+    assert -orbit.dQ[0] == pytest.approx(thrust.objective_value, rel=5e-3)
+    assert np.max(np.abs(g(np.linspace(0, 1, 1001)))) <= thrust.problem.tau_max * (1 + 1e-9)
+
+
+def test_tiny_bound_is_scaled(params):
+    """tau_bound = 1e-9: the NLP is scaled by the bound, so the answer is the small-torque limit and the
+    bound holds on the re-simulated gait (the old transcription returned 11x the bound and a ratio 99.8).
+
+    At this small resolution the re-simulation check may fail (the optimiser overstates the objective by
+    ~1 % at 4 intervals per phase): then the result must say so, never claim success."""
+    res = GaitOCP("external", params, "thrust", tau_max=1e-9, nodes=MODES).solve(SMALL)
+    assert res.resimulated["torque_peak"] <= 1e-9 * (1 + 1e-3)
+    # thrust ~ tau^2 at small torque: the (re-simulated) ratio to the best sinusoid is the O(1) limit
+    assert 1.8 < res.baseline_ratio_resimulated < 2.1
+    if res.success:
+        assert res.resimulated["objective_error"] < 5e-3
+    else:
+        assert res.return_status == "resimulation_mismatch" and "disagrees" in res.message
+        with pytest.raises(Exception, match="resimulation_mismatch"):
+            res.raise_for_status()
+
+
+def test_same_objective_with_one_thread(thrust, params, tau_bound):
+    """OMP_NUM_THREADS=1 (a fresh process) gives the same objective to 1e-4 relative."""
+    code = ("import json,sys;from swimoc import Params;from swimoc.ocp import GaitOCP;"
+            "from swimoc.ocp.options import PhaseCollocation as P;"
+            f"r=GaitOCP('external',Params.paper(0.15,0.4),'thrust',tau_max={tau_bound!r},nodes={MODES})"
+            ".solve(P(strokes=3,per_phase=4,keep=1));print(json.dumps(r.objective_value))")
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    env["PYTHONPATH"] = os.pathsep.join([os.getcwd(), env.get("PYTHONPATH", "")])
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == pytest.approx(thrust.objective_value, rel=1e-4)
+
+
+# ---------------------------------------------------------------------- units (no IPOPT)
+def test_piecewise_constant_gait():
+    g = PiecewiseConstant([0.0, 0.3, 1.0], [1.0, -3.0 / 7.0])
+    assert g.mean() == pytest.approx(0.0, abs=1e-15)
+    assert g(np.array([0.0, 0.29, 0.3, 0.99])) == pytest.approx([1, 1, -3 / 7, -3 / 7])
+    assert g(0.5, 1) == 0.0
+    assert gait_from_dict(g.to_dict())(0.5) == g(0.5)
+    assert parse_gait_spec(g.spec())(0.1) == g(0.1)
+    with pytest.raises(ValueError, match="edges"):
+        PiecewiseConstant([0.0, 0.5, 0.4, 1.0], [1, 2, 3])
+
+
+def test_merge_pieces_drops_empty_intervals_and_merges_levels():
+    e, v = merge_pieces(np.array([0.0, 0.0, 0.2, 0.5, 0.5, 1.0]), np.array([9.0, 1.0, 1.0, 7.0, -1.0]))
+    assert e.tolist() == [0.0, 0.5, 1.0] and v.tolist() == [1.0, -1.0]
+
+
+def test_objectives_written_once_for_numpy_and_casadi():
+    vals = (-0.05, 0.01, 0.3, 2.0)
+    x = ca.SX.sym("x", 4)
+    for name, obj in OBJECTIVES_BY_NAME.items():
+        num = obj.value(CycleValues(*vals, axis=(0.8, 0.6), sense=-1))
+        sym = obj.value(CycleValues(x[0], x[1], x[2], x[3], axis=(0.8, 0.6), sense=-1))
+        assert float(ca.Function("f", [x], [sym])(vals)) == pytest.approx(num), name
+    q = CycleValues(-0.05, 0.01, 0.3, 2.0, axis=(1.0, 0.0), sense=1)
+    assert get_objective("thrust").value(q) == pytest.approx(0.05)      # head-first = -dQ_x
+    assert get_objective("lateral").value(q) == pytest.approx(0.01)
+    assert get_objective("efficiency").value(q) == pytest.approx(0.025)
+    with pytest.raises(ValueError, match="unknown objective"):
+        get_objective("speed")
+
+
+def test_start_families_and_patterns():
+    assert start_names(3) == ("square1", "square2", "square3", "mixed2", "mixed3")
+    st = stroke_pattern("mixed3")
+    assert st.H.sum() == pytest.approx(1.0) and st.H.size == 6
+    assert st.H[:2].tolist() == pytest.approx([0.25, 0.25])  # the long stroke: half the period
+    assert np.dot(st.H, st.signs) == pytest.approx(0.0)      # zero mean torque
+    tr = stroke_pattern("square2", transitions=True)
+    assert tr.H.size == 8 and tr.signs.tolist() == [1, 0, -1, 0, 1, 0, -1, 0]
+    with pytest.raises(ValueError):
+        stroke_pattern("triangle2")
+
+
+def test_ranking_is_deterministic():
+    def cand(name, order, obj, ok=True):
+        return Candidate(name, "", "screen", 3, 12, ok, "Solve_Succeeded", "Solve_Succeeded", obj, 5, 0.1, 0.0,
+                         order, exact_objective=obj)
+    cs = [cand("square3", 2, 1.00000), cand("mixed3", 4, 1.000001), cand("square2", 1, 0.9), cand("x", 0, 5, False)]
+    for perm in (cs, cs[::-1], cs[1:] + cs[:1]):
+        r = rank(perm)
+        assert [c.start for c in r] == ["square3", "square2"]  # ties within 1e-4: the earlier start stands
+
+
+def test_grading_resolves_the_relaxation():
+    for phase in (0.5, 1 / 6):
+        for m in (4, 6):
+            g = grading_for(phase, m, 1.0)
+            f0 = (g - 1) / (g**m - 1)
+            assert f0 * phase == pytest.approx(0.004 * 6 / m, rel=1e-6) or g == 4.0
