@@ -66,7 +66,11 @@ def point_variables(defn: SweepDefinition) -> tuple[tuple[str, ...], tuple[str, 
     for ev in defn.evaluators:
         fl.extend(_FLOAT_VARS[ev])
         st.extend(_STR_VARS[ev])
-    return tuple(fl) + ("wall_s",), tuple(st)
+    if "orbit" in defn.evaluators and defn.model != "linear":  # nonlinear tail: two-resolution error estimate
+        fl.append("error_estimate")
+    if "orbit" in defn.evaluators:
+        fl.append("max_deflection")
+    return tuple(fl) + ("validity_flags", "wall_s"), tuple(st)
 
 
 def _cached(cache: OrderedDict, key: tuple, build):
@@ -101,14 +105,13 @@ def make_gait(family: str, point: Mapping[str, Any]):
 
 
 def _model(defn: SweepDefinition, point: Mapping[str, Any]):
-    key = (defn.swimmer, defn.drive, point["rho"], point["eps"], point["rf_over_L"], defn.resolution.nodes)
+    name = point.get("model", "linear")
+    key = (defn.swimmer, defn.drive, point["rho"], point["eps"], point["rf_over_L"], defn.resolution.nodes, name)
 
     def build():
-        from swimoc.physics.external import ExternalSwimmer
-        from swimoc.physics.internal import InternalSwimmer
+        from swimoc.registry import make_model
 
-        cls = ExternalSwimmer if defn.swimmer == "external" else InternalSwimmer
-        return cls(make_params(point), drive=defn.drive, nodes=defn.resolution.nodes)
+        return make_model(defn.swimmer, make_params(point), defn.drive, defn.resolution.nodes, model=name)
 
     return _cached(_MODELS, key, build)
 
@@ -185,21 +188,44 @@ def _orbit(defn: SweepDefinition, point: Mapping[str, Any], gait, guess=None):
 
     model = _model(defn, point)
     r = defn.resolution
-    res = periodic_orbit(model, gait, n_time=r.n_time, intervals=r.intervals, degree=r.degree, guess=guess)
+    if point.get("model", "linear") == "nonlinear":  # issue #12: collocation + continuation + error estimate
+        from swimoc.physics.nonlinear.orbit import nonlinear_orbit
+
+        res = nonlinear_orbit(model, gait, intervals=r.intervals, degree=r.degree, guess=guess)
+    else:
+        res = periodic_orbit(model, gait, n_time=r.n_time, intervals=r.intervals, degree=r.degree, guess=guess)
     out = {"dQ_x": float(res.dQ[0]), "dQ_y": float(res.dQ[1]), "dphi": float(res.dphi),
            "torque_max": float(res.torque_max), "residual": float(res.residual)}
+    if "error_estimate" in res.convergence:
+        out["error_estimate"] = float(res.convergence["error_estimate"])
     _finite(*out.values())
     if not res.success:
         raise _PointFailure("not_converged", res.message)
+    from swimoc.validity import flags, indicators, orbit_warnings
+
+    ind = indicators(res)
+    out["max_deflection"] = ind.max_deflection
+    out["validity_flags"] = float(flags(orbit_warnings(res)))
     return out, res
+
+
+def _params_flags(defn: SweepDefinition, point: Mapping[str, Any]) -> float:
+    """Validity flags from the point's parameters alone (eps, rho; :mod:`swimoc.validity`)."""
+    from swimoc.validity import Indicators, estimate, flags
+
+    try:
+        return float(flags(estimate(Indicators(eps=float(point["eps"]), rho=float(point["rho"]),
+                                               swimmer=defn.swimmer))))
+    except (KeyError, TypeError, ValueError):
+        return math.nan
 
 
 def _check_internal_range(defn: SweepDefinition, gait) -> None:
     if defn.swimmer == "internal" and defn.drive == "angle":
         amax = float(np.max(np.abs(gait(np.linspace(0.0, 1.0, 2049)))))
-        if amax >= 0.5 * math.pi:
-            raise _PointFailure("invalid_input", f"|alpha| reaches {amax:.4g} >= pi/2 (internal swimmer needs "
-                                                 "|offset| + amplitude < pi/2)")
+        if not amax <= 0.5 * math.pi + 1e-12:
+            raise _PointFailure("invalid_input", f"|alpha| reaches {amax:.4g} > pi/2 (internal swimmer needs "
+                                                 "|offset| + amplitude <= pi/2)")
 
 
 # ------------------------------------------------------------------------- the chunk
@@ -229,7 +255,12 @@ def _fast_first_order(defn: SweepDefinition, indices: list[int]) -> dict[str, li
         sel = (v["rho"] == rho) & (v["rf_over_L"] == rf)
         c[sel] = C(make_params({"rho": rho, "eps": 1.0, "rf_over_L": rf}))
     dq = external_sinusoid_fo(1.0, v["eps"] * c, v["amplitude"], v["offset"])
-    return {"dQ_x_fo": dq[0].tolist(), "dQ_y_fo": dq[1].tolist(), "dphi_fo": [0.0] * len(indices)}
+    from swimoc.validity import Indicators, estimate, flags
+
+    fl = [float(flags(estimate(Indicators(eps=e, rho=r, swimmer=defn.swimmer))))
+          for e, r in zip(v["eps"].tolist(), v["rho"].tolist())]
+    return {"dQ_x_fo": dq[0].tolist(), "dQ_y_fo": dq[1].tolist(), "dphi_fo": [0.0] * len(indices),
+            "validity_flags": fl}
 
 
 def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
@@ -299,7 +330,7 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
                         elif ev == "orbit":
                             vals, res = _orbit(defn, point, gait, guess=guess)
                             row.update(vals)
-                            guess = res if defn.swimmer == "internal" else None
+                            guess = res if defn.swimmer == "internal" or point.get("model") == "nonlinear" else None
                         else:
                             from swimoc.atlas.optimal import solve_point
 
@@ -319,6 +350,8 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
             msgs.append(f"warning: {w.category.__name__}: {w.message}")
         wall = time.perf_counter() - t0
         row["wall_s"] = wall
+        if "validity_flags" not in row and not any(s == "invalid_input" for s in stat.values()):
+            row["validity_flags"] = _params_flags(defn, point)  # no orbit: the parameters' warnings
         for k in fvars:
             v = row.get(k)
             values[k].append(None if v is None or not math.isfinite(v) else float(v))

@@ -14,11 +14,13 @@ chunk = one line).  ``[ocp].warm_start``:
                 onto this point's NLP) is solved as the extra start ``'warm'``
                 beside the starts of ``[ocp].start``; the best optimum wins, so
                 the line follows a branch of optima where it stays best;
+
 ``"start"``     the start *name* that won for the neighbour is tried alone
                 first (one NLP instead of the multi-start), ``[ocp].start`` only
                 if it fails: fast, but it can settle in a poorer local optimum
                 (external thrust at eps = 0.1, tau_max = 5: gain 1.10 where the
                 multi-start finds about 2.1);
+
 ``"none"``      every point from ``[ocp].start``.
 """
 
@@ -33,14 +35,16 @@ __all__ = ["check_available", "solve_point"]
 def check_available(defn=None) -> None:
     """Raise ValueError if :mod:`swimoc.ocp` is missing, or if ``defn``'s OCP settings are not valid for it."""
     try:
-        from swimoc.ocp import OBJECTIVES, GaitOCP  # noqa: F401
+        from swimoc.ocp import GaitOCP  # noqa: F401
         from swimoc.ocp.solve import START_NAMES
     except ImportError:
         raise ValueError("evaluator 'optimal' needs swimoc.ocp (GaitOCP), which is not available") from None
     if defn is None:
         return
     objectives = [defn.ocp.objective] if defn.ocp.objective is not None else list(defn.axis("objective").values)
-    valid = OBJECTIVES[defn.swimmer]
+    from swimoc.registry import swimmer
+
+    valid = swimmer(defn.swimmer).objectives
     for obj in objectives:
         if obj not in valid:
             raise ValueError(f"atlas definition: [ocp].objective: {obj!r} is not valid for the {defn.swimmer} "

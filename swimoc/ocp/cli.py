@@ -35,26 +35,12 @@ import math
 import sys
 from pathlib import Path
 
+from swimoc.registry import reference_torque  # noqa: F401  (moved to the registry; re-exported)
+
 __all__ = ["add_optimize_parser", "run_optimize", "reference_torque", "DEFAULTS"]
 
 #: Default (rho, eps, objective) per swimmer.
 DEFAULTS = {"external": (0.15, 0.4, "thrust"), "internal": (0.2, 0.7, "turn")}
-
-
-def reference_torque(swimmer: str, params, nodes: int = 10) -> float:
-    """Peak ``|tau~|`` of the reference sinusoid (the default torque bound).
-
-    External: ``phi = sin(2 pi t)`` (angle drive, spectral orbit).  Internal:
-    ``alpha = 0.3 + 0.8 sin(2 pi t)`` (angle drive, collocation orbit).
-    """
-    from swimoc.gaits import Sinusoid
-    from swimoc.physics.external import ExternalSwimmer
-    from swimoc.physics.internal import InternalSwimmer
-    from swimoc.solvers import periodic_orbit
-
-    if swimmer == "external":
-        return float(periodic_orbit(ExternalSwimmer(params, "angle", nodes), Sinusoid(1.0)).torque_max)
-    return float(periodic_orbit(InternalSwimmer(params, "angle", nodes), Sinusoid(0.8, 0.3)).torque_max)
 
 
 def _number(text: str) -> float:
@@ -110,6 +96,9 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true", help="with --out: skip the figures")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--verbose", action="store_true", help="progress messages on stderr")
+    from swimoc.cli import add_swimmer_file_arg
+
+    add_swimmer_file_arg(p)
     p.set_defaults(func=run_optimize)
     return p
 
@@ -143,6 +132,10 @@ def _build(args):
         raise _BadInput("--alpha-max applies to the internal swimmer only")
     if args.swimmer == "internal" and args.phi_max is not None:
         raise _BadInput("--phi-max applies to the external swimmer only")
+    for name, upper in (("intervals", 5_000), ("nodes", 100), ("degree", 9), ("max_iter", 100_000)):
+        v = getattr(args, name)
+        if not 1 <= v <= upper:
+            raise _BadInput(f"--{name.replace('_', '-')} must be in [1, {upper}], got {v}")
     if args.start not in START_NAMES:
         raise _BadInput(f"--start must be one of {', '.join(START_NAMES)}, got {args.start!r}")
     if args.ramp is None and args.swimmer == "internal":
@@ -158,6 +151,12 @@ def _build(args):
     if args.formulation == "angle" and args.swimmer != "internal":
         raise _BadInput("--formulation angle applies to the internal swimmer only")
     p = Params.paper(rho, eps)
+    if getattr(args, "swimmer_file", None) is not None:
+        if args.rho is not None or args.eps is not None:
+            raise _BadInput(f"--swimmer fixes the physical parameters; drop --{'rho' if args.rho is not None else 'eps'}")
+        from swimoc.units import DimensionalSwimmer
+
+        p = DimensionalSwimmer.from_toml(args.swimmer_file).params
     tmax = args.torque_max if args.torque_max is not None else reference_torque(args.swimmer, p)
     problem = GaitOCP(swimmer=args.swimmer, params=p, objective=objective, tau_max=tmax, phi_max=args.phi_max,
                       alpha_max=args.alpha_max, phi_mean=args.phi_mean if args.swimmer == "external" else 0.0,
@@ -210,8 +209,9 @@ def run_optimize(args) -> int:
     try:
         problem, method = _build(args)
     except ValueError as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"swimoc optimize: error: {msg}", file=sys.stderr)
+        from swimoc.cli import one_line
+
+        print(f"swimoc: error: {one_line(exc)}", file=sys.stderr)
         return 2
     res = problem.solve(method, start=args.start, verbose=args.verbose)
     if args.out is not None:
@@ -221,11 +221,27 @@ def run_optimize(args) -> int:
         save_result(res, args.out, name)
         if res.success and not args.no_figures:
             plot_result(args.out)
+    extra = {}
+    if getattr(args, "swimmer_file", None) is not None:
+        from swimoc.dimensional import dimensional_block, format_block
+        from swimoc.units import DimensionalSwimmer
+
+        sw = DimensionalSwimmer.from_toml(args.swimmer_file)
+        extra = {"dimensional": dimensional_block(sw, res if res.success else None),
+                 "swimmer_table": sw.to_table(), "dimensional_warnings": sw.validity_warnings()}
+        for w in extra["dimensional_warnings"]:
+            print(f"swimoc optimize: warning: {w}", file=sys.stderr)
     if args.json:
-        print(json.dumps(res.to_dict(), allow_nan=False))
+        from swimoc.provenance import provenance
+
+        print(json.dumps({**res.to_dict(), **extra, "provenance": provenance()}, allow_nan=False))
     else:
         print(_human(res))
+        if extra:
+            print(format_block(extra["dimensional"]))
     if not res.success:
-        print(f"swimoc optimize: solve failed: {res.return_status}: {res.message}", file=sys.stderr)
+        from swimoc.cli import one_line
+
+        print(f"swimoc: solver failed: {one_line(f'{res.return_status}: {res.message}')}", file=sys.stderr)
         return 1
     return 0
