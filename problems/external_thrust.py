@@ -11,29 +11,29 @@ Physics
 Paper, Section 3 and Appendix (prescribed torque).  At leading order
 ``phidot0 = tau~ / T0`` and ``Delta Q = eps C int_0^1 phidot0^2 e_phi0 dt``
 (``C < 0``), so the thrust is bounded by ``eps |C| (tau_max / T0)^2`` and the
-unconstrained-rate optimum is bang-bang: full torque, reversed as often as the
-tail's stiff relaxation allows.  Here the torque rate is bounded (a full swing
-takes 5 % of the period) so the optimum is a smoothed square wave; several
-local optima differ in the number of strokes per period.  rho = 0.15,
-eps = 0.4 (the paper's Figs. 2-4), ``tau_max`` = the peak torque of
-``phi = sin(2 pi t)``; the mean of phi is 0 (beat axis e1, head-first -e1).
+optimum is bang-bang: full torque, reversed as often as the tail's stiff
+relaxation allows.  The problem solved is the physical one: ``|tau~| <=
+tau_max`` and nothing else (no torque-rate limit, no regularisation), by the
+switching-time transcription (``PhaseCollocation``: piecewise-constant torque,
+switch times free) with a global search over 1..4 strokes and mixed starts.
+rho = 0.15, eps = 0.4 (the paper's Figs. 2-4), ``tau_max`` = the peak torque
+of ``phi = sin(2 pi t)``; the mean of phi is 0 (beat axis e1, head-first -e1).
 
-Run (from the project root; about a minute with the mesh study)::
+Run (from the project root; under a minute)::
 
-    python problems/external_thrust.py              # solve, store, plot, mesh study
-    python problems/external_thrust.py --no-study   # just the optimum (a few seconds)
+    python problems/external_thrust.py --no-study   # the optimum, stored and drawn
+    python problems/external_thrust.py --ramp 0.05  # with an actuator rate limit instead
     python problems/external_thrust.py --plot-only
 
 Writes ``results/external_thrust/`` (optimal_gait.npz/.json, summary.json,
-gait.png, motility.png, trajectory.png, snapshots.png, mesh_convergence.json/.png)
-and updates ``results/ocp_table.md``.
+gait.png, motility.png, trajectory.png, snapshots.png) and updates
+``results/ocp_table.md``; ``summary.json`` holds the convergence table.
 
-Expect: a two-stroke smoothed square torque (phi a triangle wave of amplitude
-~0.76) with dQ ~ (-0.049, 0) per period, about 1.8 times the best sinusoid
-(-0.0274), below the leading-order bound 0.062; re-simulation within 0.1 %;
-first-order prediction within ~1 %.  The mesh study shows the regularised
-optimum converging (K = 40 and 80 agree to 1e-3 relative) while the
-unregularised one changes with K.
+Expect: a three-stroke bang-bang torque with a short pause (about 0.3 % of the
+period, a small counter-torque) at each switch, thrust ~0.0536 per period,
+about 1.96 times the best sinusoid (0.0274), below the leading-order bound
+0.062; re-simulation (spectral orbit of the exact piecewise-constant torque, 4
+more modes) within 0.05 %; the orbit is stable (the tail relaxes).
 """
 
 from __future__ import annotations

@@ -109,7 +109,8 @@ def test_ratio_to_first_order_tends_to_one(drive):
     """numerical / first-order -> 1 as eps -> 0.
 
     Measured: the relative error of eps*DeltaQ_1 shrinks like eps^2, not eps (the
-    O(eps^2) term of DeltaQ vanishes for these periodic gaits), for both drives."""
+    O(eps^2) term of DeltaQ vanishes for these time-reversal-symmetric gaits), for both drives;
+    an asymmetric gait has an O(eps) relative error (next test)."""
     gait = velocity_modulated(1.0, 0.5) if drive == "angle" else Sinusoid(2.0, phase=0.4)
     errs = []
     for eps in (0.0125, 0.025, 0.05):
@@ -121,6 +122,25 @@ def test_ratio_to_first_order_tends_to_one(drive):
     assert errs[0] < 1e-4
     rates = np.log2(errs[1:] / errs[:-1])
     assert np.all(np.abs(rates - 2.0) < 0.1), rates
+
+
+def test_first_order_error_is_order_eps_for_an_asymmetric_gait():
+    """The O(eps^2) relative error above holds only for time-reversal-symmetric gaits.
+
+    phi = sin(2 pi t) + 0.5 sin(4 pi t) has no time about which it is even: its second-order term does
+    not vanish (it drifts sideways at O(eps^2), which the first order misses), so the relative error of
+    eps*DeltaQ_1 shrinks like eps (measured rates 1.01, 1.04)."""
+    from swimoc.gaits import Fourier
+
+    gait = Fourier(a0=0.0, cos=(), sin=(1.0, 0.5))
+    errs = []
+    for eps in (0.0125, 0.025, 0.05):
+        p = Params.paper(0.15, eps)
+        num = periodic_orbit(ExternalSwimmer(p, "angle"), gait).dQ
+        fo = th.dQ_first_order(p, gait, drive="angle")
+        errs.append(np.linalg.norm(num - fo) / np.linalg.norm(fo))
+    rates = np.log2(np.array(errs[1:]) / np.array(errs[:-1]))
+    assert np.all(np.abs(rates - 1.0) < 0.1), rates
 
 
 def test_direction_switch_near_first_zero_of_J1():

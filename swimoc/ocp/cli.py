@@ -134,15 +134,15 @@ def _build(args):
         raise _BadInput("--phi-max applies to the external swimmer only")
     for name, upper in (("intervals", 5_000), ("nodes", 100), ("degree", 9), ("max_iter", 100_000)):
         v = getattr(args, name)
-        if not 1 <= v <= upper:
+        if v is not None and not 1 <= v <= upper:
             raise _BadInput(f"--{name.replace('_', '-')} must be in [1, {upper}], got {v}")
     if args.start not in START_NAMES:
         raise _BadInput(f"--start must be one of {', '.join(START_NAMES)}, got {args.start!r}")
-    if args.ramp is None and args.swimmer == "internal":
-        # the internal swimmer's physical (unregularised) problem is not solved reliably yet: say so
-        print("swimoc optimize: note: the internal swimmer is optimised with the actuator torque-rate limit "
-              "ramp = 0.05 (the unregularised problem is not yet solved reliably); the result states it",
-              file=sys.stderr)
+    if args.ramp is None and not (args.swimmer == "external" and objective == "thrust"):
+        # only the external thrust is solved on the physical default so far: say so
+        print(f"swimoc optimize: note: {args.swimmer} {objective} is optimised with the actuator torque-rate "
+              "limit ramp = 0.05 (the unregularised problem is not yet solved reliably there); the result "
+              "states it", file=sys.stderr)
         args.ramp = 0.05
     if args.ramp is None and args.start != "auto":
         raise _BadInput("--start applies with --ramp (the physical problem runs its own global search)")

@@ -200,6 +200,13 @@ class GaitOCP:
         return TorqueRate(ramp=None) if self.torque_rate is None else self.torque_rate
 
     @property
+    def physical_default(self) -> bool:
+        """True where the default method solves the physical problem (external thrust so far); elsewhere
+        the default states the actuator rate limit ``TorqueRate()`` (the phase transcription is not yet
+        validated there)."""
+        return self.swimmer == "external" and self.objective == "thrust"
+
+    @property
     def tau_bound(self) -> float:
         """The torque bound (alias of ``tau_max``)."""
         return self.tau_max
@@ -285,7 +292,7 @@ class GaitOCP:
         if method is None:
             # the physical problem by the phase transcription; the internal swimmer's phase transcription is
             # not reliable yet (its re-simulation check fails), so it keeps the stated rate limit of DEFAULT_RAMP
-            if self.torque_rate is None and self.swimmer == "internal":
+            if self.torque_rate is None and not self.physical_default:
                 return replace(self, torque_rate=TorqueRate()).solve(DirectCollocation(), start, verbose, refine, warm)
             method = PhaseCollocation() if self.torque_rate is None else DirectCollocation()
         if isinstance(method, PhaseCollocation):

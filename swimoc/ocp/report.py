@@ -177,7 +177,8 @@ def plot_result(out_dir: str | Path) -> list[Path]:
 
 #: Columns of :func:`write_table`.
 TABLE_COLUMNS = ("problem", "objective", "optimal", "best sine", "ratio", "tau_max", "eps", "rho", "mesh",
-                 "IPOPT it", "wall s", "NLP vars/cons", "resim err", "first-order ratio", "start")
+                 "IPOPT it", "wall s", "NLP vars/cons", "resim err", "first-order ratio", "start", "stable",
+                 "problem solved")
 
 
 def _g(v, fmt: str = ".4g") -> str:
@@ -191,14 +192,23 @@ def table_row(summary: dict) -> list[str]:
     base = summary.get("baseline") or {}
     rs = summary.get("resimulated") or {}
     size = summary.get("nlp_size") or {}
-    mesh = f"K={m['intervals']} d={m['degree']} {m['scheme']}, N={prob['nodes']}"
+    K = (summary.get("nlp_size") or {}).get("intervals", m.get("intervals"))
+    kind = "phases" if m.get("kind") == "phase_collocation" else "rate-limited"
+    mesh = f"{kind} K={K} d={m['degree']} {m.get('scheme', 'radau')}, N={prob['nodes']}"
     return [summary.get("name", f"{prob['swimmer']}_{prob['objective']}"), prob["objective"],
             _g(summary.get("objective_value")), _g(base.get("objective")), _g(summary.get("ratio_vs_baseline"), ".3f"),
             _g(prob["tau_max"]), _g(prob["params"]["eps"], "g"), _g(prob["params"]["rho"], "g"), mesh,
             str(summary.get("iterations", "–")), _g(summary.get("wall_s"), ".1f"),
             f"{size.get('variables', '–')}/{size.get('constraints', '–')}",
             _g(rs.get("objective_error"), ".2e"), _g(summary.get("first_order_ratio"), ".3f"),
-            summary.get("start_used", "")]
+            summary.get("start_used", ""), str(summary.get("stable", "–")), _solved(prob)]
+
+
+def _solved(prob: dict) -> str:
+    tr = prob.get("torque_rate")
+    if not tr or tr.get("ramp") is None and not tr.get("penalty"):
+        return "physical: |tau~| <= bound only"
+    return f"rate limit: full swing >= {tr['ramp']:g} of the period (actuator)"
 
 
 def write_table(results_dir: str | Path, names: Iterable[str], path: str | Path | None = None) -> Path:
@@ -229,7 +239,11 @@ def write_table(results_dir: str | Path, names: Iterable[str], path: str | Path 
              "N+4 modes, 2K intervals, degree d+1).",
              "* *first-order ratio*: first-order prediction / re-simulated objective (external: on "
              "phi0 = phi_in + T0^-1 int tau~; internal: on alpha0 from the leading-order joint torque).",
-             "* Torque rate bounded by a full swing in 5 % of the period (`TorqueRate(ramp=0.05)`).", "",
+             "* *problem solved*: `physical` = `|tau~| <= tau_max` and nothing else, by the switching-time "
+             "transcription (`PhaseCollocation`, re-simulated by the spectral orbit of the exact piecewise-constant "
+             "torque with 4 more modes; convergence table in `summary.json`); `rate limit` = an actuator torque-rate "
+             "limit stated as part of the problem (`TorqueRate(ramp=0.05)`: a full swing takes 5 % of the period), "
+             "not the physical optimum.  *stable*: Floquet stability of the optimum under its open-loop torque.", "",
              "| " + " | ".join(TABLE_COLUMNS) + " |", "|" + "---|" * len(TABLE_COLUMNS)]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     if notes:
@@ -292,7 +306,9 @@ def script_main(name: str, build, description: str, argv=None, extra=None,
     root = Path(results_root) if results_root is not None else Path.cwd() / "results"
     ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--results", type=Path, default=root, help="results root (default <project>/results)")
-    ap.add_argument("--intervals", type=int, default=40, help="collocation intervals (default 40)")
+    ap.add_argument("--ramp", type=float, default=None,
+                    help="actuator torque-rate limit (then DirectCollocation); default: the physical problem")
+    ap.add_argument("--intervals", type=int, default=40, help="with --ramp: collocation intervals (default 40)")
     ap.add_argument("--degree", type=int, default=3, help="collocation degree (default 3)")
     ap.add_argument("--nodes", type=int, default=DEFAULT_NODES, help=f"tail modes (default {DEFAULT_NODES})")
     ap.add_argument("--start", default="auto", help="start (default auto: multi-start)")
@@ -306,8 +322,17 @@ def script_main(name: str, build, description: str, argv=None, extra=None,
         write_table(args.results, PROBLEM_NAMES)
         return 0
     problem = build(args.nodes)
-    res = run_problem(name, problem, DirectCollocation(intervals=args.intervals, degree=args.degree), args.results,
-                      start=args.start)
+    if args.ramp is not None or problem.torque_rate is not None:
+        from dataclasses import replace as _replace
+
+        from swimoc.ocp.options import TorqueRate
+
+        if args.ramp is not None:
+            problem = _replace(problem, torque_rate=TorqueRate(ramp=args.ramp))
+        method = DirectCollocation(intervals=args.intervals, degree=args.degree)
+    else:
+        method = None  # the default: the physical problem (internal swimmer: the stated rate limit)
+    res = run_problem(name, problem, method, args.results, start=args.start)
     d = res.to_dict()
     if not res.success:
         print(f"{name}: FAILED: {res.return_status}: {res.message}", file=sys.stderr)

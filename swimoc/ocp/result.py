@@ -45,6 +45,17 @@ def _clean(d: Any) -> Any:
     return d
 
 
+def _rate_limited_statement(problem, method) -> str:
+    tr = problem.rate_limit
+    lim = ("no torque-rate limit (chattering, mesh-dependent)" if tr.ramp is None and not tr.penalty else
+           f"the actuator torque-rate limit: a full swing takes >= {tr.ramp} of the period"
+           + (f", rate penalty {tr.penalty:g}" if tr.penalty else ""))
+    return (f"{problem.swimmer} swimmer, rho={problem.params.rho:g}, eps={problem.params.eps:g}: maximise "
+            f"{problem.objective} subject to |tau~(t)| <= {problem.tau_max:.6g}, {lim}, and periodicity; "
+            f"torque-rate collocation (K={getattr(method, 'intervals', '?')}, degree {getattr(method, 'degree', '?')}),"
+            f" {problem.nodes} tail modes; a local optimum of the discretised problem, not the physical optimum.")
+
+
 @dataclass(frozen=True)
 class OCPResult:
     """Outcome of :meth:`swimoc.ocp.GaitOCP.solve`.
@@ -230,7 +241,7 @@ class OCPResult:
             "stable": self.stable,
             "floquet_multipliers": [[float(np.real(m)), float(np.imag(m))] for m in self.floquet_multipliers],
             "formulation": self.formulation,
-            "problem_solved": self.problem_solved,
+            "problem_solved": self.problem_solved or _rate_limited_statement(self.problem, self.method),
             "realisation": self.realisation,
             "convergence": [r.to_dict() if hasattr(r, "to_dict") else dict(r) for r in self.convergence],
             "other_formulation": _clean(dict(self.other_formulation)) if self.other_formulation else None,
