@@ -295,6 +295,10 @@ class GaitOCP:
             if self.torque_rate is None and not self.physical_default:
                 return replace(self, torque_rate=TorqueRate()).solve(DirectCollocation(), start, verbose, refine, warm)
             method = PhaseCollocation() if self.torque_rate is None else DirectCollocation()
+        if isinstance(method, DirectCollocation) and self.torque_rate is None:
+            # the torque-rate transcription needs a rate limit: the documented TorqueRate() (ramp 0.05), stated
+            # in the result's problem (TorqueRate(ramp=None) asks for the unregularised, chattering problem)
+            return replace(self, torque_rate=TorqueRate()).solve(method, start, verbose, refine, warm)
         if isinstance(method, PhaseCollocation):
             if self.torque_rate is not None:
                 raise ValueError("PhaseCollocation solves the problem without a torque-rate limit; "
