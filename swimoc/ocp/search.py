@@ -157,6 +157,13 @@ def _warm(nlp_to, cand: Candidate, shooters: dict) -> np.ndarray:
 
 def _shoot(nlp_to, cand: Candidate, shooters: dict):
     key = (nlp_to.form.kind, int(nlp_to.form.model.nodes))
+    if nlp_to.problem.swimmer == "external" and key[0] == "torque":
+        u = cand.nlp.unscaled(cand.w)
+        try:
+            return spectral_check(nlp_to.problem, u["edges"], u["controls"], key[1], n_time=RANK_SAMPLES,
+                                  samples_for=nlp_to.form)
+        except (ValueError, RuntimeError):
+            return None
     try:
         if key not in shooters:
             xscale = {n: float(s) for n, s in zip(nlp_to.form.names, nlp_to.scales.x)}
@@ -214,8 +221,15 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
 
 
 def _exact(problem, nlp, w, shooters: dict) -> float:
-    """The shooting objective of a candidate's control with the NLP's own modes (nan on failure)."""
+    """The exact objective of a candidate's control with the NLP's own modes (nan on failure): the
+    spectral orbit (external swimmer) or periodic shooting."""
     key = (nlp.form.kind, int(nlp.form.model.nodes))
+    if problem.swimmer == "external" and nlp.form.kind == "torque":
+        u = nlp.unscaled(w)
+        try:
+            return float(spectral_check(problem, u["edges"], u["controls"], key[1], n_time=RANK_SAMPLES).objective)
+        except (ValueError, RuntimeError):
+            return float("nan")
     try:
         if key not in shooters:
             xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
@@ -230,9 +244,12 @@ def _exact(problem, nlp, w, shooters: dict) -> float:
 
 #: Time samples of the external swimmer's spectral check (the jumps' sampling error is ~1/SPECTRAL_SAMPLES).
 SPECTRAL_SAMPLES = 1 << 15
+#: Time samples of the spectral orbits that rank candidates and warm-start the finer levels.
+RANK_SAMPLES = 1 << 13
 
 
-def spectral_check(problem, edges, controls, modes: int) -> ShootingOrbit:
+def spectral_check(problem, edges, controls, modes: int, n_time: int = SPECTRAL_SAMPLES,
+                   samples_for=None) -> ShootingOrbit:
     """External swimmer: the spectral periodic orbit of the piecewise-constant torque, and its Floquet
     multipliers ``exp(eig(A))`` from the linear tail core (the orientation ``phi`` is neutral)."""
     from swimoc.gaits import PiecewiseConstant
@@ -242,7 +259,7 @@ def spectral_check(problem, edges, controls, modes: int) -> ShootingOrbit:
     e, v = merge_pieces(edges, controls)
     gait = PiecewiseConstant(e, v)
     model = problem.model("torque", modes)
-    orbit = periodic_orbit(model, gait, n_time=SPECTRAL_SAMPLES, phi_mean=problem.phi_mean)
+    orbit = periodic_orbit(model, gait, n_time=n_time, phi_mean=problem.phi_mean)
     tau, rate = np.asarray(orbit.torque), np.asarray(orbit.sample("phidot"))
     energy = float(np.mean(tau * rate))
     from swimoc.ocp.objectives import CycleValues, get_objective
@@ -255,7 +272,16 @@ def spectral_check(problem, edges, controls, modes: int) -> ShootingOrbit:
     M[:n, :n] = _expm(A)
     mu, neutral, stable = orbit_stability(M, list(range(n + 1)), {"orientation (phi)": n})
     smp = {"phi": np.asarray(orbit.sample("phi")), "tau": tau}
-    return ShootingOrbit(t=np.asarray(orbit.t), samples=smp, dQ=np.asarray(orbit.dQ, float), dphi=0.0,
+    t_s = np.asarray(orbit.t)
+    if samples_for is not None:
+        # every variable of ``samples_for`` (a Formulation) on [0, 1], for warm starts
+        from swimoc.ocp.starts import orbit_samples
+
+        names = list(model.dae.x_names) + list(model.dae.z_names) + ["tau"]
+        t_s, smp = orbit_samples(orbit, names)
+        smp = with_quadratures(samples_for, t_s, smp)
+        smp["control"] = smp.pop("tau")
+    return ShootingOrbit(t=t_s, samples=smp, dQ=np.asarray(orbit.dQ, float), dphi=0.0,
                          energy=energy, objective=float(get_objective(problem.objective).value(q)), monodromy=M,
                          floquet_multipliers=mu, neutral=neutral, stable=stable, newton_iterations=0,
                          periodicity_residual=0.0, torque_peak=float(np.max(np.abs(v))), modes=modes,
