@@ -170,3 +170,14 @@ def test_grading_resolves_the_relaxation():
             g = grading_for(phase, m, 1.0)
             f0 = (g - 1) / (g**m - 1)
             assert f0 * phase == pytest.approx(0.004 * 6 / m, rel=1e-6) or g == 4.0
+
+
+def test_more_torque_never_hurts(params):
+    """The optimum does not decrease as tau_bound grows (tau_bound in {0.5, 1, 2, 4}), each re-simulated."""
+    method = PhaseCollocation(strokes=2, per_phase=4, keep=1)
+    vals = []
+    for tb in (0.5, 1.0, 2.0, 4.0):
+        res = GaitOCP("external", params, "thrust", tau_max=tb, nodes=MODES).solve(method)
+        assert res.success, (tb, res.message)
+        vals.append(res.resimulated["objective"])
+    assert np.all(np.diff(vals) > 0), vals
