@@ -145,11 +145,13 @@ def test_cli_warnings_json_and_text(capsys):
     assert main(argv + ["--json"]) == 0
     out, err = capsys.readouterr()
     d = json.loads(out)
-    assert len(d["warnings"]) == 2 and d["validity"]["max_deflection"] > 0.5 and err == ""
+    # the two threshold warnings, plus the nonlinear validity map's number (issue #12)
+    assert len(d["warnings"]) == 3 and d["validity"]["max_deflection"] > 0.5 and err == ""
+    assert sum("validity map" in w for w in d["warnings"]) == 1
     assert main(argv) == 0
     out, err = capsys.readouterr()
     lines = err.strip().splitlines()
-    assert len(lines) == 2 and all(line.startswith("swimoc: warning: ") for line in lines)
+    assert len(lines) == 3 and all(line.startswith("swimoc: warning: ") for line in lines)
     assert main(["simulate", "external", "--rho", "0.15", "--eps", "0.4", "--gait", "sine:amplitude=1", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["warnings"] == []
 
@@ -183,7 +185,8 @@ amplitude = [1.0, 4.0]
     ds = open_atlas(tmp_path / "flags.nc")
     f = ds["validity_flags"].values.astype(int)
     assert f[0, 0] == 0  # eps = 0.4, A = 1: the reference case
-    assert f[0, 1] == FLAG_BITS["deflection_severe"]  # A = 4: tip 0.8 L
+    assert f[0, 1] & ~FLAG_BITS["validity_map"] == FLAG_BITS["deflection_severe"]  # A = 4: tip 0.8 L
+    assert f[0, 1] & FLAG_BITS["validity_map"]  # and the nonlinear validity map (issue #12) puts it > 10 % off
     assert f[1, 0] & FLAG_BITS["eps"] and f[1, 1] & FLAG_BITS["eps"]
     assert ds["max_deflection"].values[0, 1] > 0.5 > ds["max_deflection"].values[0, 0]
     assert "bitmask" in ds["validity_flags"].attrs["long_name"]
