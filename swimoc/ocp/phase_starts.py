@@ -3,15 +3,13 @@
 A start is a bang-bang torque pattern: ``n`` strokes per period, each a
 positive then a negative half of equal length (``square<n>``), or ``n``
 strokes of unequal lengths ``(2, 1, ..., 1)`` (``mixed<n>``: one long stroke
-among short ones).  Its phase boundaries are the switch times, and the
-longest phases are halved until there are ``P`` of them (so every start fits
-the same NLP, and any boundary may become a switch).  The states are read off
-the physical periodic orbit of the start:
+among short ones).  Its phase boundaries are the switch times.  Family ``n``
+is its own NLP with exactly ``2n`` phases (no idle phases), or ``4n`` with a
+transition phase (a pause) after every switch.  The states are read off the
+physical periodic orbit of the start:
 
 * external swimmer: the torque pattern itself (spectral orbit, exact per
   harmonic);
-Family ``n`` is its own NLP with exactly ``2n`` phases (no idle phases).
-
 * internal swimmer: a triangle wave of ``alpha`` with the same switch times
   (angle drive, well conditioned), scaled so that its joint torque reaches
   the bound; its torque is averaged over each interval.
