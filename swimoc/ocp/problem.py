@@ -289,16 +289,17 @@ class GaitOCP:
         """
         from swimoc.ocp.options import PhaseCollocation
 
+        problem = self
+        if method is None and self.torque_rate is None and not self.physical_default:
+            # the physical problem by the phase transcription (external thrust); elsewhere the phase
+            # transcription is not validated yet, so the default keeps the stated rate limit DEFAULT_RAMP
+            method = DirectCollocation()
         if method is None:
-            # the physical problem by the phase transcription; the internal swimmer's phase transcription is
-            # not reliable yet (its re-simulation check fails), so it keeps the stated rate limit of DEFAULT_RAMP
-            if self.torque_rate is None and not self.physical_default:
-                return replace(self, torque_rate=TorqueRate()).solve(DirectCollocation(), start, verbose, refine, warm)
             method = PhaseCollocation() if self.torque_rate is None else DirectCollocation()
         if isinstance(method, DirectCollocation) and self.torque_rate is None:
             # the torque-rate transcription needs a rate limit: the documented TorqueRate() (ramp 0.05), stated
             # in the result's problem (TorqueRate(ramp=None) asks for the unregularised, chattering problem)
-            return replace(self, torque_rate=TorqueRate()).solve(method, start, verbose, refine, warm)
+            problem = replace(self, torque_rate=TorqueRate())
         if isinstance(method, PhaseCollocation):
             if self.torque_rate is not None:
                 raise ValueError("PhaseCollocation solves the problem without a torque-rate limit; "
@@ -310,7 +311,7 @@ class GaitOCP:
             return solve_phases(self, method, verbose=verbose)
         from swimoc.ocp.solve import solve_ocp
 
-        return solve_ocp(self, method, start=start, verbose=verbose, refine=refine, warm=warm)
+        return solve_ocp(problem, method, start=start, verbose=verbose, refine=refine, warm=warm)
 
 
 _MODEL_CACHE: dict = {}
