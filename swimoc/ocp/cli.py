@@ -145,7 +145,11 @@ def _build(args):
               "states it", file=sys.stderr)
         args.ramp = 0.05
     if args.ramp is None and args.start != "auto":
-        raise _BadInput("--start applies with --ramp (the physical problem runs its own global search)")
+        # a named start belongs to the rate-limited transcription: keep old command lines working, and say so
+        print(f"swimoc optimize: note: --start {args.start} selects the torque-rate transcription with the "
+              "actuator limit ramp = 0.05 (the physical problem runs its own global search; give --ramp to "
+              "choose the limit)", file=sys.stderr)
+        args.ramp = 0.05
     if args.ramp is not None and not (math.isfinite(args.ramp) and 0 < args.ramp <= 1):
         raise _BadInput(f"--ramp must be in (0, 1], got {args.ramp!r}")
     if args.formulation == "angle" and args.swimmer != "internal":
