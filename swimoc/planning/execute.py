@@ -208,20 +208,29 @@ def pose_error(pose, target) -> dict:
     return {"position": pos, "heading": head}
 
 
-def reproduce_by_orbits(plan) -> np.ndarray:
-    """Final pose of ``plan`` composed cycle by cycle from the periodic orbit of each run's SPEC."""
+def reproduce_by_orbits(plan, transients: bool = False) -> np.ndarray:
+    """Final pose of ``plan`` composed cycle by cycle from the periodic orbit of each run's SPEC.
+
+    With ``transients``, the offset of every gait change (and of the start) is
+    re-measured from the SPECs by :func:`swimoc.planning.transients.transient_offsets`
+    and composed in at the start of each run.
+    """
     from swimoc.gaits import parse_gait_spec
     from swimoc.planning.motion import repeat_pose_np
+    from swimoc.planning.transients import compose, transient_offsets
     from swimoc.solvers import periodic_orbit
 
     model = _model(plan.swimmer, plan.params)
+    gaits = [parse_gait_spec(r.spec) for r in plan.runs]
+    deltas = transient_offsets(model, gaits, plan.start_tail) if (transients and plan.swimmer == "internal") \
+        else np.zeros((len(gaits), 3))
     pose = np.asarray(plan.start_pose, dtype=float)
-    for r in plan.runs:
-        orb = periodic_orbit(model, parse_gait_spec(r.spec))
+    for r, g, d in zip(plan.runs, gaits, deltas):
+        orb = periodic_orbit(model, g)
         if plan.swimmer == "external":  # dQ is in the lab frame, phi prescribed
             pose = np.array([pose[0] + r.cycles * orb.dQ[0], pose[1] + r.cycles * orb.dQ[1], r.heading or 0.0])
         else:
-            pose = repeat_pose_np(pose, orb.dQ, orb.dphi, r.cycles)
+            pose = repeat_pose_np(compose(pose, d), orb.dQ, orb.dphi, r.cycles)
     return pose
 
 
@@ -254,12 +263,17 @@ def execute(plan, noise: Noise | None = None, seed: int | None = 0, steps_per_pe
     final = cp[-1]
     rep = {}
     if reproduce and plan.runs:
-        by_orbits = reproduce_by_orbits(plan)
-        rep = {"pose": by_orbits.tolist(),
-               "transient_error": {"position": float(np.hypot(*(by_orbits[:2] - final[:2]))),
-                                   "heading": float(abs(by_orbits[2] - final[2]))},
-               "note": "difference between the continuous simulation and periodic-orbit motions composed per "
-                       "cycle: start-up and gait-change transients plus solver discretisation"}
+        periodic = reproduce_by_orbits(plan)
+        with_tr = reproduce_by_orbits(plan, transients=True)
+
+        def diff(a):
+            return {"position": float(np.hypot(*(a[:2] - final[:2]))), "heading": float(abs(a[2] - final[2]))}
+
+        rep = {"pose": periodic.tolist(), "transient_error": diff(periodic),
+               "pose_with_transients": with_tr.tolist(), "residual_with_transients": diff(with_tr),
+               "note": "the schedule re-simulated cycle by cycle from its SPECs: periodic orbits composed "
+                       "('pose'; its distance to the simulated pose is the transient error), and the same with "
+                       "the measured offset of every gait change composed in ('pose_with_transients')"}
     return Execution(cycle_poses=cp, path=out["samples"], simulated_pose=final.copy(),
                      pose_error=pose_error(final, plan.target), max_deviation=dev,
                      min_obstacle_clearance=out["clearance"], torque_peak=out["torque_peak"],

@@ -4,7 +4,7 @@ A schedule is a sequence of S runs; run j repeats the gait p_j for n_j cycles
 (``n_j >= 0`` continuous in the relaxed problem, fixed integers in the final
 one).  Shooting nodes are the poses Z_j at run boundaries:
 
-    Z_{j+1} = repeat(Z_j, cycle_map(p_j), n_j)            (closed form, swimoc.planning.motion)
+    Z_{j+1} = repeat(Z_j (+) delta_j, cycle_map(p_j), n_j)   (closed form, swimoc.planning.motion)
     Z_S[:2] = target, [Z_S[2] = target phi],  Z_{end of leg l}[:2] = waypoint l
     torque(p_j) <= tau_max
     |X_j(k n_j / K) - c| >= R + r_cargo + clearance + excursion(p_j) + n_j |dQ_j| / (2K),   k = 1..K
@@ -14,6 +14,10 @@ a cycle lies within ``excursion`` of its cycle start, and any cycle start of a
 run lies within half a sample spacing (``n_j |dQ_j| / (2K)`` along the path) of
 a sample.  Objective: ``sum n_j`` (fewest cycles) or ``sum n_j work(p_j)`` with
 ``sum n_j = M`` (least actuation energy), plus a small proximity term.
+``delta_j`` (a parameter, zero unless given) is the rigid motion by which the
+transient at the start of run j (tail relaxing from the previous gait's
+periodic state, or from the straight tail) displaces the swimmer, in the frame
+of the run start (:func:`swimoc.planning.transients.transient_offsets`).
 """
 
 from __future__ import annotations
@@ -60,7 +64,8 @@ class RunNLP:
     """
 
     def __init__(self, cmap: CycleMap, legs: tuple, heading_fixed: bool, n_obstacles: int, samples: int,
-                 objective: str, tol: float = 1e-9, max_iter: int = 500, print_level: int = 0) -> None:
+                 objective: str, tol: float = 1e-9, max_iter: int = 500, print_level: int = 0,
+                 soft: bool = False) -> None:
         fam = cmap.family
         self.cmap, self.legs, self.heading_fixed = cmap, tuple(legs), bool(heading_fixed)
         self.n_obstacles, self.samples, self.objective = int(n_obstacles), int(samples), objective
@@ -75,7 +80,10 @@ class RunNLP:
         par = {"start": ca.MX.sym("start", 3), "target": ca.MX.sym("target", 3), "wp": ca.MX.sym("wp", 2, nw),
                "obs": ca.MX.sym("obs", 3, self.n_obstacles), "tau_max": ca.MX.sym("tau_max"), "M": ca.MX.sym("M"),
                "scale": ca.MX.sym("scale"), "margin": ca.MX.sym("margin"), "pref": ca.MX.sym("pref", d, S),
-               "wref": ca.MX.sym("wref"), "wscale": ca.MX.sym("wscale")}
+               "wref": ca.MX.sym("wref"), "wscale": ca.MX.sym("wscale"), "delta": ca.MX.sym("delta", 3, S),
+               "nmax": ca.MX.sym("nmax"), "dscale": ca.MX.sym("dscale")}
+        self.soft = bool(soft)
+        miss = 0
         g, lbg, ubg = [], [], []
 
         def eq(expr):
@@ -98,6 +106,10 @@ class RunNLP:
             dQ, dphi, tq, exc = out[0:2], out[2], out[3], out[4]
             n = nu[j] * par["scale"]
             th = TH[j] if hc else None
+            if not hc:  # transient at the start of the run: a fixed rigid motion in the frame of the run start
+                dl = par["delta"][:, j]
+                cp, sp = ca.cos(pose[2]), ca.sin(pose[2])
+                pose = ca.vertcat(pose[0] + cp * dl[0] - sp * dl[1], pose[1] + sp * dl[0] + cp * dl[1], pose[2] + dl[2])
             end = repeat_pose(pose, dQ, dphi, n, th)
             g.append(tq - par["tau_max"])
             lbg.append(np.array([-np.inf]))
@@ -111,7 +123,11 @@ class RunNLP:
                         rad = o[2] + par["margin"] + exc + n * step / (2.0 * self.samples)
                         ge((q[0] - o[0]) ** 2 + (q[1] - o[1]) ** 2 - rad**2)
             leg = int(np.searchsorted(ends, j))
-            if j == S - 1:
+            if j == S - 1 and self.soft:  # closest approach within at most nmax cycles
+                miss = ca.sumsqr(end[0:2] - par["target"][0:2]) / par["dscale"] ** 2
+                if self.heading_fixed:
+                    miss = miss + 1e-2 * (end[2] - par["target"][2]) ** 2
+            elif j == S - 1:
                 eq(end[0:2] - par["target"][0:2])
                 if self.heading_fixed:
                     eq(end[2] - par["target"][2])
@@ -131,6 +147,9 @@ class RunNLP:
             f = work / par["wscale"]
         else:
             f = total
+        if self.soft:
+            ge(par["nmax"] - total * par["scale"])
+            f = miss + 1e-4 * total
         f = f + par["wref"] * reg
         x = ca.veccat(P, nu, *( [TH] if hc else [] ), Z)
         pvec = ca.veccat(*par.values())

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from itertools import product
 from typing import Any
@@ -118,6 +118,8 @@ class Plan:
     starts: list
     wall_s: float
     start_pose: tuple = (0.0, 0.0, 0.0)
+    transients: np.ndarray | None = None
+    start_tail: np.ndarray | None = None
 
     @property
     def schedule(self) -> list:
@@ -165,6 +167,7 @@ class Plan:
                 "predicted_clearance": self.predicted_clearance(), "path_length": self.path_length(),
                 "torque_max": self.torque_max, "relaxed": self.relaxed, "starts": self.starts,
                 "wall_s": self.wall_s, "cycle_map": self.cycle_map.to_dict(),
+                "transients": None if self.transients is None else np.asarray(self.transients).tolist(),
                 "problem": problem_statement(self)}
 
 
@@ -243,17 +246,19 @@ _NLP_CACHE: dict = {}
 
 def _nlp(cmap, legs, heading_fixed, n_obs, options) -> RunNLP:
     key = (id(cmap), tuple(legs), heading_fixed, n_obs, options.samples, options.objective, options.tol,
-           options.max_iter, options.print_level)
+           options.max_iter, options.print_level, options.terminal)
     if key not in _NLP_CACHE:
         if len(_NLP_CACHE) > 64:
             _NLP_CACHE.clear()
         _NLP_CACHE[key] = (cmap, RunNLP(cmap, legs, heading_fixed, n_obs, options.samples, options.objective,
-                                        options.tol, options.max_iter, options.print_level))
+                                        options.tol, options.max_iter, options.print_level,
+                                        options.terminal == "soft"))
     return _NLP_CACHE[key][1]
 
 
 def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), options: PlanOptions | None = None,
-         cycle_map: CycleMap | None = None, start=(0.0, 0.0, 0.0), warm: Plan | None = None, **kw: Any) -> Plan:
+         cycle_map: CycleMap | None = None, start=(0.0, 0.0, 0.0), warm: Plan | None = None,
+         start_tail=None, **kw: Any) -> Plan:
     """Plan a gait schedule that takes ``swimmer`` from ``start`` to ``target``.
 
     Parameters
@@ -275,6 +280,8 @@ def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), optio
         Initial pose (default the origin, phi = 0).
     warm : Plan, optional
         Previous plan (receding horizon): its remaining runs are tried first as a start.
+    start_tail : array, optional
+        Tail modes at the start (default: straight tail); the first run's transient starts from it.
 
     Returns
     -------
@@ -288,8 +295,6 @@ def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), optio
         raise ValueError(f"swimmer must be 'internal' or 'external', got {swimmer!r}")
     options = options or PlanOptions()
     if kw:
-        from dataclasses import replace
-
         options = replace(options, **kw)
     if not isinstance(target, Target):
         target = Target(*target)
@@ -324,7 +329,7 @@ def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), optio
     cand.append(("straight-line", straight_legs, None))
     if obstacles and warm is None:
         # the obstacle-free optimum, pushed off the discs by IPOPT, is a far better start than detour guesses
-        free = plan(swimmer, params, target, (), waypoints, options, cmap, start)
+        free = plan(swimmer, params, target, (), waypoints, replace(options, transients=0), cmap, start)
         if free.success:
             cand.insert(0, ("obstacle-free", [[(np.asarray(r.p), float(r.cycles), r.heading) for r in free.runs]],
                             None))
@@ -334,10 +339,8 @@ def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), optio
     for label, runs_per_leg, end in cand:
         if label in ("warm", "obstacle-free") and len(legs_pts) > 1:
             continue
-        if best is not None and obstacles and not label.startswith(("turn", "straight")):
-            pass
-        elif best is not None and obstacles:
-            break  # a warm/obstacle-free start succeeded: the detour guesses are slower and (measured) worse
+        if best is not None and best[5] in ("warm", "obstacle-free"):
+            break  # a warm / obstacle-free start succeeded: the guesses are slower and (measured) not better
         legs = tuple(max(len(r), options.segments) for r in runs_per_leg)
         padded = [_pad(r, m) for r, m in zip(runs_per_leg, legs)]
         flat = [r for leg in padded for r in leg]
@@ -363,7 +366,7 @@ def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), optio
                    wp=np.array(waypoints).T if waypoints else None,
                    obs=np.array([[o.x, o.y, o.radius] for o in obstacles]).T if obstacles else None,
                    tau_max=tau, M=options.cycles or 0.0, scale=scale, margin=params.rho + options.clearance,
-                   pref=p0.T, wref=1e-4, wscale=wscale)
+                   pref=p0.T, wref=1e-4, wscale=wscale, nmax=options.cycles_max or 0.0, dscale=0.01)
         x0 = nlp.pack_x(p0, n0, scale, h0, poses[1:-1])
         nb = np.full(nlp.S, options.max_cycles)
         sol = nlp.solve(x0, nlp.pack_params(**par), scale, n_bounds=nb)
@@ -382,58 +385,112 @@ def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), optio
     _, sol, nlp, par, scale, label = best
     relaxed = {"cycles": float(np.sum(sol.n)), "counts": sol.n.tolist(), "objective": sol.objective,
                "status": sol.status, "start": label}
-    # ---- integer stage
+    # ---- integer stage (then the transient correction: relaxed + integer again with the measured offsets)
     par_i = dict(par, pref=sol.p.T, wref=1.0)
-    base = _round_counts(sol.n, options.cycles if options.objective == "energy" else None)
-    tries = [base]
-    if options.objective != "energy":  # rounding up leaves slack for gaits pinned at the box or torque bound
-        up = np.ceil(sol.n - 1e-9)
-        tries += [up, up + (sol.n > 0.5)]
-    big = int(np.argmax(sol.n))
-    for dn in (1, -1, 2, -2, 3, -3):
-        t = base.copy()
-        t[big] = max(t[big] + dn, 0.0)
-        if options.objective == "energy":
-            other = int(np.argsort(-sol.n)[1]) if nlp.S > 1 else big
-            t[other] = max(t[other] - dn, 0.0)
-        tries.append(t)
-    final = None
-    for fixed in tries:
-        s2 = nlp.solve(sol.x, nlp.pack_params(**par_i), scale, fixed_n=fixed)
-        if s2.success and s2.violation < 1e-7:
-            final = (s2, fixed)
-            break
+    final = _integer_stage(nlp, sol.x, par_i, _count_tries(sol.n, nlp.S, options), scale)
+    deltas = np.zeros((nlp.S, 3))
+    n_transient = 0
+    if final is not None and options.transients and not fam.heading_control:
+        from swimoc.planning.transients import transient_offsets
+
+        model = _transient_model(swimmer, params)
+        for _ in range(int(options.transients)):
+            s2, fixed = final
+            active = [j for j in range(nlp.S) if fixed[j] > 0]
+            d = transient_offsets(model, [fam.gait(np.clip(s2.p[j], fam.lower, fam.upper)) for j in active],
+                                  start_tail)
+            trial = np.zeros((nlp.S, 3))
+            trial[active] = d
+            rel = nlp.solve(s2.x, nlp.pack_params(**dict(par, delta=trial.T)), scale,
+                            n_bounds=np.where(fixed > 0, options.max_cycles, 0.0))
+            if not rel.success:
+                break
+            again = _integer_stage(nlp, rel.x, dict(par_i, pref=rel.p.T, delta=trial.T),
+                                   _count_tries(rel.n, nlp.S, options), scale)
+            if again is None:
+                break
+            final, deltas, sol = again, trial, rel
+            n_transient += 1
     if final is None:
-        s2, fixed = s2, tries[-1]
+        fixed = _round_counts(sol.n)
+        s2 = nlp.solve(sol.x, nlp.pack_params(**par_i), scale, fixed_n=fixed)
         ok, status, msg = False, "integer_failed", f"integer stage did not converge ({s2.status})"
     else:
         s2, fixed = final
-        ok, status, msg = True, s2.status, "target reached by the cycle map (integer cycle counts)"
-    runs = []
+        ok, status = True, s2.status
+        msg = ("closest approach within the cycle bound (soft terminal)" if options.terminal == "soft" else
+               "target reached by the cycle map (integer cycle counts)") + (
+            f", gait-change transients included ({n_transient} correction iterations)" if n_transient else "")
+    runs, run_deltas = [], []
     for j in range(nlp.S):
         nj = int(round(fixed[j]))
         if nj <= 0:
             continue
+        run_deltas.append(deltas[j])
         pj = fam.check(np.clip(s2.p[j], fam.lower, fam.upper))
         hj = float(s2.heading[j]) if s2.heading is not None else None
         runs.append(Run(tuple(map(float, pj)), nj, fam.spec(pj, hj or 0.0), hj, fam.describe(pj, hj or 0.0)))
     path = cycle_poses_runs(cmap, start, [r.p for r in runs], [r.cycles for r in runs],
-                            [r.heading for r in runs] if fam.heading_control else None, full=True)
+                            [r.heading for r in runs] if fam.heading_control else None, full=True,
+                            deltas=run_deltas)
     return Plan(swimmer, params, cmap, target, obstacles, waypoints, options, tau, tuple(runs), path, ok, status,
-                msg, relaxed, starts_log, time.perf_counter() - t0, tuple(map(float, start)))
+                msg, relaxed, starts_log, time.perf_counter() - t0, tuple(map(float, start)),
+                np.array(run_deltas).reshape(-1, 3), start_tail)
 
 
-def cycle_poses_runs(cmap: CycleMap, start, p, n, heading=None, full: bool = False) -> np.ndarray:
-    """Poses at run boundaries (``full=False``) or at every cycle start (``full=True``, integer n)."""
-    out = [np.asarray(start, dtype=float)]
-    runs = []
+def _count_tries(n, S, options):
+    """Integer count vectors to try for relaxed counts ``n``: rounded, rounded up, and the longest run +-1..3."""
+    base = _round_counts(n, options.cycles if options.objective == "energy" else None)
+    tries = [base]
+    if options.objective != "energy":  # rounding up leaves slack for gaits pinned at the box or torque bound
+        up = np.ceil(n - 1e-9)
+        tries += [up, up + (n > 0.5)]
+    big = int(np.argmax(n))
+    for dn in (1, -1, 2, -2, 3, -3):
+        t = base.copy()
+        t[big] = max(t[big] + dn, 0.0)
+        if options.objective == "energy":
+            other = int(np.argsort(-n)[1]) if S > 1 else big
+            t[other] = max(t[other] - dn, 0.0)
+        tries.append(t)
+    return tries
+
+
+def _integer_stage(nlp, x0, par, tries, scale):
+    """First of the integer count vectors ``tries`` for which the NLP (counts fixed) converges."""
+    for fixed in tries:
+        s2 = nlp.solve(x0, nlp.pack_params(**par), scale, fixed_n=fixed)
+        if s2.success and s2.violation < 1e-7:
+            return s2, fixed
+    return None
+
+
+@lru_cache(maxsize=4)
+def _transient_model(swimmer: str, params: Params):
+    return make_model(swimmer, params)
+
+
+def cycle_poses_runs(cmap: CycleMap, start, p, n, heading=None, full: bool = False, deltas=None) -> np.ndarray:
+    """Poses at run boundaries (``full=False``) or at every cycle start (``full=True``, integer n).
+
+    ``deltas`` (one rigid motion per run, see :mod:`swimoc.planning.transients`)
+    is applied at the start of each run; the first cycle start of a run is then
+    the pose after its transient.
+    """
+    from swimoc.planning.transients import compose
+
+    pose = np.asarray(start, dtype=float)
+    out = [pose]
     for j, (pj, nj) in enumerate(zip(p, n)):
         v = np.array(cmap(np.asarray(pj, dtype=float))).ravel()
         hj = None if heading is None else heading[j]
+        if deltas is not None and len(deltas):
+            pose = compose(pose, deltas[j])
         if full:
-            runs.append((v[:2], float(v[2]), int(nj), hj))
+            seg = cycle_poses(pose, [(v[:2], float(v[2]), int(nj), hj)])
+            out.extend(seg[1:])
+            pose = seg[-1]
         else:
-            out.append(repeat_pose_np(out[-1], v[:2], float(v[2]), float(nj), hj))
-    if full:
-        return cycle_poses(start, runs)
+            pose = repeat_pose_np(pose, v[:2], float(v[2]), float(nj), hj)
+            out.append(pose)
     return np.array(out)

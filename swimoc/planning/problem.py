@@ -75,6 +75,18 @@ class PlanOptions:
         IPOPT settings.
     max_cycles : float
         Upper bound on any run's cycle count.
+    transients : int
+        Iterations of the gait-change transient correction (internal swimmer):
+        the rigid offsets ``delta_j`` are measured by the time stepper for the
+        current gaits and the integer-stage NLP re-solved with them; 0 ignores
+        transients (the plan is then exact only for the cycle map).
+    terminal : {'hard', 'soft'}
+        'hard': reach the target exactly; 'soft': closest approach (least squares,
+        heading weighted 1e-2 rad^-2 against L^-2 ... scaled) within at most
+        ``cycles_max`` cycles (the receding-horizon fallback when the target
+        can no longer be reached without a loop).
+    cycles_max : float, optional
+        Bound on the total cycles for ``terminal='soft'``.
     """
 
     objective: str = "cycles"
@@ -87,6 +99,9 @@ class PlanOptions:
     tol: float = 1e-9
     print_level: int = 0
     max_cycles: float = 1e5
+    transients: int = 2
+    terminal: str = "hard"
+    cycles_max: float | None = None
     waypoints: tuple = field(default=())
 
     def __post_init__(self) -> None:
@@ -96,6 +111,10 @@ class PlanOptions:
             raise ValueError("objective 'energy' needs cycles = M >= 1")
         if int(self.segments) < 1 or int(self.samples) < 1:
             raise ValueError("segments and samples must be >= 1")
+        if self.terminal not in ("hard", "soft"):
+            raise ValueError(f"terminal must be 'hard' or 'soft', got {self.terminal!r}")
+        if self.terminal == "soft" and not (self.cycles_max and self.cycles_max > 0):
+            raise ValueError("terminal 'soft' needs cycles_max > 0")
         if self.torque_max is not None and not (self.torque_max > 0 and math.isfinite(self.torque_max)):
             raise ValueError(f"torque_max must be a positive number, got {self.torque_max!r}")
 
