@@ -147,6 +147,12 @@ def build_parser() -> argparse.ArgumentParser:
         pass
     else:
         add_atlas_parser(sub)
+    try:
+        from swimoc.planning.cli import add_plan_parser
+    except ImportError:  # pragma: no cover
+        pass
+    else:
+        add_plan_parser(sub)
     return parser
 
 

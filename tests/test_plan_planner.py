@@ -18,10 +18,17 @@ def cmap():
     return orbit_cycle_map(P, "internal", sizes=(5, 7), check_points=0)
 
 
-def _compose(cmap, runs):
-    """Cycle-by-cycle composition of the map's rigid motions (independent of the closed form)."""
+def _compose(cmap, runs, deltas=None):
+    """Cycle-by-cycle composition of the map's rigid motions (independent of the closed form).
+
+    ``deltas``: the plan's gait-change offsets, applied at the start of each run.
+    """
     x = np.zeros(3)
-    for r in runs:
+    for j, r in enumerate(runs):
+        if deltas is not None:
+            d = deltas[j]
+            c, s = math.cos(x[2]), math.sin(x[2])
+            x = x + np.array([c * d[0] - s * d[1], s * d[0] + c * d[1], d[2]])
         v = cmap.evaluate(r.p)
         for _ in range(r.cycles):
             c, s = math.cos(x[2]), math.sin(x[2])
@@ -33,7 +40,7 @@ def _compose(cmap, runs):
 def test_plan_reaches_target_on_the_map_with_integer_cycles(cmap, target):
     pl = plan("internal", P, target, cycle_map=cmap)
     assert pl.success, pl.message
-    end = _compose(cmap, pl.runs)
+    end = _compose(cmap, pl.runs, pl.transients)
     np.testing.assert_allclose(end[:2], target[:2], atol=1e-7)
     np.testing.assert_allclose(pl.predicted_pose, end, atol=1e-8)
     if len(target) == 3:
@@ -45,7 +52,7 @@ def test_plan_reaches_target_on_the_map_with_integer_cycles(cmap, target):
 
 
 def test_torque_bound_holds_for_every_gait(cmap):
-    pl = plan("internal", P, (-1.5, 0.6), cycle_map=cmap)
+    pl = plan("internal", P, (-1.5, 0.6), cycle_map=cmap, transients=0)
     assert pl.success
     model = InternalSwimmer(P, "angle")
     ref = periodic_orbit(model, parse_gait_spec("sine:amplitude=0.8")).torque_max
@@ -57,9 +64,9 @@ def test_torque_bound_holds_for_every_gait(cmap):
 
 def test_keep_out_disc_along_within_cycle_path(cmap):
     obs = Obstacle(-2.0, 0.05, 0.1)
-    pl = plan("internal", P, (-4.0, 0.0), obstacles=[obs], cycle_map=cmap)
+    pl = plan("internal", P, (-4.0, 0.0), obstacles=[obs], cycle_map=cmap, transients=0)
     assert pl.success, pl.message
-    free = plan("internal", P, (-4.0, 0.0), cycle_map=cmap)
+    free = plan("internal", P, (-4.0, 0.0), cycle_map=cmap, transients=0)
     X = free.predicted_path[:, :2]
     assert np.min(np.hypot(X[:, 0] - obs.x, X[:, 1] - obs.y)) < obs.radius + P.rho  # the disc is in the way
     assert pl.predicted_clearance() >= -1e-6
@@ -80,12 +87,13 @@ def test_keep_out_disc_along_within_cycle_path(cmap):
 
 
 def test_waypoint_and_energy_objective(cmap):
-    pl = plan("internal", P, (-2.0, 0.0), waypoints=[(-1.0, 0.3)], cycle_map=cmap)
+    pl = plan("internal", P, (-2.0, 0.0), waypoints=[(-1.0, 0.3)], cycle_map=cmap, transients=0)
     assert pl.success
     X = pl.predicted_path[:, :2]
     assert np.min(np.hypot(X[:, 0] + 1.0, X[:, 1] - 0.3)) < 2e-3  # passes through (a cycle start at it)
-    fast = plan("internal", P, (-1.0, 0.2), cycle_map=cmap)
-    slow = plan("internal", P, (-1.0, 0.2), cycle_map=cmap, objective="energy", cycles=int(fast.cycles * 1.3))
+    fast = plan("internal", P, (-1.0, 0.2), cycle_map=cmap, transients=0)
+    slow = plan("internal", P, (-1.0, 0.2), cycle_map=cmap, objective="energy", cycles=int(fast.cycles * 1.3),
+                transients=0)
     assert slow.success and slow.cycles == int(fast.cycles * 1.3)
     np.testing.assert_allclose(slow.predicted_pose[:2], [-1.0, 0.2], atol=1e-7)
     work = lambda p: sum(r.cycles * cmap.evaluate(r.p)["work"] for r in p.runs)  # noqa: E731

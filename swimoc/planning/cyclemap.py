@@ -149,10 +149,10 @@ class CycleMap:
 
     def save(self, path) -> Path:
         """Store as ``<path>.npz`` (grid, values) + ``<path>.json`` (metadata, provenance)."""
-        path = Path(path).with_suffix("")
+        path = _stem(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         arrays = {f"grid{i}": np.asarray(g) for i, g in enumerate(self.grid)}
-        np.savez(path.with_suffix(".npz"), values=self.values, **arrays)
+        np.savez(_with(path, ".npz"), values=self.values, **arrays)
         meta = self.to_dict()
         try:
             from swimoc.provenance import provenance
@@ -160,20 +160,33 @@ class CycleMap:
             meta["provenance"] = provenance()
         except Exception:  # noqa: BLE001 - provenance is best effort before robust's module lands
             meta["provenance"] = {"commit": "unknown"}
-        path.with_suffix(".json").write_text(json.dumps(meta, indent=1))
-        return path.with_suffix(".npz")
+        _with(path, ".json").write_text(json.dumps(meta, indent=1))
+        return _with(path, ".npz")
 
     @classmethod
     def load(cls, path) -> "CycleMap":
         """Read a map stored by :meth:`save`."""
-        path = Path(path).with_suffix("")
-        meta = json.loads(path.with_suffix(".json").read_text())
-        with np.load(path.with_suffix(".npz")) as z:
+        path = _stem(path)
+        meta = json.loads(_with(path, ".json").read_text())
+        with np.load(_with(path, ".npz")) as z:
             grid = tuple(np.array(z[f"grid{i}"]) for i in range(len(meta["grid"])))
             values = np.array(z["values"])
         return cls(family=family_for(meta["swimmer"]), grid=grid, values=values, source=meta["source"],
                    swimmer=meta["swimmer"], params=meta["params"], error=meta.get("error", {}),
                    build=meta.get("build", {}))
+
+
+def _stem(path) -> Path:
+    """``path`` without a trailing ``.npz`` / ``.json`` (names may contain other dots, e.g. ``rho0.2``)."""
+    path = Path(path)
+    for suffix in (".npz", ".json"):
+        if path.name.endswith(suffix):
+            return path.with_name(path.name[: -len(suffix)])
+    return path
+
+
+def _with(stem: Path, suffix: str) -> Path:
+    return stem.with_name(stem.name + suffix)
 
 
 def _default_grid(family: GaitFamily, sizes) -> tuple:

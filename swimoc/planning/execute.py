@@ -222,13 +222,13 @@ def reproduce_by_orbits(plan, transients: bool = False) -> np.ndarray:
 
     model = _model(plan.swimmer, plan.params)
     gaits = [parse_gait_spec(r.spec) for r in plan.runs]
-    deltas = transient_offsets(model, gaits, plan.start_tail) if (transients and plan.swimmer == "internal") \
-        else np.zeros((len(gaits), 3))
+    deltas = transient_offsets(model, gaits, plan.start_tail) if transients else np.zeros((len(gaits), 3))
     pose = np.asarray(plan.start_pose, dtype=float)
     for r, g, d in zip(plan.runs, gaits, deltas):
         orb = periodic_orbit(model, g)
         if plan.swimmer == "external":  # dQ is in the lab frame, phi prescribed
-            pose = np.array([pose[0] + r.cycles * orb.dQ[0], pose[1] + r.cycles * orb.dQ[1], r.heading or 0.0])
+            pose = np.array([pose[0] + d[0] + r.cycles * orb.dQ[0], pose[1] + d[1] + r.cycles * orb.dQ[1],
+                             r.heading or 0.0])
         else:
             pose = repeat_pose_np(compose(pose, d), orb.dQ, orb.dphi, r.cycles)
     return pose

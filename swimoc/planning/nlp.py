@@ -106,8 +106,12 @@ class RunNLP:
             dQ, dphi, tq, exc = out[0:2], out[2], out[3], out[4]
             n = nu[j] * par["scale"]
             th = TH[j] if hc else None
-            if not hc:  # transient at the start of the run: a fixed rigid motion in the frame of the run start
-                dl = par["delta"][:, j]
+            # transient at the start of the run: a fixed rigid motion in the frame of the run start
+            dl = par["delta"][:, j]
+            if hc:  # external: measured at axis 0, rotated onto the run's axis
+                cp, sp = ca.cos(th), ca.sin(th)
+                pose = ca.vertcat(pose[0] + cp * dl[0] - sp * dl[1], pose[1] + sp * dl[0] + cp * dl[1], pose[2])
+            else:
                 cp, sp = ca.cos(pose[2]), ca.sin(pose[2])
                 pose = ca.vertcat(pose[0] + cp * dl[0] - sp * dl[1], pose[1] + sp * dl[0] + cp * dl[1], pose[2] + dl[2])
             end = repeat_pose(pose, dQ, dphi, n, th)

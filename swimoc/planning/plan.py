@@ -36,13 +36,22 @@ REFERENCE_GAITS = {"internal": "sine:amplitude=0.8", "external": "sine:amplitude
 @lru_cache(maxsize=8)
 def _torque_bound(swimmer: str, params: Params) -> float:
     from swimoc.gaits import parse_gait_spec
+    from swimoc.registry import REFERENCE_MODES, make_model as registry_model
     from swimoc.solvers import periodic_orbit
 
-    return float(periodic_orbit(make_model(swimmer, params), parse_gait_spec(REFERENCE_GAITS[swimmer])).torque_max)
+    model = registry_model(swimmer, params, "angle", REFERENCE_MODES)
+    return float(periodic_orbit(model, parse_gait_spec(REFERENCE_GAITS[swimmer])).torque_max)
 
 
 def default_torque_bound(swimmer: str, params: Params) -> float:
-    """Peak |tau~| of the reference gait :data:`REFERENCE_GAITS` (periodic orbit, default resolution)."""
+    """Peak |tau~| of the reference gait :data:`REFERENCE_GAITS` with the angle drive.
+
+    Computed like :func:`swimoc.registry.reference_torque` (periodic orbit,
+    ``REFERENCE_MODES`` tail modes), but for the gait issue #13 names for the
+    internal swimmer, ``alpha = 0.8 sin 2 pi t`` (the registry's internal
+    reference is the OCP's ``0.3 + 0.8 sin 2 pi t``); external: ``phi = sin 2 pi t``,
+    the registry's own.
+    """
     return _torque_bound(swimmer, params)
 
 
@@ -390,26 +399,30 @@ def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), optio
     final = _integer_stage(nlp, sol.x, par_i, _count_tries(sol.n, nlp.S, options), scale)
     deltas = np.zeros((nlp.S, 3))
     n_transient = 0
-    if final is not None and options.transients and not fam.heading_control:
+    if final is not None and options.transients:
         from swimoc.planning.transients import transient_offsets
 
         model = _transient_model(swimmer, params)
         for _ in range(int(options.transients)):
             s2, fixed = final
             active = [j for j in range(nlp.S) if fixed[j] > 0]
-            d = transient_offsets(model, [fam.gait(np.clip(s2.p[j], fam.lower, fam.upper)) for j in active],
+            d = transient_offsets(model, [fam.gait(np.clip(s2.p[j], fam.lower, fam.upper), 0.0) for j in active],
                                   start_tail)
             trial = np.zeros((nlp.S, 3))
             trial[active] = d
-            rel = nlp.solve(s2.x, nlp.pack_params(**dict(par, delta=trial.T)), scale,
-                            n_bounds=np.where(fixed > 0, options.max_cycles, 0.0))
-            if not rel.success:
-                break
-            again = _integer_stage(nlp, rel.x, dict(par_i, pref=rel.p.T, delta=trial.T),
-                                   _count_tries(rel.n, nlp.S, options), scale)
+            # the offsets are a small perturbation: keep the counts first, re-relax them only if that fails
+            again = _integer_stage(nlp, s2.x, dict(par_i, delta=trial.T), [fixed], scale)
             if again is None:
-                break
-            final, deltas, sol = again, trial, rel
+                rel = nlp.solve(s2.x, nlp.pack_params(**dict(par, delta=trial.T)), scale,
+                                n_bounds=np.where(fixed > 0, options.max_cycles, 0.0))
+                if not rel.success:
+                    break
+                again = _integer_stage(nlp, rel.x, dict(par_i, pref=rel.p.T, delta=trial.T),
+                                       _count_tries(rel.n, nlp.S, options), scale)
+                if again is None:
+                    break
+                sol = rel
+            final, deltas = again, trial
             n_transient += 1
     if final is None:
         fixed = _round_counts(sol.n)
@@ -485,7 +498,10 @@ def cycle_poses_runs(cmap: CycleMap, start, p, n, heading=None, full: bool = Fal
         v = np.array(cmap(np.asarray(pj, dtype=float))).ravel()
         hj = None if heading is None else heading[j]
         if deltas is not None and len(deltas):
-            pose = compose(pose, deltas[j])
+            if hj is None:
+                pose = compose(pose, deltas[j])
+            else:  # external: the offset is measured at axis 0, rotated onto the run's axis
+                pose = compose(np.array([pose[0], pose[1], hj]), deltas[j])
         if full:
             seg = cycle_poses(pose, [(v[:2], float(v[2]), int(nj), hj)])
             out.extend(seg[1:])
