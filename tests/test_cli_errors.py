@@ -76,6 +76,13 @@ def _bad_inputs(tmp_path):
         "atlas plot": [["atlas", "plot"], ["atlas", "plot", str(tmp_path / "missing.nc")],
                        ["atlas", "plot", str(not_nc)], ["atlas", "plot", str(not_nc), "--kind", "pie"]],
         "atlas assemble": [["atlas", "assemble"], ["atlas", "assemble", str(tmp_path / "missing.nc")]],
+        "plan": [["plan"], ["plan", "martian", "--target=-1,0"], ["plan", "internal"],
+                 ["plan", "internal", "--target", "1"], ["plan", "internal", "--target=-1,0", "--rho", "x"],
+                 ["plan", "internal", "--target=-1,0", "--rho", "-1"],
+                 ["plan", "internal", "--target=-1,0", "--obstacle", "1,2"],
+                 ["plan", "internal", "--target=-1,0", "--closed-loop", "0"],
+                 ["plan", "internal", "--target=-1,0", "--trials", "0"],
+                 ["plan", "internal", "--target=-1,0", "--obstacle=0,0,0.5"]],
     }
 
 
