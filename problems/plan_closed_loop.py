@@ -25,9 +25,10 @@ Run (from the project root; ~10 minutes on 2 cores)::
 
 Writes ``results/planning/closed_loop/closed_loop.{npz,json,png}``.
 
-Expect: the open loop misses by ~0.1-1 L; the closed loop ends far closer
-(median ~0.05-0.1 L) but, with this little steering authority, NOT within
-0.05 L in 90 % of the seeds (see the JSON for the measured rate).
+Expect (measured, 20 seeds, k = 20, 16 steps per period): the open loop misses
+by 0.18-1.07 L (median 0.43 L, none within 0.05 L); the closed loop ends closer
+(median 0.19 L) but, with this little steering authority against this noise,
+only 1 of 20 seeds within 0.05 L -- issue #13's ">= 90 %" is NOT met.
 """
 
 from __future__ import annotations
