@@ -1,75 +1,202 @@
-"""swimoc benchmarks: prints one ``name: value unit`` line per figure.
+"""swimoc benchmarks: one ``name: median unit (min .., max .., n repeats)`` line per figure.
 
-Run:  python benchmarks/run.py           (full, ~10 min)
+Run:  python benchmarks/run.py           (full)
       python benchmarks/run.py --quick   (a few minutes)
-      python benchmarks/run.py --only external.orbit_ms_per_gait
+      python benchmarks/run.py --only external internal --json
 
-Timings are wall-clock medians over repetitions after set-up (model building
-and CasADi function generation are excluded and reported separately where
-relevant).  Figures of layers that are not installed are skipped with a note
-on stderr.
+Every figure is timed over repeats and printed with its median, min and max
+(``--json``: one JSON object with a list of figures on stdout; logs on stderr).
+Each figure's help line (``# ...`` before it, ``help`` in JSON) says what it
+includes: set-up or not, error estimate, Floquet multipliers, pool start-up.
+Figures with a reference print the ratio measured in the same run: the
+machine is shared and absolute times are noisy, the ratios are what counts.
+The reference for the external orbit is a plain numpy per-harmonic solve
+(``benchmarks/reference_external.py``).  Figures of layers that are not
+installed are skipped with a note on stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
+ROOT = Path(__file__).resolve().parents[1]
 
-def _median_time(fn: Callable[[], object], repeat: int) -> float:
-    fn()  # warm-up (builds caches)
-    ts = []
+
+class Figure(dict):
+    """One benchmark figure: name, median, min, max, unit, repeats, help."""
+
+
+def _fig(name: str, samples, unit: str, help: str, scale: float = 1.0) -> Figure:
+    s = [float(v) * scale for v in np.atleast_1d(samples)]
+    return Figure(name=name, median=statistics.median(s), min=min(s), max=max(s), unit=unit, repeats=len(s),
+                  help=help)
+
+
+def _ratio(name: str, a: Figure, b: Figure, help: str) -> Figure:
+    """Ratio of two figures' medians (spread: min/max over max/min)."""
+    return Figure(name=name, median=a["median"] / b["median"], min=a["min"] / b["max"], max=a["max"] / b["min"],
+                  unit="x", repeats=min(a["repeats"], b["repeats"]), help=help)
+
+
+def _times(fn: Callable[[], object], repeat: int, number: int = 1, warm: bool = True) -> list[float]:
+    """Seconds per call of ``fn`` over ``repeat`` repeats of ``number`` calls (after one warm-up call)."""
+    if warm:
+        fn()
+    out = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+        for _ in range(number):
+            fn()
+        out.append((time.perf_counter() - t0) / number)
+    return out
 
 
-def bench_external(quick: bool) -> list[tuple[str, float, str]]:
+def _env() -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    return env
+
+
+def _subprocess_s(args: list[str], repeat: int, cwd: str | None = None) -> list[float]:
+    out = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        r = subprocess.run([sys.executable, *args], env=_env(), cwd=cwd, capture_output=True, text=True)
+        out.append(time.perf_counter() - t0)
+        if r.returncode != 0:
+            raise RuntimeError(f"{' '.join(args)} failed ({r.returncode}): {r.stderr.strip()[-400:]}")
+    return out
+
+
+# --------------------------------------------------------------------------- external swimmer
+def bench_external(quick: bool) -> list[Figure]:
+    from reference_external import ReferenceExternal  # next to this script (sys.path[0])
     from swimoc import ExternalSwimmer, Params, Sinusoid, periodic_orbit, simulate, velocity_modulated
 
+    try:
+        from swimoc.solvers import periodic_orbits
+    except ImportError:  # an older swimoc (benchmarking a previous commit)
+        periodic_orbits = None
+
     p = Params.paper(0.15, 0.4)
-    t0 = time.perf_counter()
+    rep = 5 if quick else 15
+    setup = []
+    for i in range(rep):
+        q = Params.paper(0.15, 0.4 + 1e-3 * (i + 1))  # a new model each time (nothing cached per model)
+        t0 = time.perf_counter()
+        m = ExternalSwimmer(q, "angle")
+        periodic_orbit(m, Sinusoid(1.0))
+        setup.append(time.perf_counter() - t0)
     model = ExternalSwimmer(p, "angle")
-    setup = time.perf_counter() - t0
     gaits = [Sinusoid(a) for a in (0.5, 1.0, 2.0, 4.0, 6.0)] + [velocity_modulated(1.0, 0.5)]
-    rep = 5 if quick else 20
-    orbit = np.mean([_median_time(lambda g=g: periodic_orbit(model, g), rep) for g in gaits])
+    ref = ReferenceExternal(model, 256)
+    for g in gaits:  # the reference computes the same numbers
+        o = periodic_orbit(model, g)
+        assert o.discretisation["n_time"] == 256 and o.success, o.discretisation
+        assert np.allclose(ref.dQ(g), o.dQ, rtol=1e-10, atol=1e-14), "reference disagrees"
+    number = 20
+    orbit, refs = [], []
+    for _ in range(rep):  # interleaved, so that both see the same machine load
+        orbit.append(np.mean([_times(lambda g=g: periodic_orbit(model, g), 1, number, warm=False)[0]
+                              for g in gaits]))
+        refs.append(np.mean([_times(lambda g=g: ref.dQ(g), 1, number, warm=False)[0] for g in gaits]))
+    f_orbit = _fig("external.orbit_ms_per_gait", orbit, "ms", "one spectral orbit after set-up (model built, "
+                   "transfer matrices cached): n_time auto (256 here), error estimate, Floquet multipliers, "
+                   "OrbitResult with trajectory; mean over 6 gaits", 1e3)
+    f_ref = _fig("external.reference_orbit_ms_per_gait", refs, "ms", "benchmarks/reference_external.py: plain "
+                 "numpy per-harmonic solve of the same orbits (dQ only, nothing cached), same run", 1e3)
     torque_model = ExternalSwimmer(p, "torque")
-    orbit_t = _median_time(lambda: periodic_orbit(torque_model, Sinusoid(2.0)), rep)
+    orbit_t = _times(lambda: periodic_orbit(torque_model, Sinusoid(2.0)), rep, number)
+    G = 1000
+    bg = [Sinusoid(a) for a in np.linspace(0.1, 8.0, G)]
+    if periodic_orbits is not None:
+        periodic_orbits(model, bg[:8])
+        batch = [G / t for t in _times(lambda: periodic_orbits(model, bg), 3 if quick else 7)]
+    else:  # one orbit after another
+        batch = [G / t for t in _times(lambda: [periodic_orbit(model, g) for g in bg], 1, warm=False)]
     steps = 100
-    step = _median_time(lambda: simulate(model, Sinusoid(1.0), periods=2, steps_per_period=steps), 3) / 2
+    step = _times(lambda: simulate(model, Sinusoid(1.0), periods=2, steps_per_period=steps), 3)
     return [
-        ("external.model_setup_ms", setup * 1e3, "ms"),
-        ("external.orbit_ms_per_gait", orbit * 1e3, "ms"),
-        ("external.orbit_torque_drive_ms_per_gait", orbit_t * 1e3, "ms"),
-        ("external.timestep_ms_per_period", step * 1e3, f"ms ({steps} Radau-3 steps)"),
+        _fig("external.model_setup_ms", setup, "ms", "new ExternalSwimmer (symbolic DAE, linear core) and its first "
+             "orbit (transfer matrices, Floquet multipliers)", 1e3),
+        f_orbit, f_ref,
+        _ratio("external.orbit_ratio_to_reference", f_orbit, f_ref, "orbit time / reference time, same run"),
+        _fig("external.orbit_torque_drive_ms_per_gait", orbit_t, "ms", "torque-drive spectral orbit after set-up "
+             "(as external.orbit_ms_per_gait), tau~ = 2 sin 2 pi t", 1e3),
+        _fig("external.batched_orbits_per_s", batch, "orbits/s", f"periodic_orbits(model, gaits): {G} sinusoids, "
+             "one process, n_time auto, dQ/dphi/peak torque/error estimate per gait (without periodic_orbits: "
+             "a loop of periodic_orbit)"),
+        _fig("external.timestep_ms_per_period", [t / 2 for t in step], "ms", f"Radau-3 time stepping, {steps} steps "
+             "per period, 2 periods, error estimate included (a second run at half the steps)", 1e3),
     ]
 
 
-def bench_internal(quick: bool) -> list[tuple[str, float, str]]:
+# --------------------------------------------------------------------------- internal swimmer
+def bench_internal(quick: bool) -> list[Figure]:
     from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit, simulate
 
-    p = Params.paper(0.2, 0.7)
-    model = InternalSwimmer(p, "angle")
+    rep = 3 if quick else 7
+    gait = Sinusoid(0.8, offset=-0.3)
+    t0 = time.perf_counter()
+    model = InternalSwimmer(Params.paper(0.2, 0.7), "angle")
+    periodic_orbit(model, gait, intervals=32)
+    first = time.perf_counter() - t0
+    second = []
+    for i in range(rep):  # new parameter values: no rebuild (parameters are CasADi symbols)
+        t0 = time.perf_counter()
+        periodic_orbit(InternalSwimmer(Params.paper(0.2 + 0.01 * (i + 1), 0.7 + 0.05 * i), "angle"), gait,
+                       intervals=32)
+        second.append(time.perf_counter() - t0)
     gaits = [Sinusoid(1.0), Sinusoid(0.8, offset=-0.3), Sinusoid(1.4)]
-    rep = 3 if quick else 10
-    orbit = np.mean([_median_time(lambda g=g: periodic_orbit(model, g), rep) for g in gaits])
+    orbit = [np.mean([_times(lambda g=g: periodic_orbit(model, g, intervals=32), 1, 3, warm=False)[0]
+                      for g in gaits]) for _ in range(rep)]
+    auto = [np.mean([_times(lambda g=g: periodic_orbit(model, g), 1, 1, warm=False)[0] for g in gaits])
+            for _ in range(rep)]
     steps = 100
-    step = _median_time(lambda: simulate(model, Sinusoid(1.0), periods=2, steps_per_period=steps), 3) / 2
+    step = _times(lambda: simulate(model, Sinusoid(1.0), periods=2, steps_per_period=steps), 3)
     return [
-        ("internal.orbit_ms_per_gait", orbit * 1e3, "ms"),
-        ("internal.timestep_ms_per_period", step * 1e3, f"ms ({steps} Radau-3 steps)"),
+        _fig("internal.first_build_s", [first], "s", "first orbit of the session (K=32): CasADi builds of the "
+             "collocation systems at K=16 and 32 and of the Floquet interval map"),
+        _fig("internal.new_params_first_orbit_s", second, "s", "first orbit (K=32) of a new (rho, eps): model "
+             "construction, no collocation rebuild"),
+        _fig("internal.orbit_ms_per_gait", orbit, "ms", "collocation orbit at K=32 after the first build: solves at "
+             "K=16 (error estimate) and K=32, Floquet multipliers; mean over 3 gaits", 1e3),
+        _fig("internal.orbit_auto_ms_per_gait", auto, "ms", "intervals auto (from 32, doubled until the 1e-6 "
+             "estimate holds; K=64 for these gaits); mean over 3 gaits", 1e3),
+        _fig("internal.timestep_ms_per_period", [t / 2 for t in step], "ms", f"Radau-3 time stepping, {steps} steps "
+             "per period, 2 periods, error estimate included", 1e3),
     ]
 
 
-def bench_ocp(quick: bool) -> list[tuple[str, float, str]]:
+# --------------------------------------------------------------------------- start-up
+def bench_startup(quick: bool) -> list[Figure]:
+    rep = 3 if quick else 7
+    base = _subprocess_s(["-c", "pass"], rep)
+    imp = _subprocess_s(["-c", "import swimoc"], rep)
+    cli = _subprocess_s(["-m", "swimoc", "simulate", "external", "--rho", "0.15", "--eps", "0.4", "--gait",
+                         "sine:amplitude=1", "--json"], rep)
+    f_base = _fig("startup.python_s", base, "s", "python -c pass (the interpreter alone), same run")
+    f_imp = _fig("startup.import_swimoc_s", imp, "s", "python -c 'import swimoc' (lazy: no casadi, matplotlib, "
+                 "scipy.interpolate, atlas)")
+    f_cli = _fig("startup.simulate_external_s", cli, "s", "swimoc simulate external --gait sine:amplitude=1 --json, "
+                 "end to end (interpreter, imports, model, orbit, first-order theory, JSON)")
+    return [f_base, f_imp, f_cli, _ratio("startup.simulate_external_ratio_to_python", f_cli, f_base,
+                                         "simulate end to end / bare interpreter start, same run")]
+
+
+# --------------------------------------------------------------------------- optimal control
+def bench_ocp(quick: bool) -> list[Figure]:
     try:
         from swimoc.ocp import bench
     except ImportError as exc:
@@ -81,51 +208,122 @@ def bench_ocp(quick: bool) -> list[tuple[str, float, str]]:
         r = hook()
         if not r["success"]:
             print(f"ocp.{name}: solve failed ({r['return_status']})", file=sys.stderr)
-        out.append((f"ocp.{name}_s", r["wall_s"], f"s (build {r['build_s']:.2f} s, start {r['start_used']})"))
-        out.append((f"ocp.{name}_iterations", r["iterations"], "IPOPT iterations"))
-        out.append((f"ocp.{name}_nlp_variables", r["nlp_variables"], "variables"))
-        out.append((f"ocp.{name}_nlp_constraints", r["nlp_constraints"], "constraints"))
+        out.append(_fig(f"ocp.{name}_s", [r["wall_s"]], "s", f"the default problem end to end as swimoc.ocp.bench "
+                        f"runs it (build {r['build_s']:.2f} s included; start used {r['start_used']})"))
+        for key, unit, hlp in (("iterations", "IPOPT iterations", "winner's IPOPT iterations"),
+                               ("iterations_total", "IPOPT iterations", "IPOPT iterations over all starts"),
+                               ("nlp_variables", "variables", "NLP variables"),
+                               ("nlp_constraints", "constraints", "NLP constraints")):
+            if key in r:
+                out.append(_fig(f"ocp.{name}_{key}", [r[key]], unit, hlp))
     return out
 
 
-def bench_atlas(quick: bool) -> list[tuple[str, float, str]]:
+# --------------------------------------------------------------------------- atlases
+def _atlas_cli_points_per_s(toml_text: str, name: str, workers: int, repeat: int) -> tuple[list[float], int]:
+    from swimoc.atlas.definition import parse_definition
+
+    import tomllib
+
+    n = parse_definition(tomllib.loads(toml_text)).n_points
+    rates = []
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory(prefix="swimoc-bench-") as tmp:
+            path = Path(tmp) / f"{name}.toml"
+            path.write_text(toml_text)
+            t = _subprocess_s(["-m", "swimoc", "atlas", "run", str(path), "--workers", str(workers), "--out",
+                               str(Path(tmp) / f"{name}.nc")], 1, cwd=tmp)[0]
+        rates.append(n / t)
+    return rates, n
+
+
+FIRST_ORDER_ATLAS = """
+[atlas]
+name = "bench_first_order"
+swimmer = "external"
+drive = "angle"
+evaluators = ["first_order"]
+[physics]
+rho = 0.15
+[gait]
+family = "sinusoid"
+[axes]
+eps = {{ start = 0.05, stop = 5.0, num = {n_eps}, spacing = "log" }}
+amplitude = {{ start = 0.05, stop = 10.5, num = 1000 }}
+[run]
+chunk_points = 100000
+"""
+
+
+def bench_atlas(quick: bool) -> list[Figure]:
     try:
         from swimoc.atlas import bench
     except ImportError as exc:
         print(f"skip atlas: {exc}", file=sys.stderr)
         return []
-    n = 400 if quick else 2000
+    rep = 1 if quick else 3
+    shipped = (ROOT / "problems" / "atlases" / "external_sinusoid_eps.toml").read_text()
+    rates, n = _atlas_cli_points_per_s(shipped, "external_sinusoid_eps", 2, rep)
+    fo_rates, n_fo = _atlas_cli_points_per_s(FIRST_ORDER_ATLAS.format(n_eps=200 if quick else 1000),
+                                             "bench_first_order", 2, rep)
     return [
-        ("atlas.orbit_points_per_s", bench.orbit_points_per_s(workers=2, n=n), "points/s (2 workers)"),
-        ("atlas.first_order_points_per_s", bench.first_order_points_per_s(), "points/s"),
+        _fig("atlas.sinusoid_atlas_points_per_s", rates, "points/s", f"the shipped {n}-orbit atlas "
+             "problems/atlases/external_sinusoid_eps.toml end to end through `swimoc atlas run --workers 2` "
+             "(interpreter, pool start-up, orbits + first order, journal, netCDF)"),
+        _fig("atlas.first_order_end_to_end_points_per_s", fo_rates, "points/s", f"a {n_fo}-point first-order "
+             "sinusoid atlas end to end through `swimoc atlas run --workers 2`"),
+        _fig("atlas.orbit_points_per_s", [bench.orbit_points_per_s(workers=2, n=400 if quick else 2000)],
+             "points/s", "in-process run_sweep of an orbit sweep (2 workers, pool start-up included)"),
+        _fig("atlas.first_order_points_per_s", [bench.first_order_points_per_s()], "points/s",
+             "the vectorised first-order kernel alone (swimoc.atlas.fast), one core"),
     ]
 
 
-def bench_nonlinear(quick: bool) -> list[tuple[str, float, str]]:
-    from swimoc.physics.nonlinear.bench import orbit_figures
+def bench_nonlinear(quick: bool) -> list[Figure]:
+    try:
+        from swimoc.physics.nonlinear.bench import orbit_figures
+    except ImportError as exc:
+        print(f"skip nonlinear: {exc}", file=sys.stderr)
+        return []
+    return [v if isinstance(v, dict) else _fig(v[0], [v[1]], v[2], "nonlinear tail model: "
+                                                     "swimoc.physics.nonlinear.bench.orbit_figures")
+            for v in orbit_figures(quick)]
 
-    return orbit_figures(quick)
+
+GROUPS = {"external": bench_external, "internal": bench_internal, "startup": bench_startup, "atlas": bench_atlas,
+          "ocp": bench_ocp, "nonlinear": bench_nonlinear}
 
 
-GROUPS = {"external": bench_external, "internal": bench_internal, "ocp": bench_ocp, "atlas": bench_atlas,
-          "nonlinear": bench_nonlinear}
+def _line(f: Figure) -> str:
+    def fmt(v):
+        return f"{v:.4g}"
+
+    spread = f"(min {fmt(f['min'])}, max {fmt(f['max'])}, {f['repeats']} repeats)" if f["repeats"] > 1 else \
+        "(1 run)"
+    return f"{f['name']}: {fmt(f['median'])} {f['unit']} {spread}"
 
 
 def main(argv=None) -> int:
-    """Run the benchmarks and print ``name: value unit`` lines."""
+    """Run the benchmarks and print ``name: value unit`` lines (or one JSON object with ``--json``)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer repetitions and smaller sweeps")
+    ap.add_argument("--quick", action="store_true", help="fewer repetitions and smaller sweeps (a few minutes)")
     ap.add_argument("--only", nargs="*", default=None, help=f"groups to run, among {sorted(GROUPS)}")
+    ap.add_argument("--json", action="store_true", help="one JSON object on stdout: {'figures': [...]}")
     args = ap.parse_args(argv)
     groups = args.only or list(GROUPS)
     for g in groups:
         if g not in GROUPS:
             ap.error(f"unknown group {g!r}; choose from {sorted(GROUPS)}")
+    figures = []
     for g in groups:
-        print(f"# {g}", file=sys.stderr, flush=True)
-        for name, value, unit in GROUPS[g](args.quick):
-            v = f"{value:.4g}" if isinstance(value, float) else str(value)
-            print(f"{name}: {v} {unit}".rstrip(), flush=True)
+        print(f"# group {g}", file=sys.stderr, flush=True)
+        for f in GROUPS[g](args.quick):
+            figures.append(f)
+            if not args.json:
+                print(f"# {f['help']}", flush=True)
+                print(_line(f), flush=True)
+    if args.json:
+        print(json.dumps({"quick": bool(args.quick), "figures": figures}))
     return 0
 
 

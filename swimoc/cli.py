@@ -55,6 +55,18 @@ def _finite(name: str):
     return conv
 
 
+def _int_or_auto(name: str):
+    def conv(text: str):
+        if text == "auto":
+            return "auto"
+        try:
+            return int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be an integer or 'auto', got {text!r}") from None
+
+    return conv
+
+
 #: Upper bounds on resolution arguments (memory and time grow with them; far above any converged need).
 RESOLUTION_BOUNDS = {"modes": 200, "n_time": 2**20, "intervals": 20_000, "degree": 9, "cycles": 100_000}
 
@@ -116,8 +128,12 @@ def _add_simulate(sub) -> None:
     p.add_argument("--model", choices=("linear", "nonlinear"), default="linear",
                    help="tail model: 'linear' (the paper's small-deflection model, default) or 'nonlinear' "
                         "(geometrically exact inextensible tail, swimoc.physics.nonlinear)")
-    p.add_argument("--n-time", type=int, default=None, help="time samples per period (spectral)")
-    p.add_argument("--intervals", type=int, default=None, help="collocation intervals per period")
+    p.add_argument("--n-time", type=_int_or_auto("n_time"), default=None,
+                   help="time samples per period (spectral); default auto: refined until --rtol holds")
+    p.add_argument("--intervals", type=_int_or_auto("intervals"), default=None,
+                   help="collocation intervals per period; default auto: refined until --rtol holds")
+    p.add_argument("--rtol", type=_finite("rtol"), default=None,
+                   help="relative tolerance of the error estimate on dQ and dphi (default 1e-6)")
     p.add_argument("--degree", type=int, default=3, help="Radau collocation degree (default 3)")
     p.add_argument("--phi-mean", type=_finite("phi_mean"), default=0.0,
                    help="external torque drive: cycle mean of phi (default 0)")
@@ -127,14 +143,21 @@ def _add_simulate(sub) -> None:
     p.set_defaults(func=_run_simulate)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``swimoc`` argument parser with all subcommands."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``swimoc`` argument parser with all subcommands (or, with ``only='simulate'``, that one).
+
+    ``main`` builds the simulate-only parser when the command line starts with
+    ``simulate``: the optimize and atlas layers (SciPy's optimizers, xarray,
+    matplotlib) are then not imported, which keeps ``swimoc simulate`` fast.
+    """
     parser = ArgumentParser(prog="swimoc", description="Optimal control of elastic flagellar microswimmers.")
     from swimoc import __version__
 
     parser.add_argument("--version", action="version", version=f"swimoc {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     _add_simulate(sub)
+    if only == "simulate":
+        return parser
     try:
         from swimoc.ocp.cli import add_optimize_parser
     except ImportError:  # pragma: no cover - optional layer missing
@@ -159,7 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
 def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None = None, method: str = "auto",
                      n_time: int | None = None, intervals: int | None = None, degree: int = 3,
                      phi_mean: float = 0.0, cycles: int = 0, *, nodes: int | None = None,
-                     dimensional=None, model: str = "linear") -> dict:
+                     dimensional=None, model: str = "linear",
+                     rtol: float | None = None) -> dict:
     """Periodic orbit + first-order prediction as the JSON-ready dict printed by ``swimoc simulate``.
 
     Keys: ``swimmer, drive, gait, params, modes (and its old name nodes), method,
@@ -173,6 +197,13 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
     ``dimensional_warnings``.  ``model`` names a registered model of the swimmer
     ('linear', 'nonlinear'); the JSON then has ``model`` and, for the nonlinear
     model, ``error_estimate`` (relative, from a second, coarser resolution).
+
+    Every orbit reports ``status``, ``message``, ``error_estimate`` (relative, float),
+    ``error_detail`` (absolute dQ/dphi estimates, tolerance, method, resolutions tried),
+    ``stable``, ``floquet_multipliers`` ([re, im] pairs) and ``neutral_multipliers``.
+    ``rtol`` is the relative tolerance of the estimate (default 1e-6).  When the
+    orbit is not converged (``status`` 'not_converged') the numbers are null and
+    the message names the resolution reached and the one needed.
     """
     if nodes is not None:
         import warnings
@@ -191,6 +222,8 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
         kw["n_time"] = n_time
     if intervals is not None:
         kw["intervals"] = intervals
+    if rtol is not None:
+        kw["rtol"] = rtol
     if fam.angle == "phi":  # the actuated angle is the orientation: its cycle mean anchors a torque drive
         kw["phi_mean"] = phi_mean
     model_name = model
@@ -210,7 +243,9 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
         angle_mean = float(np.mean(orbit.sample(fam.angle)[:-1]))  # free at leading order: take the orbit's
     else:
         angle_mean = phi_mean if drive == "torque" else 0.0
-    pred = fam.theory(params).predict(gait, drive=drive, angle_mean=angle_mean)
+    pred = fam.theory(params).predict(gait, drive=drive, angle_mean=angle_mean)  # also rejects bad torques
+    if not orbit.success:
+        return _not_converged(swimmer, drive, gait, params, model, orbit, model_name)
     dq_fo, dphi_fo, fo_note = pred.dQ, pred.dphi, pred.note
     out = {
         "swimmer": swimmer,
@@ -231,6 +266,7 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
         "wall_s": float(orbit.wall_s),
         "model": model_name,
     }
+    out.update(_orbit_status(orbit))
     if "error_estimate" in orbit.convergence and "error_estimate" not in out:
         out["error_estimate"] = float(orbit.convergence["error_estimate"])
     from swimoc.provenance import provenance
@@ -249,6 +285,28 @@ def simulate_summary(swimmer: str, params, drive: str, gait, modes: int | None =
         out["path"] = orbit.path(cycles).tolist()
         circ = orbit.circle()
         out["circle"] = None if circ is None else {"centre": [float(v) for v in circ[0]], "radius": float(circ[1])}
+    return out
+
+
+def _orbit_status(orbit) -> dict:
+    sm = orbit.summary()
+    out = {k: sm[k] for k in ("status", "message", "error_detail", "stable", "floquet_multipliers",
+                              "neutral_multipliers")}
+    if sm["error_estimate"] is not None:
+        out["error_estimate"] = sm["error_estimate"]
+    return out
+
+
+def _not_converged(swimmer, drive, gait, params, model, orbit, model_name) -> dict:
+    """The summary of an orbit that missed its tolerance: no numbers, the status and the resolution needed."""
+    from swimoc.provenance import provenance
+
+    out = {"swimmer": swimmer, "drive": drive, "gait": gait.spec(), "params": params.to_dict(),
+           "nodes": model.modes, "modes": model.modes, "method": orbit.method,
+           "discretisation": dict(orbit.discretisation), "dQ": None, "dphi": None, "torque_max": None,
+           "residual": float(orbit.residual), "wall_s": float(orbit.wall_s), "model": model_name}
+    out.update(_orbit_status(orbit))
+    out["provenance"] = provenance()
     return out
 
 
@@ -281,9 +339,14 @@ def _run_simulate(args) -> int:
     out = simulate_summary(args.swimmer, params, args.drive, gait, modes=args.modes, method=args.method,
                            n_time=args.n_time, intervals=args.intervals, degree=args.degree,
                            phi_mean=args.phi_mean, cycles=args.cycles, dimensional=swimmer_from_args(args),
-                           model=args.model)
+                           model=args.model, rtol=args.rtol)
     for w in out.get("dimensional_warnings", []):
         print(f"swimoc: warning: {w}", file=sys.stderr)
+    if out["status"] != "success":
+        if args.json:
+            print(json.dumps(out))
+        print(f"swimoc: error: {out['message']}", file=sys.stderr)
+        return 1
     if args.json:
         print(json.dumps(out))
     else:
@@ -298,6 +361,9 @@ def _run_simulate(args) -> int:
               f"({out['dQ_first_order'][0]: .6e}, {out['dQ_first_order'][1]: .6e})")
         print(f"  dphi = {out['dphi']: .6e}   first order {out['dphi_first_order']: .6e}")
         print(f"  max |tau~| = {out['torque_max']:.6g}   residual {out['residual']:.2e}   {out['wall_s']*1e3:.1f} ms")
+        print(f"  error estimate {out.get('error_estimate', float('nan')):.2e} relative (tolerance "
+              f"{out['error_detail'].get('tol', float('nan')):g});  {'stable' if out['stable'] else 'UNSTABLE'} periodic orbit, "
+              f"largest Floquet multiplier |mu| = {_largest_multiplier(out):.3g}")
         if "dimensional" in out:
             from swimoc.dimensional import format_block
 
@@ -306,6 +372,12 @@ def _run_simulate(args) -> int:
             print(f"  path circle: centre ({out['circle']['centre'][0]:.4g}, {out['circle']['centre'][1]:.4g}), "
                   f"radius {out['circle']['radius']:.4g}")
     return 0
+
+
+def _largest_multiplier(out: dict) -> float:
+    neutral = len(out["neutral_multipliers"])
+    rest = out["floquet_multipliers"][neutral:]
+    return max((float(np.hypot(*m)) for m in rest), default=0.0)
 
 
 def report_error(exc: BaseException) -> int:
@@ -344,7 +416,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     stderr line ``swimoc: error: <message>``), 130 interrupted.
     """
     try:
-        args = build_parser().parse_args(argv)
+        words = list(sys.argv[1:] if argv is None else argv)
+        args = build_parser("simulate" if words[:1] == ["simulate"] else None).parse_args(words)
         return int(args.func(args) or 0)
     except SystemExit as exc:  # --help / --version (argparse exits 0); keep other codes
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)

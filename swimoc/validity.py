@@ -94,7 +94,7 @@ class ValidityWarning(str):
 
 #: Bit of each warning code in the atlases' ``validity_flags`` variable (0: no warning).
 FLAG_BITS = {"deflection": 1, "deflection_severe": 2, "eps": 4, "eps_strong": 8, "eps_sign": 16, "rho": 32,
-             "penetration": 64, "touching": 128, "other": 256}
+             "penetration": 64, "touching": 128, "other": 256, "validity_map": 512}
 
 
 def flags(warnings) -> int:
@@ -163,6 +163,12 @@ def linear_model_estimate(ind: Indicators) -> list[str]:
     elif ind.eps > T["eps_warn"]:
         out.append(W(f"eps = {ind.eps:g} > {T['eps_warn']:g}: the linear model's dQ may be off by 10-20 % "
                      "(eps in 1..5, phi = sin 2 pi t)", "eps"))
+    if linear:  # the validity map against the nonlinear tail (issue #12), read by eps and tail deflection
+        from swimoc.physics.nonlinear.validity import map_warning
+
+        w = map_warning(ind)
+        if w:
+            out.append(W(w, "validity_map"))
     if ind.rho > T["rho_warn"]:
         out.append(W(f"rho = {ind.rho:g} > {T['rho_warn']:g}: the cargo is larger than the tail; the model has no "
                      "hydrodynamic interaction between cargo and tail (valid for rho of order 1 or below)", "rho"))
@@ -208,6 +214,11 @@ def _penetration(orbit, x: np.ndarray, y: np.ndarray) -> float:
     return float(max(0.0, np.max(rho - r)))
 
 
+def indicator_grid(n_x: int = 41) -> np.ndarray:
+    """The tail points at which :func:`indicators` evaluates the deflection."""
+    return np.linspace(0.0, 1.0, n_x)
+
+
 def indicators(orbit, n_x: int = 41) -> Indicators:
     """The :class:`Indicators` of an :class:`~swimoc.solvers.OrbitResult` (cost: one modal evaluation).
 
@@ -220,7 +231,7 @@ def indicators(orbit, n_x: int = 41) -> Indicators:
     params = orbit.model["params"]
     swimmer = orbit.model.get("swimmer")
     model = orbit.model.get("model", "linear")
-    x = np.linspace(0.0, 1.0, n_x)
+    x = indicator_grid(n_x)
     defl = angle = pen = None
     if getattr(orbit, "basis", None) is not None:
         y = np.asarray(orbit.tail_shape(x), dtype=float)
