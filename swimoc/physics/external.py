@@ -103,22 +103,86 @@ class ExternalSwimmer(SwimmerModel):
             x_names = c_names + ("Qx", "Qy")
             z_names, u_names = ("ux", "uy"), ("phi", "phidot")
             periodic = (True,) * N + (False, False)
-            core = self._core(cdot, [g_transverse], c, [uy], u)
-            core = LinearCore(tuple(range(N)), (1,), *core)
+            core = None if getattr(self, "_symbolic_params", False) else \
+                LinearCore(tuple(range(N)), (1,), *self._core(cdot, [g_transverse], c, [uy], u))
         else:
             ode = ca.vertcat(cdot, phidot, qdot)
             alg = ca.vertcat(g_long, g_transverse, tau - torque)
             x_names = c_names + ("phi", "Qx", "Qy")
             z_names, u_names = ("ux", "uy", "phidot"), ("tau",)
             periodic = (True,) * N + (True, False, False)
-            core = self._core(cdot, [g_transverse, tau - torque], c, [uy, phidot], u)
-            core = LinearCore(tuple(range(N)), (1, 2), *core)
+            core = None if getattr(self, "_symbolic_params", False) else \
+                LinearCore(tuple(range(N)), (1, 2), *self._core(cdot, [g_transverse, tau - torque], c, [uy, phidot], u))
         return SwimmerDAE(
             name=f"external-{self.drive}",
             x=x, z=z, u=u, ode=ode, alg=alg,
             x_names=x_names, z_names=z_names, u_names=u_names,
             outputs=outputs, periodic=periodic, core=core,
         )
+
+    # ------------------------------------------------- numpy evaluation (spectral solver)
+    def _numpy_coefficients(self) -> dict:
+        cache = self.__dict__.setdefault("_np_cache", {})
+        if "coef" not in cache:
+            p, b = self.params, self.basis
+            _, _, Cz, Dz = self.dae.core.reduced()
+            lam_eps, m, n, end = b.lam / p.eps, np.asarray(b.m), np.asarray(b.n), np.asarray(b.end)
+            # every output depends on the tail modes through these functionals:
+            # zc = Cz c + Dz u, m.c, c(1), and (lam/eps) n.c (the torque's n.c')
+            F = np.vstack([Cz, m, end, lam_eps * n])
+            cache["coef"] = {"Cz": Cz, "Dz": Dz, "F": F, "nzc": Cz.shape[0], "nm": float(n @ m),
+                             "nn": float(n @ n), "T0": p.eta_rot + p.eta * p.rho**2 + 1.0 / 3.0,
+                             "k_uy": 0.5 - p.eta * p.rho}
+        return cache["coef"]
+
+    def numpy_functionals(self) -> np.ndarray:
+        """``F`` (nf, N): the linear functionals of the tail modes that :meth:`numpy_post` needs."""
+        return self._numpy_coefficients()["F"]
+
+    def numpy_post(self, fc: np.ndarray, u: np.ndarray, phi: np.ndarray | None = None):
+        """Algebraic unknowns and outputs from ``fc = F c`` (:meth:`numpy_functionals`) and the inputs.
+
+        ``fc`` has shape ``(..., nf, M)``, ``u`` ``(..., nu, M)`` (optional leading
+        batch axes); ``phi`` (..., M) is needed for the torque drive (the angle
+        drive reads it from ``u``).  Returns ``(z, outputs)``: ``z`` (..., nz, M)
+        in the order of :attr:`SwimmerDAE.z_names`, outputs named as
+        :attr:`SwimmerDAE.outputs` (``Qdot`` (..., 2, M)).  The same equations as
+        the symbolic DAE (``tests/test_accuracy.py`` checks they agree to round-off).
+        """
+        k = self._numpy_coefficients()
+        p = self.params
+        nzc = k["nzc"]
+        zc = fc[..., :nzc, :] + k["Dz"] @ u  # (uy,) or (uy, phidot)
+        mc, tip, nlc = fc[..., nzc, :], fc[..., nzc + 1, :], fc[..., nzc + 2, :]
+        uy = zc[..., 0, :]
+        if self.drive == "angle":
+            phi, phidot = u[..., 0, :], u[..., 1, :]
+        else:
+            phidot = zc[..., 1, :]
+        ux = (p.gamma * phidot * mc - (p.gamma - 1.0) * (uy * tip + phidot * (tip - mc))) / (p.eta + p.gamma)
+        z = np.concatenate([ux[..., None, :], zc], axis=-2)
+        # tau~ = T0 phidot + (1/2 - eta rho) uy + n.c',  c' = -(lam/eps) c - m uy - n phidot
+        torque = (k["T0"] - k["nn"]) * phidot + (k["k_uy"] - k["nm"]) * uy - nlc
+        cs, sn = np.cos(phi), np.sin(phi)
+        v = uy - p.rho * phidot
+        qdot = np.stack([ux * cs - v * sn, ux * sn + v * cs], axis=-2)
+        return z, {"Qdot": qdot, "torque": torque, "phi": phi, "phidot": phidot, "ux": ux, "uy": uy, "tip": tip}
+
+    def numpy_angle_rate(self, fc: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """phidot from ``fc`` and ``u`` (linear: works on samples or on their Fourier coefficients)."""
+        if self.drive == "angle":
+            return u[..., 1, :]
+        k = self._numpy_coefficients()
+        return fc[..., 1, :] + k["Dz"][1] @ u
+
+    def numpy_algebraic(self, c: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The algebraic unknowns ``z`` (..., nz, M) from tail modes ``c`` (..., N, M) and inputs (numpy)."""
+        phi = None if self.drive == "angle" else np.zeros(u.shape[:-2] + u.shape[-1:])
+        return self.numpy_post(self.numpy_functionals() @ c, u, phi)[0]
+
+    def numpy_outputs(self, c: np.ndarray, z: np.ndarray, u: np.ndarray, phi: np.ndarray) -> dict:
+        """The named outputs of :attr:`dae` in numpy (``z`` is recomputed from ``c`` and ``u``)."""
+        return self.numpy_post(self.numpy_functionals() @ c, u, phi)[1]
 
     @staticmethod
     def _core(cdot, g_list, c, zc_list, u):
