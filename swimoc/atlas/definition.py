@@ -35,6 +35,9 @@ evaluated by one or more *evaluators* (``first_order``, ``orbit``,
                                             # that won for their neighbour alone; "solution": the
                                             # neighbour's optimum is an extra start (primal warm
                                             # start) beside [ocp].start; "none": no warm start
+    method = "collocation"                  # "phase": the physical problem by PhaseCollocation(strokes,
+                                            # per_phase) (its own global search; warm starts only
+                                            # check monotonicity along the line)
 
     [resolution]
     nodes = 10                              # tail modes
@@ -121,7 +124,8 @@ _SECTIONS = ("atlas", "physics", "gait", "ocp", "resolution", "axes", "run", "pl
 _ATLAS_KEYS = ("name", "description", "swimmer", "drive", "evaluators", "model")
 #: String-valued parameters (fixed or axis): the tail model of the orbit evaluator (issue #12) and the objective.
 MODEL_AXES = ("model",)
-_OCP_KEYS = ("objective", "tau_max", "intervals", "degree", "warm_start_axis", "start", "warm_start")
+_OCP_KEYS = ("objective", "tau_max", "intervals", "degree", "warm_start_axis", "start", "warm_start", "method",
+             "strokes", "per_phase")
 _RES_KEYS = ("nodes", "n_time", "intervals", "degree")
 _RUN_KEYS = ("chunk_points",)
 _FIG_KEYS = ("kind", "var", "x", "y", "sel", "title", "levels", "cmap", "fo_var")
@@ -290,6 +294,9 @@ class OCPSpec:
     warm_start_axis: str | None = None
     start: str = "auto"
     warm_start: str = "start"
+    method: str = "collocation"
+    strokes: int = 4
+    per_phase: int = 6
 
 
 @dataclass(frozen=True)
@@ -651,6 +658,9 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
         ov["degree"] = _int("[ocp].degree", ocp_t.get("degree", 3), 1)
         ov["start"] = _str("[ocp].start", ocp_t.get("start", "auto"))
         ov["warm_start"] = _str("[ocp].warm_start", ocp_t.get("warm_start", "start"), ("start", "solution", "none"))
+        ov["method"] = _str("[ocp].method", ocp_t.get("method", "collocation"), ("collocation", "phase"))
+        ov["strokes"] = _int("[ocp].strokes", ocp_t.get("strokes", 4), 1)
+        ov["per_phase"] = _int("[ocp].per_phase", ocp_t.get("per_phase", 6), 1)
         w = ocp_t.get("warm_start_axis")
         if w is None:
             cands = [n for n in axis_names if n in OCP_AXES and n != "objective"] or list(axis_names)

@@ -43,10 +43,12 @@ STATUS_CODES = {name: code for code, name in enumerate(STATUS)}
 _FLOAT_VARS = {
     "first_order": ("dQ_x_fo", "dQ_y_fo", "dphi_fo"),
     "orbit": ("dQ_x", "dQ_y", "dphi", "torque_max", "residual"),
-    "optimal": ("opt_objective", "opt_dQ_x", "opt_dQ_y", "opt_dphi", "opt_torque_max", "opt_baseline", "gain"),
+    "optimal": ("opt_objective", "opt_dQ_x", "opt_dQ_y", "opt_dphi", "opt_torque_max", "opt_baseline", "gain",
+                "opt_resim_objective", "opt_monotone", "gain_monotone"),
 }
 #: Per-point string outputs of each evaluator.
-_STR_VARS = {"first_order": (), "orbit": (), "optimal": ("opt_gait", "opt_return_status", "opt_start")}
+_STR_VARS = {"first_order": (), "orbit": (), "optimal": ("opt_gait", "opt_return_status", "opt_start",
+                                                               "opt_problem", "opt_note")}
 
 _MODELS: "OrderedDict[tuple, Any]" = OrderedDict()
 _THEORIES: "OrderedDict[tuple, Any]" = OrderedDict()

@@ -22,6 +22,14 @@ chunk = one line).  ``[ocp].warm_start``:
                 multi-start finds about 2.1);
 
 ``"none"``      every point from ``[ocp].start``.
+
+``[ocp].method = "phase"`` solves the physical problem (``|tau~| <= tau_max``
+and nothing else) by :class:`~swimoc.ocp.options.PhaseCollocation`
+(``strokes``, ``per_phase``; its own global search, so no warm start).  Along
+each line the point is compared with its neighbour at the smaller bound:
+``opt_monotone`` / ``gain_monotone`` are 1 where the objective / gain did not
+decrease, 0 where it did, and ``opt_note`` says by how much (more torque never
+hurts the objective; the gain may fall because the best sinusoid gains too).
 """
 
 from __future__ import annotations
@@ -80,6 +88,8 @@ def solve_point(defn, point: Mapping[str, Any], warm):
     from swimoc.ocp import DirectCollocation, GaitOCP
 
     p = make_params(point)
+    if defn.ocp.method == "phase":
+        return _solve_phase(defn, point, p, warm)
     ocp = GaitOCP(swimmer=defn.swimmer, params=p, objective=point["objective"], tau_max=point["tau_max"],
                   nodes=defn.resolution.nodes)
     method = DirectCollocation(intervals=defn.ocp.intervals, degree=defn.ocp.degree)
@@ -110,8 +120,11 @@ def solve_point(defn, point: Mapping[str, Any], warm):
         "opt_baseline": float(base) if base is not None else math.nan,
         "gain": float(res.ratio_vs_baseline),
     }
+    vals.update(_monotone(point, vals, warm))
+    vals["opt_resim_objective"] = float(res.resimulated.get("objective", math.nan))
     strings = {"opt_gait": res.gait.spec(), "opt_return_status": str(res.return_status),
-               "opt_start": str(res.start_used)}
+               "opt_start": str(res.start_used), "opt_problem": str(res.problem_solved),
+               "opt_note": _note(vals)}
     # pass on the winning start; 'sine+refined' (re-solved on a refined mesh) started as 'sine'
     from swimoc.ocp.solve import START_NAMES
 
@@ -119,3 +132,73 @@ def solve_point(defn, point: Mapping[str, Any], warm):
         return vals, strings, res
     winner = str(res.start_used or "").split("+")[0]
     return vals, strings, (winner if winner in START_NAMES and winner != "auto" else None)
+
+
+def _previous(warm):
+    """(tau_max, objective, gain) of the previous point on the line, or None."""
+    if isinstance(warm, dict):
+        return warm.get("tau_max"), warm.get("objective"), warm.get("gain")
+    if warm is not None and hasattr(warm, "objective_value"):
+        return float(warm.problem.tau_max), float(warm.objective_value), float(warm.ratio_vs_baseline)
+    return None
+
+
+def _monotone(point, vals, warm) -> dict:
+    """``opt_monotone``, ``gain_monotone`` against the previous point on the line (NaN if none)."""
+    prev = _previous(warm)
+    out = {"opt_monotone": math.nan, "gain_monotone": math.nan, "_prev_objective": math.nan, "_prev_gain": math.nan}
+    if prev is None or prev[0] is None or not prev[0] < float(point["tau_max"]):
+        return out
+    out["_prev_objective"], out["_prev_gain"] = float(prev[1]), float(prev[2])
+    out["opt_monotone"] = float(vals["opt_objective"] >= prev[1])
+    out["gain_monotone"] = float(vals["gain"] >= prev[2])
+    return out
+
+
+def _note(vals) -> str:
+    """Say why a point is not monotone along its line; pops the helper keys of :func:`_monotone`."""
+    po, pg = vals.pop("_prev_objective", math.nan), vals.pop("_prev_gain", math.nan)
+    notes = []
+    if vals.get("opt_monotone") == 0.0:
+        notes.append(f"objective {vals['opt_objective']:.6g} < {po:.6g} at the smaller bound: a poorer local "
+                     "optimum (the neighbour's gait is feasible here)")
+    if vals.get("gain_monotone") == 0.0:
+        notes.append(f"gain {vals['gain']:.4g} < {pg:.4g} at the smaller bound"
+                     + ("" if vals.get("opt_monotone") == 0.0 else
+                        ": the objective grew, the best sinusoid grew faster"))
+    return "; ".join(notes)
+
+
+def _solve_phase(defn, point, p, warm):
+    """One point by the physical default (:class:`~swimoc.ocp.options.PhaseCollocation`)."""
+    from swimoc.atlas.evaluate import _PointFailure
+    from swimoc.ocp import GaitOCP
+    from swimoc.ocp.options import PhaseCollocation
+
+    ocp = GaitOCP(swimmer=defn.swimmer, params=p, objective=point["objective"], tau_max=point["tau_max"],
+                  nodes=defn.resolution.nodes)
+    method = PhaseCollocation(strokes=defn.ocp.strokes, per_phase=defn.ocp.per_phase, degree=defn.ocp.degree)
+    res = ocp.solve(method)
+    if not res.success:
+        raise _PointFailure("solver_failed", f"{res.return_status}: {res.message}")
+    base = getattr(res.baseline, "objective", math.nan)
+    vals = {
+        "opt_objective": float(res.objective_value),
+        "opt_dQ_x": float(res.dQ[0]),
+        "opt_dQ_y": float(res.dQ[1]),
+        "opt_dphi": float(res.dphi),
+        "opt_torque_max": float(res.torque_max),
+        "opt_baseline": float(base) if base is not None else math.nan,
+        "gain": float(res.ratio_vs_baseline),
+        "opt_resim_objective": float(res.resimulated.get("objective", math.nan)),
+    }
+    vals.update(_monotone(point, vals, warm))
+    strings = {"opt_gait": res.gait.spec(), "opt_return_status": str(res.return_status),
+               "opt_start": str(res.start_used), "opt_problem": str(res.problem_solved), "opt_note": _note(vals)}
+    nxt = {"tau_max": float(point["tau_max"]), "objective": vals["opt_objective"], "gain": vals["gain"]}
+    prev = _previous(warm)
+    if prev is not None and prev[0] is not None and prev[0] < nxt["tau_max"]:
+        # carry the best so far, so a dip is measured against the line's best, not just its last point
+        nxt["objective"] = max(nxt["objective"], float(prev[1]))
+        nxt["gain"] = max(nxt["gain"], float(prev[2]))
+    return vals, strings, nxt

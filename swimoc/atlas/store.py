@@ -49,6 +49,12 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "opt_gait": ("optimal gait (swimoc gait spec)", ""),
     "opt_return_status": ("NLP solver return status of the optimal-control solve", ""),
     "opt_start": ("start (initial guess) that won; the next point on the line tries it first", ""),
+    "opt_resim_objective": ("objective of the optimal gait re-simulated by the orbit solver", "1"),
+    "opt_monotone": ("1 if opt_objective >= that of the previous point on the warm-start line (smaller bound), "
+                     "0 if not (opt_note says by how much), NaN on the first point", "1"),
+    "gain_monotone": ("1 if gain >= that of the previous point on the warm-start line, 0 if not, NaN first", "1"),
+    "opt_problem": ("the problem the optimal-control solve solved (bounds, regularisation)", ""),
+    "opt_note": ("why a point is not monotone along its line (empty if it is)", ""),
     "error_estimate": ("relative error estimate of the orbit (nonlinear tail: two resolutions)", "1"),
     "max_deflection": ("max tail deflection over the tail and the cycle (periodic orbit)", "L"),
     "validity_flags": ("model-validity warnings, bitmask of swimoc.validity.FLAG_BITS (0: none; 1 deflection > "

@@ -35,7 +35,10 @@ def problem_statement(problem, method, nlp=None) -> str:
             f"{', '.join(cons)} and periodicity; no torque-rate limit and no regularisation. Transcription: "
             f"{drive} on {method.phases} phases of free duration (switches anywhere) x graded Radau intervals "
             f"(degree {method.degree}), {modes} tail modes; global search over {method.strokes} stroke families "
-            f"and mixed starts; a local optimum of the discretised problem, the best of those found.")
+            f"and mixed starts; a local optimum of the discretised problem, the best of those found."
+            + (" Lateral: the problem with the torque bound alone has no optimum (its value grows as the torque-rate"
+               f" limit vanishes, results/external_lateral/bandwidth.json); this optimum holds at most "
+               f"{method.strokes} strokes, itself a bandwidth limit." if pr.objective == "lateral" else ""))
 
 
 def realisation(problem, method, val) -> str:

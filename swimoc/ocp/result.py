@@ -53,7 +53,15 @@ def _rate_limited_statement(problem, method) -> str:
     return (f"{problem.swimmer} swimmer, rho={problem.params.rho:g}, eps={problem.params.eps:g}: maximise "
             f"{problem.objective} subject to |tau~(t)| <= {problem.tau_max:.6g}, {lim}, and periodicity; "
             f"torque-rate collocation (K={getattr(method, 'intervals', '?')}, degree {getattr(method, 'degree', '?')}),"
-            f" {problem.nodes} tail modes; a local optimum of the discretised problem, not the physical optimum.")
+            f" {problem.nodes} tail modes; a local optimum of the discretised problem, not the physical optimum."
+            + (LATERAL_ILL_POSED if problem.objective == "lateral" and problem.swimmer == "external"
+               and tr.ramp is not None else ""))
+
+
+#: Said by every external lateral result: the torque-bound-only problem has no optimum.
+LATERAL_ILL_POSED = (" The lateral problem with the torque bound alone has no optimum: its value keeps growing as "
+                     "the rate limit vanishes (results/external_lateral/bandwidth.json); this is the well-posed "
+                     "bandwidth-limited problem at the stated ramp.")
 
 
 @dataclass(frozen=True)

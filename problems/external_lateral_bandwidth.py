@@ -1,0 +1,134 @@
+"""Lateral steering of the external swimmer: the unregularised problem, and its well-posed bandwidth limit.
+
+Physics
+-------
+Paper, Section 3.2 (Fig. 3): with the mean beat axis fixed (mean phi = 0), a
+torque ``|tau~| <= tau_max`` moves the swimmer sideways (+e2) only through an
+asymmetric beat.  rho = 0.15, eps = 0.4, tau_max = the peak torque of
+``phi = sin 2 pi t`` (2.468), 8 tail modes.
+
+Question
+--------
+1. Is the lateral problem with the torque bound alone well posed?  The
+   transcription needs a torque-rate limit ``TorqueRate(ramp)`` (a full swing
+   takes at least ``ramp`` of the period).  We let ``ramp -> 0``, refine the
+   mesh with it (``K >= 2 / ramp`` intervals, so one ramp spans at least two
+   intervals), warm-start each step from the last and watch the objective.
+2. The well-posed version: the rate bound as an explicit *actuator* limit
+   (bandwidth ``~ 1 / ramp``).  The same table is then the trade-off curve
+   "lateral displacement per period vs actuator rate limit".
+
+Run (from the project root; a few minutes, the finest step dominates)::
+
+    python problems/external_lateral_bandwidth.py
+    python problems/external_lateral_bandwidth.py --plot-only
+
+Writes ``results/external_lateral/bandwidth.{npz,json,png}``.
+
+Expect: the objective keeps growing as the ramp shrinks (about 0.0093, 0.0110,
+0.0121 at ramp 0.1, 0.05, 0.02) with no sign of a plateau on the meshes that
+still converge, while the NLP becomes ever harder (iterations grow; at ramp
+0.01 the earlier study did not converge in 1500 iterations): there is no
+optimum reported for the unregularised problem, only the bandwidth-limited one
+at each stated ramp.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RAMPS = (0.2, 0.1, 0.05, 0.03, 0.02)
+
+
+def run(out: Path, ramps=RAMPS, nodes: int = 8) -> Path:
+    """Solve the lateral problem at each ramp (warm-started continuation) and store the table."""
+    from swimoc import Params
+    from swimoc.io import save_arrays
+    from swimoc.ocp import GaitOCP
+    from swimoc.ocp.options import DirectCollocation, TorqueRate
+    from swimoc.registry import reference_torque
+
+    p = Params.paper(0.15, 0.4)
+    base = GaitOCP("external", p, "lateral", tau_max=reference_torque("external", p), nodes=nodes, sense=1)
+    rows, prev = [], None
+    for ramp in ramps:
+        K = max(40, int(math.ceil(2.0 / ramp)))
+        t0 = time.perf_counter()
+        res = replace(base, torque_rate=TorqueRate(ramp=ramp)).solve(
+            DirectCollocation(intervals=K), start="auto" if prev is None else "modulated", warm=prev)
+        wall = time.perf_counter() - t0
+        row = {"ramp": ramp, "intervals": K, "success": bool(res.success), "status": str(res.return_status),
+               "objective": float(res.objective_value), "resimulated": float(res.resimulated.get("objective", math.nan)),
+               "iterations": int(res.iterations), "wall_s": wall, "torque_peak": float(res.torque_max),
+               "problem_solved": str(res.problem_solved)}
+        rows.append(row)
+        print(f"ramp {ramp:<5} K {K:<4} {row['status']:<20} objective {row['objective']:.6g} "
+              f"(re-simulated {row['resimulated']:.6g}), {row['iterations']} it, {wall:.0f} s", file=sys.stderr)
+        if res.success:
+            prev = res
+    ok = [r for r in rows if r["success"]]
+    growing = all(b["objective"] > a["objective"] for a, b in zip(ok, ok[1:]))
+    meta = {"problem": base.to_dict(), "rows": rows,
+            "unregularised_well_posed": False if growing else None,
+            "note": ("lateral objective vs actuator torque-rate limit (ramp = shortest full swing, in periods), "
+                     "mesh refined with the ramp (K >= 2/ramp), each step warm-started from the last. "
+                     + ("The objective grows at every step as ramp -> 0: the torque-bound-only problem has no "
+                        "optimum on these meshes; only the rate-limited (bandwidth-limited) problem at a stated "
+                        "ramp is solved." if growing else "The objective did not grow at every step: see rows."))}
+    arrays = {k: np.array([r[k] for r in rows], dtype=float)
+              for k in ("ramp", "intervals", "objective", "resimulated", "iterations", "wall_s", "torque_peak")}
+    arrays["success"] = np.array([r["success"] for r in rows])
+    return save_arrays(out / "bandwidth.npz", arrays, meta)
+
+
+def plot(out: Path) -> Path:
+    """Draw the trade-off curve from ``bandwidth.npz`` (Agg)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from swimoc.io import load_arrays
+
+    a, meta = load_arrays(out / "bandwidth.npz")
+    ok = a["success"].astype(bool)
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.plot(1 / a["ramp"][ok], a["objective"][ok], "o-", label="NLP optimum (local)")
+    ax.plot(1 / a["ramp"][ok], a["resimulated"][ok], "x", label="re-simulated")
+    for r, k, y in zip(a["ramp"][ok], a["intervals"][ok], a["objective"][ok]):
+        ax.annotate(f"K={int(k)}", (1 / r, y), textcoords="offset points", xytext=(4, -10), fontsize=7)
+    ax.set_xlabel("actuator rate limit 1/ramp (full swings per period)")
+    ax.set_ylabel("lateral displacement per period  dQ.e2 / L")
+    ax.set_title("External lateral: objective vs torque-rate limit\n(no plateau: unregularised problem ill posed)",
+                 fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = out / "bandwidth.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def main(argv=None) -> int:
+    """Command line: run + store + plot, or ``--plot-only``."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--results", type=Path, default=ROOT / "results")
+    ap.add_argument("--plot-only", action="store_true")
+    args = ap.parse_args(argv)
+    out = args.results / "external_lateral"
+    if not args.plot_only:
+        print(run(out))
+    print(plot(out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,61 @@
+"""The optimal-gain atlas on the physical default (``[ocp].method = "phase"``) and the lateral statement.
+
+Cheap checks only (no NLP): the definition keys, the monotonicity flags and
+notes along a line, and that every rate-limited external lateral result says
+the unregularised lateral problem has no optimum.  The NLP invariant "more
+torque never hurts" is tests/test_ocp_physical.py::test_more_torque_never_hurts.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from swimoc import Params
+from swimoc.atlas.definition import parse_definition
+from swimoc.atlas.optimal import _monotone, _note
+from swimoc.ocp import GaitOCP
+from swimoc.ocp.options import DirectCollocation, TorqueRate
+from swimoc.ocp.result import LATERAL_ILL_POSED, _rate_limited_statement
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_shipped_definition_uses_the_physical_method():
+    d = parse_definition(tomllib.loads((ROOT / "problems/atlases/external_optimal_gain.toml").read_text()))
+    assert d.ocp.method == "phase" and d.ocp.strokes >= 2 and d.ocp.per_phase >= 4
+
+
+def test_unknown_method_names_the_key():
+    data = tomllib.loads((ROOT / "problems/atlases/external_optimal_gain.toml").read_text())
+    data["ocp"]["method"] = "shooting"
+    with pytest.raises(ValueError, match=r"\[ocp\]\.method"):
+        parse_definition(data)
+
+
+def test_monotone_flags_and_notes():
+    first = {"opt_objective": 1.0, "gain": 2.0}
+    flags = _monotone({"tau_max": 1.0}, first, None)
+    assert math.isnan(flags["opt_monotone"]) and math.isnan(flags["gain_monotone"])
+    prev = {"tau_max": 1.0, "objective": 1.0, "gain": 2.0}
+    up = {"opt_objective": 1.5, "gain": 1.8}
+    up.update(_monotone({"tau_max": 2.0}, up, prev))
+    assert up["opt_monotone"] == 1.0 and up["gain_monotone"] == 0.0
+    note = _note(up)
+    assert "best sinusoid grew faster" in note and "_prev_gain" not in up
+    down = {"opt_objective": 0.9, "gain": 1.9}
+    down.update(_monotone({"tau_max": 2.0}, down, prev))
+    assert down["opt_monotone"] == 0.0 and "poorer local optimum" in _note(down)
+    # a neighbour at a *larger* bound is not compared
+    assert math.isnan(_monotone({"tau_max": 0.5}, dict(first), prev)["opt_monotone"])
+
+
+def test_rate_limited_lateral_says_the_unregularised_problem_has_no_optimum():
+    p = Params.paper(0.15, 0.4)
+    lat = GaitOCP("external", p, "lateral", tau_max=2.0, nodes=3, torque_rate=TorqueRate(ramp=0.05))
+    assert LATERAL_ILL_POSED in _rate_limited_statement(lat, DirectCollocation())
+    thrust = GaitOCP("external", p, "thrust", tau_max=2.0, nodes=3, torque_rate=TorqueRate(ramp=0.05))
+    assert LATERAL_ILL_POSED not in _rate_limited_statement(thrust, DirectCollocation())
