@@ -25,12 +25,12 @@ Run (from the project root; a few minutes, the finest step dominates)::
 
 Writes ``results/external_lateral/bandwidth.{npz,json,png}``.
 
-Expect: the objective keeps growing as the ramp shrinks (about 0.0093, 0.0110,
-0.0121 at ramp 0.1, 0.05, 0.02) with no sign of a plateau on the meshes that
-still converge, while the NLP becomes ever harder (iterations grow; at ramp
-0.01 the earlier study did not converge in 1500 iterations): there is no
-optimum reported for the unregularised problem, only the bandwidth-limited one
-at each stated ramp.
+Expect: the objective keeps growing as the ramp shrinks (0.00619, 0.00927,
+0.01099, 0.01163, 0.01211 at ramp 0.2, 0.1, 0.05, 0.03, 0.02; still +4 % in
+the last step) while the NLP becomes ever harder (12-34 IPOPT iterations up to
+ramp 0.03, 234 at 0.02; issue #8: ramp 0.01 at K = 200 did not converge in
+1500): no optimum of the unregularised problem is reported, only the
+bandwidth-limited one at each stated ramp.
 """
 
 from __future__ import annotations
@@ -66,7 +66,8 @@ def run(out: Path, ramps=RAMPS, nodes: int = 8) -> Path:
             DirectCollocation(intervals=K), start="auto" if prev is None else "modulated", warm=prev)
         wall = time.perf_counter() - t0
         row = {"ramp": ramp, "intervals": K, "success": bool(res.success), "status": str(res.return_status),
-               "objective": float(res.objective_value), "resimulated": float(res.resimulated.get("objective", math.nan)),
+               "objective": float(res.objective_value),
+               "resimulated": float(res.resimulated.get("objective", math.nan)),
                "iterations": int(res.iterations), "wall_s": wall, "torque_peak": float(res.torque_max),
                "problem_solved": str(res.problem_solved)}
         rows.append(row)
@@ -80,9 +81,11 @@ def run(out: Path, ramps=RAMPS, nodes: int = 8) -> Path:
             "unregularised_well_posed": False if growing else None,
             "note": ("lateral objective vs actuator torque-rate limit (ramp = shortest full swing, in periods), "
                      "mesh refined with the ramp (K >= 2/ramp), each step warm-started from the last. "
-                     + ("The objective grows at every step as ramp -> 0: the torque-bound-only problem has no "
-                        "optimum on these meshes; only the rate-limited (bandwidth-limited) problem at a stated "
-                        "ramp is solved." if growing else "The objective did not grow at every step: see rows."))}
+                     + ("The objective grows at every step as ramp -> 0 (still by a few % at the smallest ramp) "
+                        "while the NLP gets much harder (iterations): no optimum of the torque-bound-only problem "
+                        "was found or is reported (a supremum may exist; bounded torque bounds the speed); only "
+                        "the rate-limited (bandwidth-limited) problem at a stated ramp is solved."
+                        if growing else "The objective did not grow at every step: see rows."))}
     arrays = {k: np.array([r[k] for r in rows], dtype=float)
               for k in ("ramp", "intervals", "objective", "resimulated", "iterations", "wall_s", "torque_peak")}
     arrays["success"] = np.array([r["success"] for r in rows])
@@ -107,8 +110,8 @@ def plot(out: Path) -> Path:
         ax.annotate(f"K={int(k)}", (1 / r, y), textcoords="offset points", xytext=(4, -10), fontsize=7)
     ax.set_xlabel("actuator rate limit 1/ramp (full swings per period)")
     ax.set_ylabel("lateral displacement per period  dQ.e2 / L")
-    ax.set_title("External lateral: objective vs torque-rate limit\n(no plateau: unregularised problem ill posed)",
-                 fontsize=9)
+    ax.set_title("External lateral: objective vs torque-rate limit\n"
+                 "(still growing at the smallest ramp: no unregularised optimum)", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     path = out / "bandwidth.png"
