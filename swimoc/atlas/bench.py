@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from swimoc.registry import Registry
+
 __all__ = ["orbit_points_per_s", "first_order_points_per_s", "orbit_sweep_definition"]
 
 
@@ -69,6 +71,33 @@ def orbit_points_per_s(workers: int = 2, n: int = 2000, *, scheduler: str | None
     return defn.n_points / wall
 
 
+def _external_fo_bench(rng, eps, n):
+    from swimoc.atlas.fast import external_sinusoid_fo
+    from swimoc.params import Params
+    from swimoc.theory.external import C
+
+    c = C(Params.paper(0.15, 0.4))
+    amp = rng.uniform(0.0, 10.0, n)
+    off = rng.uniform(-1.0, 1.0, n)
+    return lambda: external_sinusoid_fo(c, eps, amp, off)
+
+
+def _internal_fo_bench(rng, eps, n):
+    from swimoc.atlas.fast import WTable, internal_sinusoid_dphi_fo
+    from swimoc.params import Params
+    from swimoc.theory.internal import InternalTheory
+
+    table = WTable(InternalTheory(Params.paper(0.2, 0.7)))
+    amp = rng.uniform(0.0, 0.7, n)
+    off = rng.uniform(-0.8, 0.8, n)
+    return lambda: internal_sinusoid_dphi_fo(table, eps, amp, off)
+
+
+#: Vectorised first-order kernels benchmarked per swimmer family: ``(rng, eps, n) -> run()``.
+FIRST_ORDER_KERNELS = Registry("first-order benchmark swimmer", {"external": _external_fo_bench,
+                                                                  "internal": _internal_fo_bench})
+
+
 def first_order_points_per_s(n: int = 1_000_000, *, swimmer: str = "external", repeat: int = 3,
                              seed: int = 0) -> float:
     """Vectorised first-order evaluations per second (one core, best of ``repeat``).
@@ -81,6 +110,7 @@ def first_order_points_per_s(n: int = 1_000_000, *, swimmer: str = "external", r
         ``external``: ``dQ = eps C (2 pi)^2 A J1(A) (cos o, sin o)`` (both
         components); ``internal``: ``dphi`` by Gauss-Chebyshev quadrature on a
         tabulated ``W(alpha)`` (the one-off table build, ~30 ms, is excluded).
+        The kernels are :data:`FIRST_ORDER_KERNELS`.
     repeat : int
     seed : int
 
@@ -89,33 +119,12 @@ def first_order_points_per_s(n: int = 1_000_000, *, swimmer: str = "external", r
     float
         Points per second.
     """
-    from swimoc.atlas.fast import WTable, external_sinusoid_fo, internal_sinusoid_dphi_fo
-    from swimoc.params import Params
-
     if int(n) != n or n < 1:
         raise ValueError(f"n must be a positive integer, got {n!r}")
-    if swimmer not in ("external", "internal"):
-        raise ValueError(f"swimmer must be 'external' or 'internal', got {swimmer!r}")
+    build = FIRST_ORDER_KERNELS[FIRST_ORDER_KERNELS.check(swimmer, "swimmer")]
     rng = np.random.default_rng(seed)
     eps = rng.uniform(0.05, 2.0, int(n))
-    if swimmer == "external":
-        from swimoc.theory.external import C
-
-        c = C(Params.paper(0.15, 0.4))
-        amp = rng.uniform(0.0, 10.0, int(n))
-        off = rng.uniform(-1.0, 1.0, int(n))
-
-        def run():
-            return external_sinusoid_fo(c, eps, amp, off)
-    else:
-        from swimoc.theory.internal import InternalTheory
-
-        table = WTable(InternalTheory(Params.paper(0.2, 0.7)))
-        amp = rng.uniform(0.0, 0.7, int(n))
-        off = rng.uniform(-0.8, 0.8, int(n))
-
-        def run():
-            return internal_sinusoid_dphi_fo(table, eps, amp, off)
+    run = build(rng, eps, int(n))
     best = math.inf
     for _ in range(max(1, int(repeat))):
         t0 = time.perf_counter()

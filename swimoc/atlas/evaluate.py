@@ -23,6 +23,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from swimoc.atlas.definition import SweepDefinition, parse_definition
+from swimoc.atlas.point import (STATUS, STATUS_CODES, PointFailure, cached, check_angle_range, check_finite,
+                                classify, make_gait, make_params, point_model, point_theory, status_legend)
+from swimoc.registry import swimmer as family_of
 
 __all__ = [
     "STATUS",
@@ -34,11 +37,6 @@ __all__ = [
     "make_params",
 ]
 
-#: Status names by code.  ``pending``: not computed yet.
-STATUS = ("pending", "ok", "invalid_input", "solver_failed", "not_converged", "nonfinite", "error")
-#: Status codes by name.
-STATUS_CODES = {name: code for code, name in enumerate(STATUS)}
-
 #: Per-point numeric outputs of each evaluator (journal and dataset variables).
 _FLOAT_VARS = {
     "first_order": ("dQ_x_fo", "dQ_y_fo", "dphi_fo"),
@@ -48,15 +46,9 @@ _FLOAT_VARS = {
 #: Per-point string outputs of each evaluator.
 _STR_VARS = {"first_order": (), "orbit": (), "optimal": ("opt_gait", "opt_return_status", "opt_start")}
 
-_MODELS: "OrderedDict[tuple, Any]" = OrderedDict()
-_THEORIES: "OrderedDict[tuple, Any]" = OrderedDict()
 _DEFS: "OrderedDict[str, SweepDefinition]" = OrderedDict()
-_CACHE_SIZE = 8
-
-
-def status_legend() -> str:
-    """``"0: pending, 1: ok, ..."`` for the dataset's legend attributes."""
-    return ", ".join(f"{i}: {s}" for i, s in enumerate(STATUS))
+#: Old private names (now in :mod:`swimoc.atlas.point`).
+_PointFailure, _classify, _finite, _cached = PointFailure, classify, check_finite, cached
 
 
 def point_variables(defn: SweepDefinition) -> tuple[tuple[str, ...], tuple[str, ...]]:
@@ -69,135 +61,41 @@ def point_variables(defn: SweepDefinition) -> tuple[tuple[str, ...], tuple[str, 
     return tuple(fl) + ("wall_s",), tuple(st)
 
 
-def _cached(cache: OrderedDict, key: tuple, build):
-    if key in cache:
-        cache.move_to_end(key)
-        return cache[key]
-    value = build()
-    cache[key] = value
-    while len(cache) > _CACHE_SIZE:
-        cache.popitem(last=False)
-    return value
-
-
-def make_params(point: Mapping[str, Any]):
-    """:class:`swimoc.Params` of a point (``rho``, ``eps``, ``rf_over_L``)."""
-    from swimoc.params import Params
-
-    return Params.from_slenderness(point["rho"], point["eps"], rf_over_L=point["rf_over_L"])
-
-
-def make_gait(family: str, point: Mapping[str, Any]):
-    """The gait of a point for gait ``family`` (``sinusoid``, ``velocity_modulated``; ``none``: None)."""
-    from swimoc.gaits import Sinusoid, velocity_modulated
-
-    if family == "sinusoid":
-        return Sinusoid(point["amplitude"], point["offset"], point["phase"])
-    if family == "velocity_modulated":
-        return velocity_modulated(point["amplitude"], point["modulation"], point["offset"])
-    if family == "none":  # evaluator 'optimal' alone: no prescribed gait
-        return None
-    raise ValueError(f"family must be 'sinusoid' or 'velocity_modulated', got {family!r}")
-
-
-def _model(defn: SweepDefinition, point: Mapping[str, Any]):
-    key = (defn.swimmer, defn.drive, point["rho"], point["eps"], point["rf_over_L"], defn.resolution.nodes)
-
-    def build():
-        from swimoc.registry import make_model
-
-        return make_model(defn.swimmer, make_params(point), defn.drive, defn.resolution.nodes)
-
-    return _cached(_MODELS, key, build)
-
-
-def _internal_theory(point: Mapping[str, Any]):
-    key = (point["rho"], point["eps"], point["rf_over_L"])
-
-    def build():
-        from swimoc.theory.internal import InternalTheory
-
-        return InternalTheory(make_params(point))
-
-    return _cached(_THEORIES, key, build)
-
-
 def _definition(d: Mapping[str, Any]) -> SweepDefinition:
     import json
 
     text = json.dumps(d, sort_keys=True)
-    return _cached(_DEFS, (text,), lambda: parse_definition(d))
-
-
-class _PointFailure(Exception):
-    """An evaluator failed on a point: carries the status name."""
-
-    def __init__(self, status: str, message: str) -> None:
-        super().__init__(message)
-        self.status = status
-
-
-def _classify(exc: BaseException) -> tuple[str, str]:
-    from swimoc.solvers.result import SolverError
-
-    if isinstance(exc, _PointFailure):
-        return exc.status, str(exc)
-    if isinstance(exc, SolverError):
-        return "solver_failed", f"{exc.status}: {exc.message}"
-    if isinstance(exc, ValueError):
-        return "invalid_input", str(exc)
-    return "error", f"{type(exc).__name__}: {exc}"
-
-
-def _finite(*vals: float) -> None:
-    if not all(math.isfinite(float(v)) for v in vals):
-        raise _PointFailure("nonfinite", "result is not finite")
+    return cached(_DEFS, (text,), lambda: parse_definition(d))
 
 
 # ------------------------------------------------------------------------- evaluators
 def _first_order(defn: SweepDefinition, point: Mapping[str, Any], gait) -> dict[str, float]:
-    p = make_params(point)
-    if defn.swimmer == "external":
-        if defn.drive == "angle" and defn.gait.family == "sinusoid":
-            from swimoc.atlas.fast import external_sinusoid_fo
-            from swimoc.theory.external import C
+    from swimoc.atlas.fast import SINUSOID_CLOSED_FORMS
 
-            dq = external_sinusoid_fo(C(p), p.eps, point["amplitude"], point["offset"])
-            dq = (float(dq[0]), float(dq[1]))
-        else:
-            from swimoc.theory.external import dQ_first_order
-
-            dq = tuple(float(v) for v in dQ_first_order(p, gait, drive=defn.drive))
-        out = {"dQ_x_fo": dq[0], "dQ_y_fo": dq[1], "dphi_fo": 0.0}
+    if defn.drive == "angle" and defn.gait.family == "sinusoid" and defn.swimmer in SINUSOID_CLOSED_FORMS:
+        dq = SINUSOID_CLOSED_FORMS[defn.swimmer].point(make_params(point), point["amplitude"], point["offset"])
+        out = {"dQ_x_fo": float(dq[0]), "dQ_y_fo": float(dq[1]), "dphi_fo": 0.0}
     else:
-        th = _internal_theory(point)
-        dphi = float(th.dphi_first_order(gait))
-        dq = th.dQ_first_order(gait)
+        fo = point_theory(defn, point)
+        dphi = float(fo.dphi(gait, drive=defn.drive))
+        dq = fo.dQ(gait, drive=defn.drive)
         out = {"dQ_x_fo": float(dq[0]), "dQ_y_fo": float(dq[1]), "dphi_fo": dphi}
-    _finite(*out.values())
+    check_finite(*out.values())
     return out
 
 
 def _orbit(defn: SweepDefinition, point: Mapping[str, Any], gait, guess=None):
     from swimoc.solvers.orbit import periodic_orbit
 
-    model = _model(defn, point)
+    model = point_model(defn, point)
     r = defn.resolution
     res = periodic_orbit(model, gait, n_time=r.n_time, intervals=r.intervals, degree=r.degree, guess=guess)
     out = {"dQ_x": float(res.dQ[0]), "dQ_y": float(res.dQ[1]), "dphi": float(res.dphi),
            "torque_max": float(res.torque_max), "residual": float(res.residual)}
-    _finite(*out.values())
+    check_finite(*out.values())
     if not res.success:
-        raise _PointFailure("not_converged", res.message)
+        raise PointFailure("not_converged", res.message)
     return out, res
-
-
-def _check_internal_range(defn: SweepDefinition, gait) -> None:
-    if defn.swimmer == "internal" and defn.drive == "angle":
-        amax = float(np.max(np.abs(gait(np.linspace(0.0, 1.0, 2049)))))
-        if amax >= 0.5 * math.pi:
-            raise _PointFailure("invalid_input", f"|alpha| reaches {amax:.4g} >= pi/2 (internal swimmer needs "
-                                                 "|offset| + amplitude < pi/2)")
 
 
 # ------------------------------------------------------------------------- the chunk
@@ -214,20 +112,13 @@ def _point_arrays(defn: SweepDefinition, indices: list[int]) -> dict[str, np.nda
 
 
 def _fast_first_order(defn: SweepDefinition, indices: list[int]) -> dict[str, list] | None:
-    """Vectorised chunk for first-order-only sweeps of the external swimmer with sinusoidal angle gaits."""
-    if not (defn.evaluators == ("first_order",) and defn.swimmer == "external" and defn.drive == "angle"
+    """Vectorised chunk for first-order-only sweeps of sinusoidal angle gaits with a closed form."""
+    from swimoc.atlas.fast import SINUSOID_CLOSED_FORMS
+
+    if not (defn.evaluators == ("first_order",) and defn.swimmer in SINUSOID_CLOSED_FORMS and defn.drive == "angle"
             and defn.gait.family == "sinusoid"):
         return None
-    from swimoc.atlas.fast import external_sinusoid_fo
-    from swimoc.theory.external import C
-
-    v = _point_arrays(defn, indices)
-    c = np.empty(len(indices))
-    for rho, rf in set(zip(v["rho"].tolist(), v["rf_over_L"].tolist())):
-        sel = (v["rho"] == rho) & (v["rf_over_L"] == rf)
-        c[sel] = C(make_params({"rho": rho, "eps": 1.0, "rf_over_L": rf}))
-    dq = external_sinusoid_fo(1.0, v["eps"] * c, v["amplitude"], v["offset"])
-    return {"dQ_x_fo": dq[0].tolist(), "dQ_y_fo": dq[1].tolist(), "dphi_fo": [0.0] * len(indices)}
+    return SINUSOID_CLOSED_FORMS[defn.swimmer].chunk(_point_arrays(defn, indices), make_params)
 
 
 def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
@@ -283,9 +174,9 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
             try:
                 gait = make_gait(defn.gait.family, point)
                 if gait is not None:
-                    _check_internal_range(defn, gait)
+                    check_angle_range(defn, gait)
             except Exception as exc:  # noqa: BLE001 - recorded as the point's status
-                s, m = _classify(exc)
+                s, m = classify(exc)
                 stat = {ev: s for ev in defn.evaluators}
                 msgs.append(m)
                 gait = None
@@ -297,7 +188,7 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
                         elif ev == "orbit":
                             vals, res = _orbit(defn, point, gait, guess=guess)
                             row.update(vals)
-                            guess = res if defn.swimmer == "internal" else None
+                            guess = res if family_of(defn.swimmer).orbit_method == "collocation" else None
                         else:
                             from swimoc.atlas.optimal import solve_point
 
@@ -306,7 +197,7 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
                             srow.update(svals)
                         stat[ev] = "ok"
                     except Exception as exc:  # noqa: BLE001 - recorded as the point's status
-                        s, m = _classify(exc)
+                        s, m = classify(exc)
                         stat[ev] = s
                         msgs.append(f"{ev}: {m}")
                         if ev == "orbit":

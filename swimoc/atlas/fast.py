@@ -21,7 +21,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import j1
 
-__all__ = ["external_sinusoid_fo", "WTable", "internal_sinusoid_dphi_fo"]
+from swimoc.registry import Registry
+
+__all__ = ["external_sinusoid_fo", "WTable", "internal_sinusoid_dphi_fo", "ExternalSinusoidClosedForm",
+           "SINUSOID_CLOSED_FORMS"]
 
 
 def external_sinusoid_fo(C: float, eps: ArrayLike, amplitude: ArrayLike, offset: ArrayLike = 0.0) -> NDArray[np.float64]:
@@ -111,3 +114,35 @@ def internal_sinusoid_dphi_fo(table: WTable, eps: ArrayLike, amplitude: ArrayLik
         acc += wi * table(o + a * si)
     out = eps * (2.0 * math.pi * a) ** 2 / math.pi * acc
     return np.where(np.abs(o) + np.abs(a) < 0.5 * math.pi, out, np.nan)
+
+
+class ExternalSinusoidClosedForm:
+    """Closed-form first order of the external swimmer for ``phi = offset + A sin(2 pi t + phase)``.
+
+    :meth:`point` for one point, :meth:`chunk` for many (one ``C`` per
+    ``(rho, rf_over_L)``); registered in :data:`SINUSOID_CLOSED_FORMS`.
+    """
+
+    @staticmethod
+    def point(p, amplitude: float, offset: float) -> tuple[float, float]:
+        """``eps Delta Q1`` of one point with parameters ``p``."""
+        from swimoc.theory.external import C
+
+        dq = external_sinusoid_fo(C(p), p.eps, amplitude, offset)
+        return float(dq[0]), float(dq[1])
+
+    @staticmethod
+    def chunk(v: dict, make_params) -> dict[str, list]:
+        """Journal values of many points: ``v`` maps rho, rf_over_L, eps, amplitude, offset to arrays."""
+        from swimoc.theory.external import C
+
+        c = np.empty(v["eps"].size)
+        for rho, rf in set(zip(v["rho"].tolist(), v["rf_over_L"].tolist())):
+            sel = (v["rho"] == rho) & (v["rf_over_L"] == rf)
+            c[sel] = C(make_params({"rho": rho, "eps": 1.0, "rf_over_L": rf}))
+        dq = external_sinusoid_fo(1.0, v["eps"] * c, v["amplitude"], v["offset"])
+        return {"dQ_x_fo": dq[0].tolist(), "dQ_y_fo": dq[1].tolist(), "dphi_fo": [0.0] * c.size}
+
+
+#: Swimmer families whose first order of sinusoidal angle gaits has a closed form (the atlas's fast path).
+SINUSOID_CLOSED_FORMS = Registry("closed-form sinusoid first order", {"external": ExternalSinusoidClosedForm()})

@@ -71,10 +71,10 @@ def solve_point(defn, point: Mapping[str, Any], warm):
 
     Raises
     ------
-    swimoc.atlas.evaluate._PointFailure
+    swimoc.atlas.point.PointFailure
         ``solver_failed`` with IPOPT's return status if no start converged.
     """
-    from swimoc.atlas.evaluate import _PointFailure, make_params
+    from swimoc.atlas.point import PointFailure, make_params
     from swimoc.ocp import DirectCollocation, GaitOCP
 
     p = make_params(point)
@@ -96,7 +96,7 @@ def solve_point(defn, point: Mapping[str, Any], warm):
         if res.success:
             break
     if res is None or not res.success:
-        raise _PointFailure("solver_failed", "no start converged (" + "; ".join(tried) + ")"
+        raise PointFailure("solver_failed", "no start converged (" + "; ".join(tried) + ")"
                             + (f": {res.message}" if res is not None else ""))
     base = getattr(res.baseline, "objective", math.nan)
     vals = {

@@ -31,7 +31,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from swimoc.atlas.definition import FigureSpec, SweepDefinition
-from swimoc.atlas.evaluate import STATUS, STATUS_CODES
+from swimoc.atlas.point import STATUS, STATUS_CODES
+from swimoc.registry import swimmer
 
 __all__ = ["plot_figure", "plot_default", "default_figures", "figure_filename"]
 
@@ -436,6 +437,7 @@ def default_figures(defn: SweepDefinition, ds) -> list[FigureSpec]:
     """The figures declared in the definition's ``[plot]``, or a sensible automatic set."""
     if defn.figures:
         return list(defn.figures)
+    turns = swimmer(defn.swimmer).turns  # rotation per cycle is the primary output
     dims = [d for d in ds.dims if ds.sizes[d] > 1]
     gait_axes = [d for d in dims if d in defn.gait.parameters]
     if not dims:
@@ -443,7 +445,7 @@ def default_figures(defn: SweepDefinition, ds) -> list[FigureSpec]:
     x = gait_axes[0] if gait_axes else dims[0]
     rest = [d for d in dims if d != x]
     if not rest:
-        var = "dphi" if defn.swimmer == "internal" and "dphi" in ds else ("dQ_x" if "dQ_x" in ds else
+        var = "dphi" if turns and "dphi" in ds else ("dQ_x" if "dQ_x" in ds else
                                                                           ("gain" if "gain" in ds else "dQ_x_fo"))
         fo = f"{var}_fo" if f"{var}_fo" in ds else None
         return [FigureSpec(kind="lines", var=var, x=x, fo_var=fo)]
@@ -451,13 +453,13 @@ def default_figures(defn: SweepDefinition, ds) -> list[FigureSpec]:
     figs = []
     if "gain" in ds:
         figs.append(FigureSpec(kind="gain", var="gain", x=x, y=y))
-    main = (["dphi", "dQ_x", "dQ_y"] if defn.swimmer == "internal" else ["dQ_x", "dQ_y", "dQ_abs"])
+    main = (["dphi", "dQ_x", "dQ_y"] if turns else ["dQ_x", "dQ_y", "dQ_abs"])
     for v in main:
         if v in ds:
             figs.append(FigureSpec(kind="heatmap", var=v, x=x, y=y, fo_var=f"{v}_fo" if f"{v}_fo" in ds else None))
         elif f"{v}_fo" in ds:
             figs.append(FigureSpec(kind="heatmap", var=f"{v}_fo", x=x, y=y))
-    if "dQ_x" in ds and "dQ_x_fo" in ds and defn.swimmer == "external":
+    if "dQ_x" in ds and "dQ_x_fo" in ds and not turns:  # direction switches of a non-turning swimmer
         figs.append(FigureSpec(kind="switch", var="dQ_x", x=x, y=y, fo_var="dQ_x_fo"))
     return figs
 

@@ -19,8 +19,10 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from swimoc.atlas.definition import SweepDefinition, parse_definition
-from swimoc.atlas.evaluate import STATUS, STATUS_CODES, point_variables, status_legend
+from swimoc.atlas.evaluate import point_variables
 from swimoc.atlas.journal import Journal, _fsync_dir
+from swimoc.atlas.point import STATUS, STATUS_CODES, status_legend
+from swimoc.registry import swimmer
 
 __all__ = ["VARIABLES", "assemble", "write_atlas", "open_atlas", "definition_of", "status_counts", "seed_journal"]
 
@@ -76,7 +78,7 @@ def _derived(defn: SweepDefinition, v: dict[str, np.ndarray]) -> None:
     if "dQ_x" in v and "dQ_x_fo" in v:
         v["ratio_dQ_x"] = _ratio(v["dQ_x"], v["dQ_x_fo"])
         v["ratio_dQ_abs"] = _ratio(v["dQ_abs"], v["dQ_abs_fo"])
-        if defn.swimmer == "internal":
+        if swimmer(defn.swimmer).turns:
             v["ratio_dphi"] = _ratio(v["dphi"], v["dphi_fo"])
 
 

@@ -25,11 +25,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from swimoc.registry import swimmer, swimmer_names
 from swimoc.solvers.result import cycle_start_points, path_circle
 
 __all__ = ["OrbitData", "as_orbit_data", "rotation"]
 
-_KINDS = ("external", "internal")
 _ARRAY_FIELDS = ("t", "angle", "angle_dot", "phi", "Q", "dQ", "tail_x", "tail_y", "torque")
 _SCALAR_FIELDS = ("rho", "dphi")
 _STRING_FIELDS = ("kind", "actuation")
@@ -88,8 +88,8 @@ class OrbitData:
     torque: np.ndarray
 
     def __post_init__(self) -> None:
-        if self.kind not in _KINDS:
-            raise ValueError(f"kind must be one of {_KINDS}, got {self.kind!r}")
+        if self.kind not in swimmer_names():
+            raise ValueError(f"kind must be one of {swimmer_names()}, got {self.kind!r}")
         if self.actuation not in ("phi", "alpha"):
             raise ValueError(f"actuation must be 'phi' or 'alpha', got {self.actuation!r}")
         for name in _ARRAY_FIELDS:
@@ -123,7 +123,7 @@ class OrbitData:
         if int(tail_points) != tail_points or tail_points < 2:
             raise ValueError(f"tail_points must be an integer >= 2, got {tail_points!r}")
         kind = str(orbit.model.get("swimmer", "external"))
-        actuation = "alpha" if kind == "internal" else "phi"
+        actuation = swimmer(kind).angle
         t = np.asarray(orbit.t, dtype=float)
         angle = np.asarray(orbit.sample(actuation), dtype=float)
         angle_dot = np.asarray(orbit.sample(actuation + "dot"), dtype=float)
@@ -179,8 +179,8 @@ class OrbitData:
     # ------------------------------------------------------------------ derived
     @property
     def theta(self) -> np.ndarray:
-        """Tail-axis angle: ``phi`` (external) or ``phi + alpha`` (internal), shape (nt,)."""
-        return self.phi + self.angle if self.kind == "internal" else self.phi
+        """Tail-axis angle: ``phi`` (clamped tail, external) or ``phi + alpha`` (hinged, internal), shape (nt,)."""
+        return self.phi + self.angle if swimmer(self.kind).hinged else self.phi
 
     def cycle_starts(self, cycles: int) -> np.ndarray:
         """Cycle-start points ``Q_n``, n = 0..cycles, shape (cycles + 1, 2) (eq. ``delta_n``)."""

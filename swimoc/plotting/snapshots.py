@@ -23,6 +23,7 @@ from matplotlib.patches import Circle
 
 from swimoc.plotting.data import as_orbit_data
 from swimoc.plotting.style import DEFAULT_STYLE, LABELS, PlotStyle
+from swimoc.registry import swimmer
 
 __all__ = ["SnapshotArtists", "plot_snapshots", "swimmer_outline", "FRAMES", "LAYOUTS"]
 
@@ -100,7 +101,7 @@ def plot_snapshots(ax, orbit: Any, n: int = 8, frame: str | None = None, *, layo
     SnapshotArtists
     """
     d = as_orbit_data(orbit)
-    frame = frame or ("cargo" if d.kind == "external" else "attachment")
+    frame = frame or ("attachment" if swimmer(d.kind).hinged else "cargo")
     if frame not in FRAMES:
         raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
     if layout not in LAYOUTS:

@@ -17,6 +17,7 @@ from matplotlib.patches import Circle
 
 from swimoc.plotting.data import as_orbit_data
 from swimoc.plotting.style import DEFAULT_STYLE, LABELS, PlotStyle
+from swimoc.registry import swimmer
 
 __all__ = ["TrajectoryArtists", "TimeSeriesArtists", "plot_trajectory", "plot_time_series"]
 
@@ -128,7 +129,8 @@ def plot_time_series(axes: Sequence[Any], orbit: Any, cycles: int = 3, *, color:
     TimeSeriesArtists
     """
     data = as_orbit_data(orbit)
-    need = 3 if data.kind == "internal" else 2
+    separate_phi = swimmer(data.kind).hinged  # the cargo angle phi is not the actuated angle
+    need = 3 if separate_phi else 2
     axes = list(axes)
     if len(axes) != need:
         raise ValueError(f"{data.kind} swimmer: give {need} axes (top to bottom: Q, "
@@ -144,7 +146,7 @@ def plot_time_series(axes: Sequence[Any], orbit: Any, cycles: int = 3, *, color:
                     label=(r"$\mathbf{Q}\cdot\mathbf{e}_2$" + suffix) if components else None)[0]
     ax_q.set_ylabel(LABELS["Q"])
     lphi = None
-    if data.kind == "internal":
+    if separate_phi:
         lphi = axes[1].plot(t, phi, color=col, ls=linestyle, label=label)[0]
         axes[1].set_ylabel(LABELS["phi"])
     lact = axes[-1].plot(t, angle, color=col, ls=linestyle, label=label)[0]
