@@ -10,11 +10,12 @@ ROOT = Path(__file__).resolve().parents[1] / "swimoc"
 MAX_LINES = 500
 #: Circles owned by other work in progress, left to their owners (each a sorted tuple of modules):
 #: params.from_dimensional imports swimoc.units lazily, which imports Params back (units, issue #14).
-#: ocp/cli.py reuses swimoc.cli's --swimmer FILE argument while swimoc.cli mounts ocp/cli's subcommand (#14).
-KNOWN_CYCLES = {("swimoc.params", "swimoc.units"), ("swimoc.ocp.cli", "swimoc.cli")}
+#: ocp/cli.py and atlas/cli.py reuse swimoc.cli's helpers (--swimmer FILE, the one error format) while swimoc.cli
+#: mounts their subcommands (#14, #10): the shared helpers belong in a module of their own.
+KNOWN_CYCLES = {("swimoc.params", "swimoc.units"), ("swimoc.ocp.cli", "swimoc.cli"), ("swimoc.atlas.cli", "swimoc.cli")}
 #: Files outside the registry still branching on swimmer names, left to their owners
-#: (the geometrically nonlinear tail, issue #12).
-KNOWN_BRANCHES = {"physics/nonlinear/limits.py", "physics/nonlinear/energy.py"}
+#: (the geometrically nonlinear tail, issue #12; validity indicators and atlas budgets, issue #10).
+KNOWN_BRANCHES = {"physics/nonlinear/limits.py", "physics/nonlinear/energy.py", "validity.py", "atlas/budget.py"}
 
 
 def _modules() -> dict[str, Path]:

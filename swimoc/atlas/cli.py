@@ -83,6 +83,8 @@ def add_atlas_parser(subparsers) -> argparse.ArgumentParser:
     r.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
     r.add_argument("--keep-journal", action="store_true", help="keep the journal after a complete run")
     r.add_argument("--verbose-log", action="store_true", help="log one line per point (default: failures only)")
+    r.add_argument("--force", action="store_true",
+                   help="run even if the estimated memory / time / disk use is above the limits (refused otherwise)")
     r.add_argument("--throttle", type=_nonneg_float, default=0.0, metavar="SECONDS",
                    help=argparse.SUPPRESS)  # testing aid: sleep after each chunk
 
@@ -116,7 +118,9 @@ def add_atlas_parser(subparsers) -> argparse.ArgumentParser:
 
 def build_parser() -> argparse.ArgumentParser:
     """A stand-alone parser (``python -m swimoc.atlas``): ``swimoc-atlas atlas run|info|plot|assemble``."""
-    parser = argparse.ArgumentParser(prog="swimoc-atlas", description="swimoc motility atlases")
+    from swimoc.cli import ArgumentParser
+
+    parser = ArgumentParser(prog="swimoc", description="swimoc motility atlases")
     sub = parser.add_subparsers(dest="command", required=True)
     add_atlas_parser(sub)
     return parser
@@ -133,7 +137,8 @@ def _cmd_run(args) -> int:
     defn = load_definition(args.file)
     out = Path(args.out) if args.out else default_output(defn)
     opts = RunOptions(workers=args.workers, scheduler=args.scheduler, progress=args.progress,
-                      keep_journal=args.keep_journal, verbose_log=args.verbose_log, throttle=args.throttle)
+                      keep_journal=args.keep_journal, verbose_log=args.verbose_log, throttle=args.throttle,
+                      force=args.force)
     old = None
     try:
         old = signal.signal(signal.SIGTERM, _sigterm_to_interrupt)
@@ -192,6 +197,10 @@ def _resolve(path: str, out: str | None = None):
     if ds is None:
         if defn is None:
             raise ValueError(f"no atlas at {nc} (and no journal {journal.dir})")
+        from swimoc.atlas.budget import Limits, check, default_limits
+
+        # describing an unstarted sweep allocates its arrays: the memory limit applies
+        check(defn, None, limits=Limits(memory=default_limits().memory, time=float("inf"), disk=float("inf")))
         ds = assemble(defn, [])
         state = "not started"
     return ds, defn, nc, state
@@ -333,19 +342,18 @@ def run_atlas(args) -> int:
     mismatches give status 2, a sweep locked by another run status 1.
     """
     from swimoc.atlas.journal import SweepLocked
+    from swimoc.cli import one_line, report_error
 
     cmd = {"run": _cmd_run, "info": _cmd_info, "plot": _cmd_plot, "assemble": _cmd_assemble}[args.atlas_command]
     try:
         return int(cmd(args) or 0)
     except SweepLocked as exc:
-        print(f"swimoc atlas: {exc}", file=sys.stderr)
+        print(f"swimoc: error: {one_line(exc)}", file=sys.stderr)
         return 1
-    except (ValueError, OSError) as exc:
-        print(f"swimoc atlas: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("swimoc atlas: interrupted", file=sys.stderr)
-        return 130
+    except Exception as exc:  # noqa: BLE001 - one line per error (swimoc.cli.report_error)
+        return report_error(exc)
+    except KeyboardInterrupt as exc:
+        return report_error(exc)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -353,11 +361,17 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     Accepts both ``run FILE`` and ``atlas run FILE``.
     """
+    from swimoc.cli import report_error
+
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] != "atlas":
         argv = ["atlas"] + argv
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else 0
+    except Exception as exc:  # noqa: BLE001 - usage errors: one line, exit 2
+        return report_error(exc)
     return run_atlas(args)
 
 

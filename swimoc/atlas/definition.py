@@ -72,6 +72,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
+from swimoc.atlas.budget import MAX_DEFINITION_BYTES
 from swimoc.atlas.resolvers import (resolve_atlas, resolve_axes, resolve_gait, resolve_gait_family, resolve_header,
                                     resolve_ocp, resolve_physics, resolve_plot, resolve_resolution, resolve_run)
 from swimoc.atlas.schema import (DRIVES, EVALUATORS, FIGURE_KINDS, FORMAT, GAIT_FAMILIES, OBJECTIVES, OCP_AXES,
@@ -163,6 +164,9 @@ def load_definition(path: str | Path) -> SweepDefinition:
     """
     path = Path(path)
     try:
+        size = path.stat().st_size
+        if size > MAX_DEFINITION_BYTES:
+            raise ValueError(f"{path}: a sweep definition of {size:,} bytes is above {MAX_DEFINITION_BYTES:,}")
         text = path.read_text()
     except OSError as e:
         raise ValueError(f"cannot read sweep definition {str(path)!r}: {e.strerror}") from None

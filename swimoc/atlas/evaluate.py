@@ -24,7 +24,8 @@ import numpy as np
 
 from swimoc.atlas.definition import SweepDefinition, parse_definition
 from swimoc.atlas.point import (STATUS, STATUS_CODES, PointFailure, cached, check_angle_range, check_finite,
-                                classify, make_gait, make_params, point_model, point_theory, status_legend)
+                                classify, make_gait, make_params, point_model, point_theory, point_variables,
+                                status_legend)
 from swimoc.registry import swimmer as family_of
 
 __all__ = [
@@ -37,28 +38,9 @@ __all__ = [
     "make_params",
 ]
 
-#: Per-point numeric outputs of each evaluator (journal and dataset variables).
-_FLOAT_VARS = {
-    "first_order": ("dQ_x_fo", "dQ_y_fo", "dphi_fo"),
-    "orbit": ("dQ_x", "dQ_y", "dphi", "torque_max", "residual"),
-    "optimal": ("opt_objective", "opt_dQ_x", "opt_dQ_y", "opt_dphi", "opt_torque_max", "opt_baseline", "gain"),
-}
-#: Per-point string outputs of each evaluator.
-_STR_VARS = {"first_order": (), "orbit": (), "optimal": ("opt_gait", "opt_return_status", "opt_start")}
-
 _DEFS: "OrderedDict[str, SweepDefinition]" = OrderedDict()
 #: Old private names (now in :mod:`swimoc.atlas.point`).
 _PointFailure, _classify, _finite, _cached = PointFailure, classify, check_finite, cached
-
-
-def point_variables(defn: SweepDefinition) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """Names of the float and string per-point outputs the evaluators of ``defn`` produce."""
-    fl: list[str] = []
-    st: list[str] = []
-    for ev in defn.evaluators:
-        fl.extend(_FLOAT_VARS[ev])
-        st.extend(_STR_VARS[ev])
-    return tuple(fl) + ("wall_s",), tuple(st)
 
 
 def _definition(d: Mapping[str, Any]) -> SweepDefinition:

@@ -13,12 +13,21 @@ from collections import OrderedDict
 from typing import Any, Mapping
 
 __all__ = ["STATUS", "STATUS_CODES", "status_legend", "PointFailure", "classify", "check_finite", "make_params",
-           "make_gait", "point_model", "point_theory", "check_angle_range"]
+           "make_gait", "point_model", "point_theory", "check_angle_range", "point_variables"]
 
 #: Status names by code.  ``pending``: not computed yet.
 STATUS = ("pending", "ok", "invalid_input", "solver_failed", "not_converged", "nonfinite", "error")
 #: Status codes by name.
 STATUS_CODES = {name: code for code, name in enumerate(STATUS)}
+
+#: Per-point numeric outputs of each evaluator (journal and dataset variables).
+_FLOAT_VARS = {
+    "first_order": ("dQ_x_fo", "dQ_y_fo", "dphi_fo"),
+    "orbit": ("dQ_x", "dQ_y", "dphi", "torque_max", "residual"),
+    "optimal": ("opt_objective", "opt_dQ_x", "opt_dQ_y", "opt_dphi", "opt_torque_max", "opt_baseline", "gain"),
+}
+#: Per-point string outputs of each evaluator.
+_STR_VARS = {"first_order": (), "orbit": (), "optimal": ("opt_gait", "opt_return_status", "opt_start")}
 
 _MODELS: "OrderedDict[tuple, Any]" = OrderedDict()
 _THEORIES: "OrderedDict[tuple, Any]" = OrderedDict()
@@ -28,6 +37,16 @@ _CACHE_SIZE = 8
 def status_legend() -> str:
     """``"0: pending, 1: ok, ..."`` for the dataset's legend attributes."""
     return ", ".join(f"{i}: {s}" for i, s in enumerate(STATUS))
+
+
+def point_variables(defn) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """Names of the float and string per-point outputs the evaluators of ``defn`` produce."""
+    fl: list[str] = []
+    st: list[str] = []
+    for ev in defn.evaluators:
+        fl.extend(_FLOAT_VARS[ev])
+        st.extend(_STR_VARS[ev])
+    return tuple(fl) + ("wall_s",), tuple(st)
 
 
 class PointFailure(Exception):
@@ -116,7 +135,7 @@ def check_angle_range(defn, gait) -> None:
     import numpy as np
 
     amax = float(np.max(np.abs(gait(np.linspace(0.0, 1.0, 2049)))))
-    if amax >= fam.angle_limit:
+    if not amax <= fam.angle_limit + 1e-12:  # closed bound: the tail may touch the cargo
         lim = "pi/2" if fam.angle_limit == 0.5 * math.pi else f"{fam.angle_limit:.4g}"
-        raise PointFailure("invalid_input", f"|{fam.angle}| reaches {amax:.4g} >= {lim} ({fam.name} swimmer needs "
-                                            f"|offset| + amplitude < {lim})")
+        raise PointFailure("invalid_input", f"|{fam.angle}| reaches {amax:.4g} > {lim} ({fam.name} swimmer needs "
+                                            f"|offset| + amplitude <= {lim})")

@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from swimoc.atlas.budget import check_axis_length
 from swimoc.atlas.schema import (_ATLAS_KEYS, _CHUNK_FIRST_ORDER, _FIG_KEYS, _OCP_KEYS, _RES_KEYS, _RUN_KEYS,
                                  EVALUATORS, FIGURE_KINDS, GAIT_FAMILIES, OCP_AXES, PHYSICAL, Axis, FigureSpec,
                                  GaitSpec, OCPSpec, Physics, Resolution, RunSpec)
@@ -85,6 +86,7 @@ def _expand_axis(name: str, spec: Any) -> tuple:
     if isinstance(spec, list):
         if not spec:
             _fail(key, "must not be empty")
+        check_axis_length(key, len(spec))
         vals = [_check_param(f"{key}[{i}]", name, v) for i, v in enumerate(spec)]
     elif isinstance(spec, Mapping):
         allowed = ("start", "stop", "num", "step", "spacing")
@@ -101,7 +103,7 @@ def _expand_axis(name: str, spec: Any) -> tuple:
         if ("num" in spec) == ("step" in spec):
             _fail(key, "give exactly one of 'num' or 'step'")
         if "num" in spec:
-            num = _int(f"{key}.num", spec["num"], 1)
+            num = check_axis_length(f"{key}.num", _int(f"{key}.num", spec["num"], 1))
             if spacing == "log":
                 if start <= 0 or stop <= 0:
                     _fail(key, "log spacing needs start > 0 and stop > 0")
@@ -114,7 +116,9 @@ def _expand_axis(name: str, spec: Any) -> tuple:
             step = _real(f"{key}.step", spec["step"])
             if step == 0 or (stop - start) / step < 0:
                 _fail(f"{key}.step", f"must be nonzero and point from start to stop, got {step!r}")
-            n = int(math.floor((stop - start) / step + 1e-9)) + 1
+            span = (stop - start) / step
+            check_axis_length(f"{key}.step", span + 1)  # before anything is generated
+            n = int(math.floor(span + 1e-9)) + 1
             arr = start + step * np.arange(n)
         if spacing == "linear":
             arr = np.round(arr, 12)  # 0.30000000000000004 -> 0.3 (exact grid values, easy to select)

@@ -19,9 +19,8 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from swimoc.atlas.definition import SweepDefinition, parse_definition
-from swimoc.atlas.evaluate import point_variables
 from swimoc.atlas.journal import Journal, _fsync_dir
-from swimoc.atlas.point import STATUS, STATUS_CODES, status_legend
+from swimoc.atlas.point import STATUS, STATUS_CODES, point_variables, status_legend
 from swimoc.registry import swimmer
 
 __all__ = ["VARIABLES", "assemble", "write_atlas", "open_atlas", "definition_of", "status_counts", "seed_journal"]
