@@ -279,8 +279,8 @@ class SwimmerFamily:
         0.3 + 0.8 sin(2 pi t)`` (collocation orbit); ``modes`` tail modes
         (default :data:`REFERENCE_MODES` = 10).
         """
-        from swimoc.solvers.orbit import periodic_orbit
-
+        # the solver layer sits above the registry: named by reference, imported on use (no import circle)
+        periodic_orbit = _resolve("swimoc.solvers.orbit:periodic_orbit")
         return float(periodic_orbit(self.make_model(params, "angle", modes), self.gait()).torque_max)
 
     def theory(self, params):
