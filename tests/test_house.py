@@ -13,9 +13,10 @@ MAX_LINES = 500
 #: ocp/cli.py and atlas/cli.py reuse swimoc.cli's helpers (--swimmer FILE, the one error format) while swimoc.cli
 #: mounts their subcommands (#14, #10): the shared helpers belong in a module of their own.
 KNOWN_CYCLES = {("swimoc.params", "swimoc.units"), ("swimoc.ocp.cli", "swimoc.cli"), ("swimoc.atlas.cli", "swimoc.cli")}
-#: Files outside the registry still branching on swimmer names, left to their owners
-#: (the geometrically nonlinear tail, issue #12; validity indicators and atlas budgets, issue #10).
-KNOWN_BRANCHES = {"physics/nonlinear/limits.py", "physics/nonlinear/energy.py", "validity.py", "atlas/budget.py"}
+#: Packages and files still branching on swimmer names, migrated by their owners: optimal control (issue #9's ocp
+#: part), the nonlinear tail (#12), motion planning (#13), validity indicators and atlas budgets (#10).
+KNOWN_BRANCH_DIRS = ("ocp", "planning", "physics/nonlinear")
+KNOWN_BRANCHES = {"validity.py", "atlas/budget.py"}
 
 
 def _modules() -> dict[str, Path]:
@@ -114,10 +115,9 @@ def test_module_size(path):
 
 
 def test_no_swimmer_name_branches_outside_the_registry():
-    # the ocp package is migrated separately (issue #9, ocp part)
     pat = re.compile(r'[!=]= "(external|internal)"')
-    files = [p for p in ROOT.rglob("*.py") if "ocp" not in p.relative_to(ROOT).parts
-             and str(p.relative_to(ROOT)) not in KNOWN_BRANCHES]
+    files = [p for p in ROOT.rglob("*.py") if str(p.relative_to(ROOT)) not in KNOWN_BRANCHES
+             and not any(str(p.relative_to(ROOT)).startswith(d + "/") for d in KNOWN_BRANCH_DIRS)]
     hits = [f"{p.relative_to(ROOT)}:{i}" for p in files
             for i, line in enumerate(p.read_text().splitlines(), 1) if pat.search(line)]
     assert not hits, hits

@@ -74,8 +74,10 @@ from typing import Any, Mapping
 
 from swimoc.atlas.budget import MAX_DEFINITION_BYTES
 from swimoc.atlas.resolvers import (resolve_atlas, resolve_axes, resolve_gait, resolve_gait_family, resolve_header,
-                                    resolve_ocp, resolve_physics, resolve_plot, resolve_resolution, resolve_run)
-from swimoc.atlas.schema import (DRIVES, EVALUATORS, FIGURE_KINDS, FORMAT, GAIT_FAMILIES, OBJECTIVES, OCP_AXES,
+                                    resolve_model, resolve_ocp, resolve_physics, resolve_plot, resolve_resolution, resolve_run)
+from swimoc.atlas.resolvers import defn_models
+from swimoc.atlas.schema import (DRIVES, EVALUATORS, FIGURE_KINDS, FORMAT, GAIT_FAMILIES, MODEL_AXES, OBJECTIVES,
+                                 OCP_AXES,
                                  PHYSICAL, SWIMMERS, Axis, FigureSpec, GaitSpec, OCPSpec, Physics, Resolution,
                                  RunSpec, SweepDefinition)
 
@@ -99,6 +101,8 @@ __all__ = [
     "PHYSICAL",
     "OCP_AXES",
     "FIGURE_KINDS",
+    "MODEL_AXES",
+    "defn_models",
 ]
 
 
@@ -129,11 +133,14 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
     optimal = "optimal" in evaluators
     # axes first: they decide which fixed values are required
     gait_t, family = resolve_gait_family(data.get("gait", {}), evaluators)
-    axes = resolve_axes(data.get("axes", {}), family, optimal)
+    axes = resolve_axes(data.get("axes", {}), family, optimal, "orbit" in evaluators)
     axis_names = tuple(a.name for a in axes)
+    physics = resolve_physics(data.get("physics", {}), axis_names)
+    model = resolve_model(data.get("atlas", {}), axes, head["swimmer"], evaluators)
     return SweepDefinition(
         **head,
-        physics=resolve_physics(data.get("physics", {}), axis_names),
+        model=model,
+        physics=physics,
         gait=resolve_gait(gait_t, family, axis_names),
         ocp=resolve_ocp(data.get("ocp", {}), optimal, axis_names),
         resolution=resolve_resolution(data.get("resolution", {})),

@@ -71,9 +71,16 @@ def _orbit(defn: SweepDefinition, point: Mapping[str, Any], gait, guess=None):
 
     model = point_model(defn, point)
     r = defn.resolution
-    res = periodic_orbit(model, gait, n_time=r.n_time, intervals=r.intervals, degree=r.degree, guess=guess)
+    if point.get("model", "linear") == "nonlinear":  # issue #12: collocation + continuation + error estimate
+        from swimoc.physics.nonlinear.orbit import nonlinear_orbit
+
+        res = nonlinear_orbit(model, gait, intervals=r.intervals, degree=r.degree, guess=guess)
+    else:
+        res = periodic_orbit(model, gait, n_time=r.n_time, intervals=r.intervals, degree=r.degree, guess=guess)
     out = {"dQ_x": float(res.dQ[0]), "dQ_y": float(res.dQ[1]), "dphi": float(res.dphi),
            "torque_max": float(res.torque_max), "residual": float(res.residual)}
+    if "error_estimate" in res.convergence:
+        out["error_estimate"] = float(res.convergence["error_estimate"])
     check_finite(*out.values())
     if not res.success:
         raise PointFailure("not_converged", res.message)
@@ -170,7 +177,8 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
                         elif ev == "orbit":
                             vals, res = _orbit(defn, point, gait, guess=guess)
                             row.update(vals)
-                            guess = res if family_of(defn.swimmer).orbit_method == "collocation" else None
+                            guess = res if (family_of(defn.swimmer).orbit_method == "collocation"
+                                           or point.get("model") == "nonlinear") else None
                         else:
                             from swimoc.atlas.optimal import solve_point
 

@@ -46,6 +46,8 @@ def point_variables(defn) -> tuple[tuple[str, ...], tuple[str, ...]]:
     for ev in defn.evaluators:
         fl.extend(_FLOAT_VARS[ev])
         st.extend(_STR_VARS[ev])
+    if "orbit" in defn.evaluators and defn.model != "linear":  # nonlinear tail: two-resolution error estimate
+        fl.append("error_estimate")
     return tuple(fl) + ("wall_s",), tuple(st)
 
 
@@ -112,9 +114,10 @@ def point_model(defn, point: Mapping[str, Any]):
     """The (cached) swimmer model of a point: the registry's model of ``defn.swimmer`` at ``defn``'s resolution."""
     from swimoc.registry import make_model
 
-    key = (defn.swimmer, defn.drive, point["rho"], point["eps"], point["rf_over_L"], defn.resolution.nodes)
+    name = point.get("model", "linear")
+    key = (defn.swimmer, defn.drive, point["rho"], point["eps"], point["rf_over_L"], defn.resolution.nodes, name)
     return cached(_MODELS, key, lambda: make_model(defn.swimmer, make_params(point), defn.drive,
-                                                   defn.resolution.nodes))
+                                                   defn.resolution.nodes, model=name))
 
 
 def point_theory(defn, point: Mapping[str, Any]):

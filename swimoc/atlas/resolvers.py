@@ -17,9 +17,9 @@ import numpy as np
 
 from swimoc.atlas.budget import check_axis_length
 from swimoc.atlas.schema import (_ATLAS_KEYS, _CHUNK_FIRST_ORDER, _FIG_KEYS, _OCP_KEYS, _RES_KEYS, _RUN_KEYS,
-                                 EVALUATORS, FIGURE_KINDS, GAIT_FAMILIES, OCP_AXES, PHYSICAL, Axis, FigureSpec,
+                                 EVALUATORS, MODEL_AXES, FIGURE_KINDS, GAIT_FAMILIES, OCP_AXES, PHYSICAL, Axis, FigureSpec,
                                  GaitSpec, OCPSpec, Physics, Resolution, RunSpec)
-from swimoc.registry import all_objectives, swimmer_names
+from swimoc.registry import all_objectives, model_names, swimmer_names
 from swimoc.registry import swimmer as family_of
 
 __all__ = ["fixed_or_axis", "resolve_header", "resolve_atlas", "resolve_gait_family", "resolve_axes",
@@ -73,6 +73,8 @@ def _check_param(key: str, name: str, value: Any) -> float | str:
     """Validate one value of parameter ``name`` (fixed value or axis entry)."""
     if name == "objective":
         return _str(key, value, all_objectives())
+    if name == "model":
+        return _str(key, value, tuple(dict.fromkeys(m for sw in swimmer_names() for m in model_names(sw))))
     v = _real(key, value)
     if name in ("rho", "eps", "rf_over_L", "tau_max") and v <= 0.0:
         _fail(key, f"must be > 0, got {value!r}")
@@ -93,7 +95,7 @@ def _expand_axis(name: str, spec: Any) -> tuple:
         for k in spec:
             if k not in allowed:
                 raise ValueError(f"atlas definition: unknown key '{key}.{k}' (allowed: {', '.join(allowed)})")
-        if name == "objective":
+        if name in ("objective",) + MODEL_AXES:
             _fail(key, "a string axis must be a list of strings")
         for req in ("start", "stop"):
             if req not in spec:
@@ -124,7 +126,7 @@ def _expand_axis(name: str, spec: Any) -> tuple:
             arr = np.round(arr, 12)  # 0.30000000000000004 -> 0.3 (exact grid values, easy to select)
         vals = [_check_param(key, name, float(v)) for v in arr]
     else:
-        if name == "objective":
+        if name in ("objective",) + MODEL_AXES:
             _fail(key, "must be a list of strings")
         _fail(key, "must be a list of values or a range table {start, stop, num|step[, spacing]}")
     if len(set(vals)) != len(vals):
@@ -206,7 +208,7 @@ def resolve_gait_family(gait_t: Any, evaluators: tuple[str, ...]) -> tuple[Mappi
     return gait_t, "none"
 
 
-def resolve_axes(axes_raw: Any, family: str, optimal: bool) -> tuple[Axis, ...]:
+def resolve_axes(axes_raw: Any, family: str, optimal: bool, orbit: bool = False) -> tuple[Axis, ...]:
     """``[axes]``: a TOML table (key order = dimension order) or the canonical list of ``{name, values}``."""
     if isinstance(axes_raw, list):
         axes_t = {}
@@ -220,7 +222,8 @@ def resolve_axes(axes_raw: Any, family: str, optimal: bool) -> tuple[Axis, ...]:
             axes_t[nm] = item["values"]
     else:
         axes_t = _table("[axes]", axes_raw)
-    allowed_axes = PHYSICAL + tuple(GAIT_FAMILIES[family]) + (OCP_AXES if optimal else ())
+    allowed_axes = PHYSICAL + tuple(GAIT_FAMILIES[family]) + (OCP_AXES if optimal else ()) + \
+        (MODEL_AXES if orbit else ())
     axes = []
     for k, spec in axes_t.items():
         if k not in allowed_axes:
@@ -240,6 +243,25 @@ def resolve_physics(phys_t: Any, axis_names: tuple[str, ...]) -> Physics:
     _unknown("physics", phys_t, PHYSICAL)
     defaults = {"rf_over_L": 1e-3}
     return Physics(**{k: fixed_or_axis("physics", k, phys_t, axis_names, defaults.get(k))[1] for k in PHYSICAL})
+
+
+def defn_models(axes) -> tuple[str, ...]:
+    """The values of a ``model`` axis among ``axes`` (empty if there is none)."""
+    return tuple(v for a in axes if a.name == "model" for v in a.values)
+
+
+def resolve_model(atlas: Mapping, axes: tuple[Axis, ...], swimmer: str, evaluators: tuple[str, ...]) -> str | None:
+    """``[atlas].model`` (or a ``model`` axis): the tail model of evaluator 'orbit', a model of the swimmer."""
+    axis_names = tuple(a.name for a in axes)
+    if "model" in atlas and "model" in axis_names:
+        _fail("[atlas].model", "is also an axis ([axes].model); give it in one place only")
+    model = None if "model" in axis_names else _check_param("[atlas].model", "model", atlas.get("model", "linear"))
+    if model not in (None, "linear") and "orbit" not in evaluators:
+        _fail("[atlas].model", "selects the tail model of evaluator 'orbit'; add it to [atlas].evaluators")
+    for m in ([model] if model else defn_models(axes)):
+        if m not in model_names(swimmer):
+            _fail("[atlas].model", f"{m!r} is not a model of the {swimmer} swimmer ({', '.join(model_names(swimmer))})")
+    return model
 
 
 def resolve_gait(gait_t: Mapping, family: str, axis_names: tuple[str, ...]) -> GaitSpec:

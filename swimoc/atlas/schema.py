@@ -52,7 +52,9 @@ OCP_AXES = ("tau_max", "objective")
 FIGURE_KINDS = ("heatmap", "switch", "gain", "lines")
 
 _SECTIONS = ("atlas", "physics", "gait", "ocp", "resolution", "axes", "run", "plot")
-_ATLAS_KEYS = ("name", "description", "swimmer", "drive", "evaluators")
+_ATLAS_KEYS = ("name", "description", "swimmer", "drive", "evaluators", "model")
+#: String-valued parameters (fixed or axis): the tail model of the orbit evaluator (issue #12) and the objective.
+MODEL_AXES = ("model",)
 _OCP_KEYS = ("objective", "tau_max", "intervals", "degree", "warm_start_axis", "start", "warm_start")
 _RES_KEYS = ("nodes", "n_time", "intervals", "degree")
 _RUN_KEYS = ("chunk_points",)
@@ -182,6 +184,8 @@ class SweepDefinition:
     description: str = ""
     figures: tuple[FigureSpec, ...] = ()
     source: str = field(default="", compare=False, repr=False)
+    #: tail model of the orbit evaluator ('linear', the paper's, or 'nonlinear'); None when it is an axis
+    model: str | None = "linear"
 
     # ------------------------------------------------------------------ grid
     @property
@@ -214,6 +218,8 @@ class SweepDefinition:
             if v is not None:
                 out[k] = v
         out.update(dict(self.gait.fixed))
+        if self.model not in (None, "linear"):
+            out["model"] = self.model
         if "optimal" in self.evaluators:
             for k in OCP_AXES:
                 v = getattr(self.ocp, k)
@@ -279,6 +285,8 @@ class SweepDefinition:
         }
         if "optimal" in self.evaluators:
             d["ocp"] = {k: v for k, v in _asdict(self.ocp).items() if v is not None}
+        if self.model not in (None, "linear"):  # absent for the linear model: existing hashes unchanged
+            d["atlas"]["model"] = self.model
         if self.figures:
             d["plot"] = {"figures": [_fig_dict(f) for f in self.figures]}
         return d
