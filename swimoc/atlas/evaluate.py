@@ -84,7 +84,23 @@ def _orbit(defn: SweepDefinition, point: Mapping[str, Any], gait, guess=None):
     check_finite(*out.values())
     if not res.success:
         raise PointFailure("not_converged", res.message)
+    from swimoc.validity import flags, indicators, orbit_warnings
+
+    ind = indicators(res)
+    out["max_deflection"] = ind.max_deflection
+    out["validity_flags"] = float(flags(orbit_warnings(res)))
     return out, res
+
+
+def _params_flags(defn: SweepDefinition, point: Mapping[str, Any]) -> float:
+    """Validity flags from the point's parameters alone (eps, rho; :mod:`swimoc.validity`)."""
+    from swimoc.validity import Indicators, estimate, flags
+
+    try:
+        return float(flags(estimate(Indicators(eps=float(point["eps"]), rho=float(point["rho"]),
+                                               swimmer=defn.swimmer))))
+    except (KeyError, TypeError, ValueError):
+        return math.nan
 
 
 # ------------------------------------------------------------------------- the chunk
@@ -107,7 +123,13 @@ def _fast_first_order(defn: SweepDefinition, indices: list[int]) -> dict[str, li
     if not (defn.evaluators == ("first_order",) and defn.swimmer in SINUSOID_CLOSED_FORMS and defn.drive == "angle"
             and defn.gait.family == "sinusoid"):
         return None
-    return SINUSOID_CLOSED_FORMS[defn.swimmer].chunk(_point_arrays(defn, indices), make_params)
+    from swimoc.validity import Indicators, estimate, flags
+
+    v = _point_arrays(defn, indices)
+    out = SINUSOID_CLOSED_FORMS[defn.swimmer].chunk(v, make_params)
+    out["validity_flags"] = [float(flags(estimate(Indicators(eps=e, rho=r, swimmer=defn.swimmer))))
+                             for e, r in zip(v["eps"].tolist(), v["rho"].tolist())]
+    return out
 
 
 def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
@@ -198,6 +220,8 @@ def evaluate_chunk(task: Mapping[str, Any]) -> dict[str, Any]:
             msgs.append(f"warning: {w.category.__name__}: {w.message}")
         wall = time.perf_counter() - t0
         row["wall_s"] = wall
+        if "validity_flags" not in row and not any(s == "invalid_input" for s in stat.values()):
+            row["validity_flags"] = _params_flags(defn, point)  # no orbit: the parameters' warnings
         for k in fvars:
             v = row.get(k)
             values[k].append(None if v is None or not math.isfinite(v) else float(v))

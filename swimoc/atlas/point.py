@@ -48,7 +48,9 @@ def point_variables(defn) -> tuple[tuple[str, ...], tuple[str, ...]]:
         st.extend(_STR_VARS[ev])
     if "orbit" in defn.evaluators and defn.model != "linear":  # nonlinear tail: two-resolution error estimate
         fl.append("error_estimate")
-    return tuple(fl) + ("wall_s",), tuple(st)
+    if "orbit" in defn.evaluators:
+        fl.append("max_deflection")
+    return tuple(fl) + ("validity_flags", "wall_s"), tuple(st)
 
 
 class PointFailure(Exception):
