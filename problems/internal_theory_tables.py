@@ -7,7 +7,7 @@ The paper does not print W or V; swimoc derives them (swimoc.theory.internal).
 Question: what do W and V look like, and how do Omega of a sinusoid and of a velocity-modulated gait
 sit on them?
 
-Run:    python problems/internal_theory_tables.py [--rho 0.2] [--plot-only]
+Run:    python problems/internal_theory_tables.py [--rho 0.2] [--eps 0.7] [--plot-only] [--out DIR]
 Output: results/internal_theory/fields.csv (alpha, W, V.e1, V.e2, U0x, U0y, varphi0, Phi0),
         fields.npz/.json, motility_maps.png.
 Expect: W odd in alpha and negative for alpha > 0; V.e1 < 0 everywhere (head-first); V.e2 odd.
@@ -15,21 +15,31 @@ Expect: W odd in alpha and negative for alpha > 0; V.e1 < 0 everywhere (head-fir
 
 from __future__ import annotations
 
-import argparse
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
-from swimoc.io import load_arrays, save_arrays
+from swimoc.products import ProblemScript, Step, load_arrays, save_arrays
 from swimoc.theory.internal import InternalTheory
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "internal_theory"
 
 
-def compute(rho: float, eps: float, out: Path) -> None:
-    """Tabulate the fields and the gaits' Omega curves; store them."""
+@dataclass(frozen=True)
+class TableOptions:
+    """Options of the script: parameters and output directory."""
+
+    out: Path = OUT
+    rho: float = 0.2
+    eps: float = 0.7
+
+
+def compute(opts: TableOptions) -> Path:
+    """Tabulate the fields and the gaits' Omega curves; store them (fields.npz/.json, fields.csv)."""
+    rho, eps, out = opts.rho, opts.eps, opts.out
     p = Params.paper(rho, eps)
     th = InternalTheory(p)
     alpha = np.linspace(-1.5, 1.5, 301)
@@ -51,12 +61,14 @@ def compute(rho: float, eps: float, out: Path) -> None:
     table = np.column_stack([alpha, arrays["W"], V[0], V[1], arrays["U0x"], arrays["U0y"], arrays["varphi0"],
                              arrays["Phi0"]])
     np.savetxt(out / "fields.csv", table, delimiter=",", header=header, comments="", fmt="%.10e")
+    return out / "fields.npz"
 
 
-def plot(out: Path) -> None:
-    """Draw motility_maps.png from the stored fields."""
+def plot(opts: TableOptions) -> Path:
+    """Draw motility_maps.png from the stored fields; print the gaits' rotations and displacements."""
     from swimoc.plotting import field_from_samples, motility_map, new_figure, savefig
 
+    out = opts.out
     arrays, meta = load_arrays(out / "fields")
     curves = [(arrays[f"curve{i}"][0], arrays[f"curve{i}"][1], g["label"]) for i, g in enumerate(meta["gaits"])]
     fig = new_figure(16, 5)
@@ -71,26 +83,26 @@ def plot(out: Path) -> None:
     motility_map(axes[2], V, curves=curves[1:2], ylabel="alpha", component="e2", field_label="V.e2", legend=False,
                  **rng)
     axes[2].set_title("translation field V, colour V.e2")
-    savefig(fig, out / "motility_maps.png")
-
-
-def main(argv=None) -> int:
-    """Compute (unless --plot-only) and plot."""
-    ap = argparse.ArgumentParser(description="tables and maps of W(alpha), V(alpha)")
-    ap.add_argument("--rho", type=float, default=0.2)
-    ap.add_argument("--eps", type=float, default=0.7, help="for the numerical comparison of the gaits")
-    ap.add_argument("--plot-only", action="store_true")
-    ap.add_argument("--out", type=Path, default=OUT)
-    args = ap.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
-    if not args.plot_only:
-        compute(args.rho, args.eps, args.out)
-    plot(args.out)
-    _, meta = load_arrays(args.out / "fields")
+    png = savefig(fig, out / "motility_maps.png")
     for g in meta["gaits"]:
         print(f"{g['label']:34s} dphi = {g['dphi']: .4e} (first order {g['dphi_first_order']: .4e})  "
               f"dQ = ({g['dQ'][0]: .3e}, {g['dQ'][1]: .3e})")
-    return 0
+    return png
+
+
+def _arguments(ap) -> None:
+    ap.add_argument("--rho", type=float, default=0.2, help="cargo radius / tail length (default 0.2)")
+    ap.add_argument("--eps", type=float, default=0.7, help="for the numerical comparison of the gaits (default 0.7)")
+
+
+SCRIPT = ProblemScript(name="internal_theory", description="tables and maps of W(alpha), V(alpha)",
+                       steps=(Step("fields", compute, plot),), default_out=OUT, add_arguments=_arguments,
+                       options=lambda a: TableOptions(out=a.out, rho=a.rho, eps=a.eps))
+
+
+def main(argv=None) -> int:
+    """Compute (unless --plot-only) and plot; the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

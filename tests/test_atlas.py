@@ -221,24 +221,38 @@ def test_stored_atlas_contents_and_first_order(tmp_path):
     run_sweep(defn, tmp_path / "t.nc", RunOptions(workers=0, progress=False))
     ds = open_atlas(tmp_path / "t.nc")
     assert ds["dQ_x"].dims == ("eps", "amplitude")
-    for k in ("dQ_x", "dQ_y", "dQ_abs", "dphi", "torque_max", "dQ_x_fo", "dQ_y_fo", "dphi_fo", "ratio_dQ_x",
-              "status", "status_orbit", "status_first_order", "message"):
-        assert k in ds, k
+    assert set(ds["status_orbit"].values.ravel()) == set(ds["status_first_order"].values.ravel()) == {1}
+    # physics of the stored values: zero-mean sinusoids of a clamped tail neither rotate the swimmer nor move it
+    # sideways (symmetry), and the angle drive's peak torque is linear in the amplitude
+    assert np.max(np.abs(ds["dphi"].values)) < 1e-12 and np.max(np.abs(ds["dQ_y_fo"].values)) < 1e-15
+    assert np.max(np.abs(ds["dQ_y"].values)) < 1e-10 * np.max(np.abs(ds["dQ_x"].values))
+    tm = ds["torque_max"].sel(eps=0.4).values
+    np.testing.assert_allclose(tm / ds["amplitude"].values, tm[0] / ds["amplitude"].values[0], rtol=1e-6)
     assert (ds["status"].values == 1).all()
     assert ds["status"].attrs["flag_meanings"].split()[:3] == ["pending", "ok", "invalid_input"]
     assert "0: pending" in ds["status"].attrs["legend"]
     assert json.loads(ds.attrs["definition_json"])["axes"][0]["name"] == "eps"
     assert "[axes]" in ds.attrs["definition_toml"]
-    for k in ("provenance_swimoc", "provenance_git_commit", "provenance_git_dirty", "provenance_date",
-              "provenance_casadi", "provenance_xarray"):
-        assert k in ds.attrs, k
-    # first order: eps C (2 pi)^2 A J1(A) (eq. Horiz)
+    import casadi
+    import xarray
+
+    from swimoc import __version__
+    from swimoc.provenance import provenance
+
+    prov = provenance()
+    assert ds.attrs["provenance_swimoc"] == __version__ and ds.attrs["provenance_casadi"] == casadi.__version__
+    assert ds.attrs["provenance_git_commit"] == prov["git_commit"] and ds.attrs["provenance_xarray"] == \
+        xarray.__version__
+    # first order against an independent quadrature: the Stokes area integral C int_Omega e_phi (eq. Dq),
+    # not the closed form eps C (2 pi)^2 A J1(A) that the atlas stores
+    from swimoc.gaits import Sinusoid
     from swimoc.params import Params
-    from swimoc.theory.external import dQx_sinusoid
+    from swimoc.theory.external import dQ_first_order
 
     for eps in (0.2, 0.8):
-        fo = dQx_sinusoid(Params.paper(0.15, eps), ds["amplitude"].values)
-        np.testing.assert_allclose(ds["dQ_x_fo"].sel(eps=eps).values, fo, rtol=1e-12)
+        fo = [dQ_first_order(Params.paper(0.15, eps), Sinusoid(float(a)), method="area", n=4096)[0]
+              for a in ds["amplitude"].values]
+        np.testing.assert_allclose(ds["dQ_x_fo"].sel(eps=eps).values, fo, rtol=1e-6)
     # numerical close to first order at small eps, away from the switches
     r = ds["ratio_dQ_x"].sel(eps=0.2).values[:3]
     assert np.all(np.abs(r - 1) < 0.1), r

@@ -3,7 +3,7 @@
 The dataset has one dimension per sweep axis (coordinates = axis values) and
 one variable per output; the fixed parameters are scalar coordinates.  Its
 attributes hold the full sweep definition (canonical JSON and the TOML
-source), its hash, and the provenance (:func:`swimoc.io.provenance`, plus
+source), its hash, and the provenance (:func:`swimoc.products.store.provenance_block`, plus
 the xarray / netCDF4 versions).  Status variables are int8 codes with CF
 ``flag_values`` / ``flag_meanings`` and a human ``legend`` attribute.
 """
@@ -101,7 +101,7 @@ def assemble(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *, pro
     records : iterable of dict
         Chunk records (:func:`swimoc.atlas.evaluate.evaluate_chunk` output).
     provenance : mapping, optional
-        Defaults to :func:`swimoc.io.provenance` plus xarray/netCDF4 versions.
+        Defaults to :func:`swimoc.products.store.provenance_block` (which names the xarray/netCDF4 versions).
 
     Returns
     -------
@@ -211,15 +211,10 @@ def _attrs(defn: SweepDefinition, overall: np.ndarray, provenance: Mapping[str, 
 
 
 def _provenance() -> dict[str, Any]:
-    import netCDF4
-    import xarray
+    """The one provenance block of the store (:func:`swimoc.products.store.provenance_block`)."""
+    from swimoc.products.store import provenance_block
 
-    from swimoc.io import provenance
-
-    prov = provenance()
-    prov["xarray"] = xarray.__version__
-    prov["netCDF4"] = netCDF4.__version__
-    return prov
+    return provenance_block()
 
 
 def write_atlas(ds, path: str | Path) -> Path:
@@ -249,7 +244,23 @@ def write_atlas(ds, path: str | Path) -> Path:
         if tmp.exists():
             tmp.unlink()
     _fsync_dir(path.parent)
+    _write_sidecar(ds, path)
     return path
+
+
+def _write_sidecar(ds, path: Path) -> None:
+    """The JSON side-car of the atlas (definition, counts and the same provenance block as the attributes)."""
+    from swimoc.products.store import write_sidecar
+
+    a = ds.attrs
+    prov = {k[len("provenance_"):]: v for k, v in a.items() if k.startswith("provenance_")}
+    meta = {"provenance": prov or _provenance(), "kind": "swimoc atlas", "data": path.name,
+            "definition_hash": a.get("definition_hash"),
+            "definition": json.loads(a["definition_json"]) if "definition_json" in a else None,
+            "points": {k[len("points_"):]: int(v) for k, v in a.items() if k.startswith("points_")},
+            "variables": {k: {"long_name": v.attrs.get("long_name", k), "units": v.attrs.get("units", "")}
+                          for k, v in ds.data_vars.items()}}
+    write_sidecar(path, meta)
 
 
 def open_atlas(path: str | Path):

@@ -9,8 +9,9 @@ accepts a live :class:`swimoc.solvers.OrbitResult` or the storable
 Modules: :mod:`~swimoc.plotting.motility` (motility maps with the domains
 Omega), :mod:`~swimoc.plotting.trajectory` (paths of Q, time series),
 :mod:`~swimoc.plotting.snapshots` (the swimmer at instants of a period),
-:mod:`~swimoc.plotting.data` (plain-array orbit data) and
-:mod:`~swimoc.plotting.style` (sizes, colours, saving).
+:mod:`~swimoc.plotting.data` (plain-array orbit data),
+:mod:`~swimoc.plotting.atlas` (figures of stored atlases; imported on use,
+it needs xarray) and :mod:`~swimoc.plotting.style` (sizes, colours, saving).
 """
 
 from swimoc.plotting.data import OrbitData, as_orbit_data
