@@ -376,3 +376,17 @@ def test_optimal_line_is_warm_started_from_the_neighbours_solution():
     assert seen[1].problem.tau_max == 2.0
     assert all(s == ev.STATUS_CODES["ok"] for s in out["status"]["optimal"])
     assert out["values"]["opt_objective"][1] > out["values"]["opt_objective"][0] > 0
+
+
+def test_resolution_modes_name_and_family_defaults(tmp_path):
+    base = TINY.format(num=2).replace("[resolution]\nnodes = 6\n", "[resolution]\n")
+    ext = load_definition(_write(tmp_path, base))
+    assert (ext.resolution.nodes, ext.resolution.intervals) == (10, 64)
+    inner = base.replace('swimmer = "external"', 'swimmer = "internal"').replace("rho = 0.15", "rho = 0.2")
+    d = load_definition(_write(tmp_path, inner))
+    assert (d.resolution.nodes, d.resolution.intervals) == (8, 32)  # the internal family's defaults
+    new = load_definition(_write(tmp_path, base.replace("[resolution]\n", "[resolution]\nmodes = 6\n")))
+    old = load_definition(_write(tmp_path, TINY.format(num=2)))
+    assert new.resolution.nodes == 6 and new.hash == old.hash  # same canonical form under either name
+    with pytest.raises(ValueError, match=r"\[resolution\]\.modes"):
+        load_definition(_write(tmp_path, TINY.format(num=2).replace("nodes = 6", "nodes = 6\nmodes = 6")))

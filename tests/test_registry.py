@@ -128,3 +128,25 @@ def test_registry_imports_no_model_at_module_level():
     top = [n for n in tree.body if isinstance(n, (ast.Import, ast.ImportFrom))]
     names = [a.name for n in top for a in n.names] + [n.module or "" for n in top if isinstance(n, ast.ImportFrom)]
     assert not [n for n in names if n.startswith("swimoc") or n == "casadi"]
+
+
+def test_first_order_adapters_share_one_interface(internal_params, external_params):
+    from swimoc.theory.internal import InternalTheory
+
+    g = Sinusoid(0.8, 0.3)
+    pred = swimmer("internal").theory(internal_params).predict(g)
+    th = InternalTheory(internal_params)
+    # the adapter's line integrals against the Stokes area formulas (an independent quadrature)
+    assert pred.dphi == pytest.approx(th.dphi_first_order(g, method="area", samples=8192), rel=1e-6)
+    np.testing.assert_allclose(pred.dQ, th.dQ_first_order(g, method="area", samples=8192), rtol=1e-6)
+    ext = swimmer("external").theory(external_params).predict(Sinusoid(1.0))
+    assert ext.dphi == 0.0 and ext.drive == "angle" and set(ext.to_dict()) >= {"dQ", "dphi", "note"}
+    # closed form eps C (2 pi)^2 A J1(A) for phi = A sin(2 pi t) (eq. Horiz), head-first (-e1)
+    from scipy.special import j1
+
+    from swimoc.theory.external import C
+
+    assert ext.dQ[0] == pytest.approx(external_params.eps * C(external_params) * (2 * math.pi) ** 2 * j1(1.0),
+                                      rel=1e-9)
+    with pytest.raises(ValueError, match="drive"):
+        swimmer("internal").theory(internal_params).dQ(g, drive="speed")

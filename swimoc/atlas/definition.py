@@ -37,9 +37,9 @@ evaluated by one or more *evaluators* (``first_order``, ``orbit``,
                                             # start) beside [ocp].start; "none": no warm start
 
     [resolution]
-    nodes = 10                              # tail modes
+    modes = 10                              # tail modes (old name: nodes; default: the swimmer's, 10 / 8)
     n_time = 256                            # time samples per period (spectral orbits)
-    intervals = 64                          # collocation intervals (collocation orbits)
+    intervals = 64                          # collocation intervals (collocation orbits; default 64 / 32)
     degree = 3                              # Radau degree (collocation orbits)
 
     [axes]                                  # the grid; dimension order = order of the keys
@@ -143,7 +143,7 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
         physics=physics,
         gait=resolve_gait(gait_t, family, axis_names),
         ocp=resolve_ocp(data.get("ocp", {}), optimal, axis_names),
-        resolution=resolve_resolution(data.get("resolution", {})),
+        resolution=resolve_resolution(data.get("resolution", {}), head["swimmer"]),
         axes=axes,
         run=resolve_run(data.get("run", {}), head["swimmer"], evaluators),
         figures=resolve_plot(data.get("plot", {}), axis_names),

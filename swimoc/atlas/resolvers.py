@@ -306,17 +306,27 @@ def resolve_ocp(ocp_t: Any, optimal: bool, axis_names: tuple[str, ...]) -> OCPSp
     return OCPSpec(**ov)
 
 
-def resolve_resolution(res_t: Any) -> Resolution:
-    """``[resolution]``: tail modes, spectral time samples (even), collocation intervals and degree."""
-    res_t = _table("[resolution]", res_t)
-    _unknown("resolution", res_t, _RES_KEYS)
+def resolve_resolution(res_t: Any, swimmer: str | None = None) -> Resolution:
+    """``[resolution]``: tail modes, spectral time samples (even), collocation intervals and degree.
+
+    ``modes`` is the tail modes' name (``nodes``, the canonical key, is accepted too); the defaults of
+    ``modes`` and ``intervals`` are the swimmer family's (:mod:`swimoc.registry`; 10 and 64 without one).
+    """
+    res_t = dict(_table("[resolution]", res_t))
+    _unknown("resolution", res_t, _RES_KEYS + ("modes",))
+    if "modes" in res_t:
+        if "nodes" in res_t:
+            _fail("[resolution].modes", "and its old name [resolution].nodes are both given; keep modes")
+        res_t["nodes"] = res_t.pop("modes")
+    fam = family_of(swimmer) if swimmer is not None else None
+    modes0, intervals0 = (fam.default_modes, fam.default_intervals) if fam is not None else (10, 64)
     n_time = _int("[resolution].n_time", res_t.get("n_time", 256), 16)
     if n_time % 2:
         _fail("[resolution].n_time", f"must be even, got {n_time}")
     return Resolution(
-        nodes=_int("[resolution].nodes", res_t.get("nodes", 10), 2),
+        nodes=_int("[resolution].modes", res_t.get("nodes", modes0), 2),
         n_time=n_time,
-        intervals=_int("[resolution].intervals", res_t.get("intervals", 64), 4),
+        intervals=_int("[resolution].intervals", res_t.get("intervals", intervals0), 4),
         degree=_int("[resolution].degree", res_t.get("degree", 3), 1),
     )
 

@@ -120,7 +120,7 @@ class OCPSpec:
 
 @dataclass(frozen=True)
 class Resolution:
-    """Discretisation: tail modes and time resolution of the orbit solvers."""
+    """Discretisation: tail modes (``nodes``, the canonical key; TOML ``modes``) and time resolution of the orbits."""
 
     nodes: int = 10
     n_time: int = 256
