@@ -94,7 +94,7 @@ class ValidityWarning(str):
 
 #: Bit of each warning code in the atlases' ``validity_flags`` variable (0: no warning).
 FLAG_BITS = {"deflection": 1, "deflection_severe": 2, "eps": 4, "eps_strong": 8, "eps_sign": 16, "rho": 32,
-             "penetration": 64, "touching": 128, "other": 256}
+             "penetration": 64, "touching": 128, "other": 256, "validity_map": 512}
 
 
 def flags(warnings) -> int:
@@ -163,6 +163,12 @@ def linear_model_estimate(ind: Indicators) -> list[str]:
     elif ind.eps > T["eps_warn"]:
         out.append(W(f"eps = {ind.eps:g} > {T['eps_warn']:g}: the linear model's dQ may be off by 10-20 % "
                      "(eps in 1..5, phi = sin 2 pi t)", "eps"))
+    if linear:  # the validity map against the nonlinear tail (issue #12), read by eps and tail deflection
+        from swimoc.physics.nonlinear.validity import map_warning
+
+        w = map_warning(ind)
+        if w:
+            out.append(W(w, "validity_map"))
     if ind.rho > T["rho_warn"]:
         out.append(W(f"rho = {ind.rho:g} > {T['rho_warn']:g}: the cargo is larger than the tail; the model has no "
                      "hydrodynamic interaction between cargo and tail (valid for rho of order 1 or below)", "rho"))

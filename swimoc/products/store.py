@@ -86,8 +86,11 @@ def save_arrays(path: str | Path, arrays: Mapping[str, np.ndarray], meta: Mappin
             raise ValueError(f"array {k!r} has dtype object, which only pickle could store; store numbers or "
                              "strings (or put it in the JSON metadata)")
     path.parent.mkdir(parents=True, exist_ok=True)
+    meta = dict(meta or {})
+    if "provenance" not in meta:  # before writing: overwriting a tracked file must not make the tree look dirty
+        meta = {"provenance": provenance_block(), **meta}
     np.savez_compressed(path, **arrs)
-    write_sidecar(path, meta or {})
+    write_sidecar(path, meta)
     return path
 
 
