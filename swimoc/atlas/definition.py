@@ -127,6 +127,10 @@ def parse_definition(data: Mapping[str, Any], source: str = "") -> SweepDefiniti
         Naming the offending key, on any unknown key, missing value, bad type
         or value, or inconsistent combination.
     """
+    if isinstance(data, Mapping) and "swimmer" in data:  # a physical [swimmer] table fixes rho, eps, rf_over_L
+        from swimoc.units import definition_with_swimmer
+
+        data = definition_with_swimmer(data)
     data = resolve_header(data, FORMAT)
     head = resolve_atlas(data.get("atlas", {}))
     evaluators = head["evaluators"]

@@ -50,7 +50,7 @@ def make_model(swimmer: str, params: Params, nodes: int | None = None):
     return cls(params, "angle") if nodes is None else cls(params, "angle", nodes)
 
 
-def orbit_outputs(model, gait, intervals: int | None = None) -> np.ndarray:
+def orbit_outputs(model, gait, intervals: int | None = None, rtol: float | None = None) -> np.ndarray:
     """The :data:`OUTPUTS` of one gait from its periodic orbit (raises if the solver fails).
 
     Parameters
@@ -59,11 +59,15 @@ def orbit_outputs(model, gait, intervals: int | None = None) -> np.ndarray:
         Angle-driven swimmer model.
     gait : Gait
     intervals : int, optional
-        Collocation intervals (internal swimmer; default the model's).
+        Collocation intervals (internal swimmer; default: adaptive).
+    rtol : float, optional
+        Tolerance of the orbit's error estimate (default the solver's, 1e-6).
     """
     from swimoc.solvers import periodic_orbit
 
     kw = {} if intervals is None else {"intervals": intervals}
+    if rtol is not None:
+        kw["rtol"] = rtol
     orb = periodic_orbit(model, gait, **kw)
     if not getattr(orb, "success", True):
         raise RuntimeError(f"periodic orbit failed for {gait.spec()}: {orb.message}")
@@ -149,10 +153,10 @@ class CycleMap:
 
     def save(self, path) -> Path:
         """Store as ``<path>.npz`` (grid, values) + ``<path>.json`` (metadata, provenance)."""
-        path = Path(path).with_suffix("")
+        path = _stem(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         arrays = {f"grid{i}": np.asarray(g) for i, g in enumerate(self.grid)}
-        np.savez(path.with_suffix(".npz"), values=self.values, **arrays)
+        np.savez(_with(path, ".npz"), values=self.values, **arrays)
         meta = self.to_dict()
         try:
             from swimoc.provenance import provenance
@@ -160,20 +164,33 @@ class CycleMap:
             meta["provenance"] = provenance()
         except Exception:  # noqa: BLE001 - provenance is best effort before robust's module lands
             meta["provenance"] = {"commit": "unknown"}
-        path.with_suffix(".json").write_text(json.dumps(meta, indent=1))
-        return path.with_suffix(".npz")
+        _with(path, ".json").write_text(json.dumps(meta, indent=1))
+        return _with(path, ".npz")
 
     @classmethod
     def load(cls, path) -> "CycleMap":
         """Read a map stored by :meth:`save`."""
-        path = Path(path).with_suffix("")
-        meta = json.loads(path.with_suffix(".json").read_text())
-        with np.load(path.with_suffix(".npz")) as z:
+        path = _stem(path)
+        meta = json.loads(_with(path, ".json").read_text())
+        with np.load(_with(path, ".npz")) as z:
             grid = tuple(np.array(z[f"grid{i}"]) for i in range(len(meta["grid"])))
             values = np.array(z["values"])
         return cls(family=family_for(meta["swimmer"]), grid=grid, values=values, source=meta["source"],
                    swimmer=meta["swimmer"], params=meta["params"], error=meta.get("error", {}),
                    build=meta.get("build", {}))
+
+
+def _stem(path) -> Path:
+    """``path`` without a trailing ``.npz`` / ``.json`` (names may contain other dots, e.g. ``rho0.2``)."""
+    path = Path(path)
+    for suffix in (".npz", ".json"):
+        if path.name.endswith(suffix):
+            return path.with_name(path.name[: -len(suffix)])
+    return path
+
+
+def _with(stem: Path, suffix: str) -> Path:
+    return stem.with_name(stem.name + suffix)
 
 
 def _default_grid(family: GaitFamily, sizes) -> tuple:
@@ -343,8 +360,9 @@ def measure_error(cmap: CycleMap, params: Params, n: int = 6, seed: int = 0, int
     centre = 0.5 * (lo + hi)
     if cmap.swimmer == "internal":
         base = intervals or model.default_intervals
-        a = orbit_outputs(model, fam.gait(centre), base)
-        b = orbit_outputs(model, fam.gait(centre), 2 * base)
+        # fixed resolutions, compared here: the solver's own 1e-6 check is loosened for them
+        a = orbit_outputs(model, fam.gait(centre), base, rtol=1e-2)
+        b = orbit_outputs(model, fam.gait(centre), 2 * base, rtol=1e-2)
         err["orbit_discretisation_rel"] = float(np.hypot(*(a[:2] - b[:2])) / np.hypot(*b[:2]))
     return CycleMap(family=fam, grid=cmap.grid, values=cmap.values, source=cmap.source, swimmer=cmap.swimmer,
                     params=cmap.params, error=err, build=cmap.build)
