@@ -156,3 +156,5 @@ def test_external_torque_with_nonzero_mean_is_rejected():
     m = NonlinearExternalSwimmer(P, "torque", modes=3)
     with pytest.raises(ValueError, match="nonzero cycle mean"):
         mapped_collocation_orbit(m, parse_gait_spec("expr:0.3 + sin(2*pi*t)"), intervals=8)
+    with pytest.raises(ValueError, match="nonzero cycle mean"):
+        periodic_orbit(m, parse_gait_spec("expr:0.3 + sin(2*pi*t)"), intervals=8)

@@ -30,17 +30,18 @@ class NonlinearExternalSwimmer(NonlinearSwimmer):
     def _build(self) -> SwimmerDAE:
         return self._assemble(internal=False)
 
-    def check_orbit(self, orbit) -> None:
-        """Torque drive: reject torques with a nonzero cycle mean (the cargo spins: no periodic orbit).
+    def check_gait(self, gait) -> None:
+        """Torque drive: reject torques with a nonzero cycle mean (the cargo would spin: no periodic orbit).
 
         The orbit solvers fix the cycle mean of phi instead of its periodicity (phi is
         defined up to a constant), so such a torque would otherwise come back as a
-        "periodic" orbit whose phi drifts by ``phi(1) - phi(0)`` per cycle.
+        "periodic" orbit whose phi drifts every cycle.
         """
         if self.drive != "torque":
             return
-        phi = orbit.sample("phi")
-        drift = abs(float(phi[-1] - phi[0]))
-        if drift > 1e-6 * max(1.0, float(np.ptp(phi))):
-            raise ValueError(f"tau: the torque has a nonzero cycle mean; phi drifts by {drift:.3g} rad per cycle "
-                             "(the cargo spins) and there is no periodic orbit: give a zero-mean torque")
+        t = np.arange(8192) / 8192.0
+        tau = np.asarray(gait(t), dtype=float)
+        mean = float(np.mean(tau))
+        if abs(mean) > 1e-6 * max(float(np.max(np.abs(tau))), 1e-300):
+            raise ValueError(f"tau: the torque has a nonzero cycle mean ({mean:.3g}): the cargo would spin and "
+                             "there is no periodic orbit; give a zero-mean torque")

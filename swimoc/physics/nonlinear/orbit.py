@@ -265,7 +265,7 @@ def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, 
     phi_start, phi_mean : float
         Anchors as in :func:`swimoc.solvers.periodic_orbit`.
     estimate_error : bool
-        Also solve at the coarser resolution (N - 2 modes, ``2K/3`` intervals)
+        Also solve at the coarser resolution (N - 2 modes, ``K/2`` intervals: a nested grid)
         and record ``convergence['error_estimate']`` =
         ``max(|dQ - dQ_c|, |dphi - dphi_c|) / max(|dQ|, |dphi|, 1e-14)`` (relative,
         of the coarse solution, so conservative for the returned one), and the
@@ -289,7 +289,7 @@ def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, 
         return fine
     K = fine.discretisation["intervals"]
     coarse_model = coarse_companion(model)
-    Kc = max(4, int(round(2 * K / 3)))
+    Kc = max(4, K // 2)  # nested grid: keeps the kinks of piecewise-linear inputs on interval ends
     try:
         coarse = mapped_collocation_orbit(coarse_model, gait, Kc, degree, guess=fine, **kw)
     except SolverError:
