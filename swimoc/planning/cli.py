@@ -72,7 +72,13 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="noise seed (closed loop: first of --trials seeds)")
     p.add_argument("--steps-per-period", type=int, default=32, help="time steps per period of the simulation")
     p.add_argument("--no-simulate", action="store_true", help="plan only (no full-model simulation)")
+    p.add_argument("--thermal-noise", action="store_true",
+                   help="with --swimmer: the cargo's Brownian noise at the swimmer's own temperature "
+                        "(overrides --noise-dr/--noise-dt)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    from swimoc.cli import add_swimmer_file_arg
+
+    add_swimmer_file_arg(p)
     p.set_defaults(func=run_plan)
     return p
 
@@ -93,14 +99,27 @@ def run_plan(args) -> int:
     from swimoc.planning import PlanOptions, plan
     from swimoc.planning.execute import Noise
 
+    from swimoc.cli import swimmer_from_args
+
     t0 = time.perf_counter()
-    rho0, eps0 = _DEFAULTS[args.swimmer]
-    params = Params.paper(args.rho if args.rho is not None else rho0, args.eps if args.eps is not None else eps0)
+    sw = swimmer_from_args(args)
+    if sw is not None:
+        if args.rho is not None or args.eps is not None:
+            raise ValueError(f"--swimmer fixes the physical parameters; drop --{'rho' if args.rho is not None else 'eps'}")
+        params = sw.params
+    else:
+        rho0, eps0 = _DEFAULTS[args.swimmer]
+        params = Params.paper(args.rho if args.rho is not None else rho0,
+                              args.eps if args.eps is not None else eps0)
+    if args.thermal_noise and (sw is None or sw.temperature is None):
+        raise ValueError("--thermal-noise needs --swimmer FILE.toml with a temperature")
     if args.closed_loop is not None and args.closed_loop < 1:
         raise ValueError(f"--closed-loop K must be >= 1, got {args.closed_loop}")
     if args.trials < 1:
         raise ValueError(f"--trials must be >= 1, got {args.trials}")
-    if args.noise_cargo is not None:
+    if args.thermal_noise:
+        noise = Noise.from_cargo(sw.cargo_radius, sw.tail_length, sw.frequency, sw.temperature, sw.viscosity)
+    elif args.noise_cargo is not None:
         a, L, f = args.noise_cargo[:3]
         T = args.noise_cargo[3] if len(args.noise_cargo) == 4 else 298.15
         noise = Noise.from_cargo(a * 1e-6, L * 1e-6, f, T)
@@ -141,6 +160,11 @@ def run_plan(args) -> int:
         cl.pop("paths", None)
         cl.pop("open_paths", None)
         out["closed_loop"] = cl
+    if sw is not None:
+        from swimoc.dimensional import dimensional_block
+
+        out["dimensional"] = dimensional_block(sw)
+        out["swimmer_table"] = sw.to_table()
     try:
         from swimoc.provenance import provenance
 
