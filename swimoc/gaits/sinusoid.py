@@ -16,13 +16,17 @@ _TWO_PI = 2.0 * math.pi
 
 
 def _sin_derivative(x: np.ndarray, k: int) -> np.ndarray:
-    """``d^k/dx^k sin(x)`` without phase-shift rounding."""
-    return (np.sin(x), np.cos(x), -np.sin(x), -np.cos(x))[k % 4]
+    """``d^k/dx^k sin(x)`` without phase-shift rounding (only the one function needed is evaluated)."""
+    k %= 4
+    v = np.sin(x) if k % 2 == 0 else np.cos(x)
+    return -v if k >= 2 else v
 
 
 def _cos_derivative(x: np.ndarray, k: int) -> np.ndarray:
-    """``d^k/dx^k cos(x)`` without phase-shift rounding."""
-    return (np.cos(x), -np.sin(x), -np.cos(x), np.sin(x))[k % 4]
+    """``d^k/dx^k cos(x)`` without phase-shift rounding (only the one function needed is evaluated)."""
+    k %= 4
+    v = np.cos(x) if k % 2 == 0 else np.sin(x)
+    return -v if k in (1, 2) else v
 
 
 def _coefficients(name: str, values) -> tuple[float, ...]:

@@ -234,6 +234,28 @@ def _needed_by_rate(ppeak: float) -> int:
     return next_pow2(4.0 * (1.25 * ppeak / (2.0 * math.pi) + 16.0))
 
 
+def _sinusoid_inputs(model, gaits, t: np.ndarray) -> np.ndarray | None:
+    """``model.inputs`` of a batch of :class:`Sinusoid` gaits at ``t`` in [0, 1), vectorised (None otherwise).
+
+    The same arithmetic as :meth:`Sinusoid._eval` per gait, broadcast over the batch.
+    """
+    from swimoc.gaits.sinusoid import Sinusoid
+
+    if not gaits or any(type(g) is not Sinusoid for g in gaits):
+        return None
+    if model.dae.u_names == ("phi", "phidot"):
+        orders = (0, 1)
+    elif len(model.dae.u_names) == 1:
+        orders = (0,)
+    else:
+        return None
+    amp = np.array([g.amplitude for g in gaits])[:, None]
+    off = np.array([g.offset for g in gaits])[:, None]
+    x = 2.0 * math.pi * t[None, :] + np.array([g.phase for g in gaits])[:, None]
+    rows = [(amp * 1.0) * np.sin(x) + off if k == 0 else (amp * (2.0 * math.pi)) * np.cos(x) for k in orders]
+    return np.stack(rows, axis=1)
+
+
 def _drives(model, gait, M: int) -> np.ndarray:
     t = _transfer(model, M)["t"] if _fast(model) else np.arange(M) / M
     return model.inputs(gait, t)
@@ -482,7 +504,9 @@ def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 
         for s in range(0, todo.size, int(batch)):
             idx = todo[s:s + int(batch)]
             if inputs is None:
-                u = np.stack([model.inputs(gaits[i], t) for i in idx])
+                u = _sinusoid_inputs(model, [gaits[i] for i in idx], t)
+                if u is None:
+                    u = np.stack([model.inputs(gaits[i], t) for i in idx])
             else:
                 u = np.asarray(inputs(idx, t), dtype=float)
                 if not np.all(np.isfinite(u)):
