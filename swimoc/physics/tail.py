@@ -31,7 +31,6 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-import scipy.linalg
 from numpy.polynomial import legendre as npleg
 
 __all__ = ["TailBasis", "tail_basis"]
@@ -136,7 +135,11 @@ def tail_basis(n_modes: int) -> TailBasis:
     V = npleg.legval(xg, P.T)  # (n_modes, nq) phi_j(x_q)
     mass = (V * wq) @ V.T
     stiff = np.diag(1.0 / (2.0 * np.arange(n_modes) + 1.0))
-    lam, vec = scipy.linalg.eigh(stiff, mass)  # vec.T @ mass @ vec = I
+    # generalised symmetric eigenproblem by Cholesky reduction (what LAPACK sygv does), in numpy:
+    # keeps scipy.linalg out of the start-up of every model
+    Linv = np.linalg.inv(np.linalg.cholesky(mass))
+    lam, w = np.linalg.eigh(Linv @ stiff @ Linv.T)
+    vec = Linv.T @ w  # vec.T @ mass @ vec = I
     # fix the sign of each mode: positive tip deflection
     tip = npleg.legval(1.0, P.T) @ vec
     vec = vec * np.where(tip < 0, -1.0, 1.0)

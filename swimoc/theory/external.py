@@ -36,7 +36,6 @@ from typing import Any
 import numpy as np
 from numpy.polynomial import Polynomial
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import j1, jn_zeros
 
 from swimoc.params import Params, check_positive
 from swimoc.theory.stokes import area_integral
@@ -437,6 +436,8 @@ def dQx_sinusoid(p: Params, A: ArrayLike) -> float | NDArray[np.float64]:
         ``int_0^1 cos^2(2 pi t) cos(A sin 2 pi t) dt = J1(A)/A``.
     """
     _check_params(p)
+    from scipy.special import j1  # on use: keeps the CLI's start-up light
+
     a = np.asarray(A, dtype=float)
     out = p.eps * C(p) * (2.0 * np.pi) ** 2 * a * j1(a)
     return float(out) if out.ndim == 0 else out
@@ -448,6 +449,8 @@ def direction_switch_amplitudes(k: int) -> NDArray[np.float64]:
     These are the positive zeros of ``J1`` (eq. ``Horiz``): 3.8317, 7.0156, ...
     Below the first one the swimmer moves head-first (``-e1``).
     """
+    from scipy.special import jn_zeros  # on use
+
     k = _check_int("k", k, 1)
     return jn_zeros(1, k)
 

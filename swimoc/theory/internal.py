@@ -90,7 +90,6 @@ from typing import Any, Callable
 
 import numpy as np
 import numpy.polynomial.chebyshev as npcheb
-import scipy.fft
 
 from swimoc.params import Params
 
@@ -240,6 +239,8 @@ def _cheb_nodes01(n: int, period: float) -> np.ndarray:
 
 
 def _vals_to_coef(f: np.ndarray) -> np.ndarray:
+    import scipy.fft  # on use: keeps the CLI's start-up light
+
     n = f.shape[-1]
     c = scipy.fft.dct(f, type=2, axis=-1) / n
     c[..., 0] *= 0.5
@@ -248,6 +249,8 @@ def _vals_to_coef(f: np.ndarray) -> np.ndarray:
 
 def _coef_to_vals(c: np.ndarray) -> np.ndarray:
     x = np.array(c, dtype=float, copy=True)
+    import scipy.fft  # on use
+
     x[..., 1:] *= 0.5
     return scipy.fft.dct(x, type=3, axis=-1)
 
