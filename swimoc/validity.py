@@ -215,8 +215,16 @@ def _penetration(orbit, x: np.ndarray, y: np.ndarray) -> float:
 
 
 def indicator_grid(n_x: int = 41) -> np.ndarray:
-    """The tail points at which :func:`indicators` evaluates the deflection."""
-    return np.linspace(0.0, 1.0, n_x)
+    """The tail points at which :func:`indicators` evaluates the deflection (a cached read-only array)."""
+    x = _GRIDS.get(n_x)
+    if x is None:
+        x = np.linspace(0.0, 1.0, n_x)
+        x.setflags(write=False)
+        _GRIDS[n_x] = x
+    return x
+
+
+_GRIDS: dict = {}
 
 
 def indicators(orbit, n_x: int = 41) -> Indicators:
