@@ -68,11 +68,12 @@ def _env() -> dict:
     return env
 
 
-def _subprocess_s(args: list[str], repeat: int, cwd: str | None = None) -> list[float]:
+def _subprocess_s(args: list[str], repeat: int, cwd: str | None = None, env: dict | None = None) -> list[float]:
     out = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        r = subprocess.run([sys.executable, *args], env=_env(), cwd=cwd, capture_output=True, text=True)
+        r = subprocess.run([sys.executable, *args], env=_env() if env is None else env, cwd=cwd,
+                           capture_output=True, text=True)
         out.append(time.perf_counter() - t0)
         if r.returncode != 0:
             raise RuntimeError(f"{' '.join(args)} failed ({r.returncode}): {r.stderr.strip()[-400:]}")
@@ -184,15 +185,25 @@ def bench_startup(quick: bool) -> list[Figure]:
     rep = 3 if quick else 7
     base = _subprocess_s(["-c", "pass"], rep)
     imp = _subprocess_s(["-c", "import swimoc"], rep)
-    cli = _subprocess_s(["-m", "swimoc", "simulate", "external", "--rho", "0.15", "--eps", "0.4", "--gait",
-                         "sine:amplitude=1", "--json"], rep)
+    sim = ["-m", "swimoc", "simulate", "external", "--rho", "0.15", "--eps", "0.4", "--gait", "sine:amplitude=1",
+           "--json"]
+    cli = _subprocess_s(sim, rep)
+    with tempfile.TemporaryDirectory() as prefix:  # bytecode cached (as an installed package), outside the repo
+        env = _env()
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = prefix
+        _subprocess_s(sim, 1, env=env)  # writes the cache
+        cli_pyc = _subprocess_s(sim, rep, env=env)
     f_base = _fig("startup.python_s", base, "s", "python -c pass (the interpreter alone), same run")
     f_imp = _fig("startup.import_swimoc_s", imp, "s", "python -c 'import swimoc' (lazy: no casadi, matplotlib, "
                  "scipy.interpolate, atlas)")
     f_cli = _fig("startup.simulate_external_s", cli, "s", "swimoc simulate external --gait sine:amplitude=1 --json, "
                  "end to end (interpreter, imports, model, orbit, first-order theory, JSON)")
     return [f_base, f_imp, f_cli, _ratio("startup.simulate_external_ratio_to_python", f_cli, f_base,
-                                         "simulate end to end / bare interpreter start, same run")]
+                                         "simulate end to end / bare interpreter start, same run"),
+            _fig("startup.simulate_external_cached_bytecode_s", cli_pyc, "s", "as startup.simulate_external_s but "
+                 "with bytecode caching on (a warm PYTHONPYCACHEPREFIX; the figure above compiles every swimoc "
+                 "module from source when the environment sets PYTHONDONTWRITEBYTECODE)")]
 
 
 # --------------------------------------------------------------------------- optimal control
