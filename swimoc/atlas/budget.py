@@ -177,7 +177,7 @@ def estimate(defn, workers: int | None = None) -> BudgetEstimate:
     workers : int, optional
         Parallel workers (None: all cores; 0 counts as 1).
     """
-    from swimoc.atlas.store import point_variables
+    from swimoc.atlas.point import point_variables
 
     points = 1
     for a in defn.axes:

@@ -21,7 +21,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import j1
 
-__all__ = ["external_sinusoid_fo", "WTable", "internal_sinusoid_dphi_fo"]
+from swimoc.registry import Registry
+
+__all__ = ["external_sinusoid_fo", "WTable", "internal_sinusoid_dphi_fo", "ExternalSinusoidClosedForm",
+           "SINUSOID_CLOSED_FORMS"]
 
 
 def external_sinusoid_fo(C: float, eps: ArrayLike, amplitude: ArrayLike, offset: ArrayLike = 0.0) -> NDArray[np.float64]:
@@ -113,6 +116,38 @@ def internal_sinusoid_dphi_fo(table: WTable, eps: ArrayLike, amplitude: ArrayLik
     return np.where(np.abs(o) + np.abs(a) <= 0.5 * math.pi + 1e-12, out, np.nan)  # closed: touching tail
 
 
+class ExternalSinusoidClosedForm:
+    """Closed-form first order of the external swimmer for ``phi = offset + A sin(2 pi t + phase)``.
+
+    :meth:`point` for one point, :meth:`chunk` for many (one ``C`` per
+    ``(rho, rf_over_L)``); registered in :data:`SINUSOID_CLOSED_FORMS`.
+    """
+
+    @staticmethod
+    def point(p, amplitude: float, offset: float) -> tuple[float, float]:
+        """``eps Delta Q1`` of one point with parameters ``p``."""
+        from swimoc.theory.external import C
+
+        dq = external_sinusoid_fo(C(p), p.eps, amplitude, offset)
+        return float(dq[0]), float(dq[1])
+
+    @staticmethod
+    def chunk(v: dict, make_params) -> dict[str, list]:
+        """Journal values of many points: ``v`` maps rho, rf_over_L, eps, amplitude, offset to arrays."""
+        from swimoc.theory.external import C
+
+        c = np.empty(v["eps"].size)
+        for rho, rf in set(zip(v["rho"].tolist(), v["rf_over_L"].tolist())):
+            sel = (v["rho"] == rho) & (v["rf_over_L"] == rf)
+            c[sel] = C(make_params({"rho": rho, "eps": 1.0, "rf_over_L": rf}))
+        dq = external_sinusoid_fo(1.0, v["eps"] * c, v["amplitude"], v["offset"])
+        return {"dQ_x_fo": dq[0].tolist(), "dQ_y_fo": dq[1].tolist(), "dphi_fo": [0.0] * c.size}
+
+
+#: Swimmer families whose first order of sinusoidal angle gaits has a closed form (the atlas's fast path).
+SINUSOID_CLOSED_FORMS = Registry("closed-form sinusoid first order", {"external": ExternalSinusoidClosedForm()})
+
+
 def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     """Orbits (and first order) of a chunk of external-swimmer sinusoid points, batched per model.
 
@@ -139,11 +174,11 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
         ``values`` (name -> list of float), ``status`` (evaluator -> list of
         status names) and ``message`` (list of str).
     """
-    if not (defn.swimmer == "external" and defn.drive == "angle" and defn.gait.family == "sinusoid"
+    if not (defn.swimmer in SINUSOID_CLOSED_FORMS and defn.drive == "angle" and defn.gait.family == "sinusoid"
             and set(defn.evaluators) <= {"first_order", "orbit"} and "orbit" in defn.evaluators
             and getattr(defn, "model", "linear") == "linear" and not any(a.is_string for a in defn.axes)):
         return None  # (a model axis, or a nonlinear tail: the point-by-point evaluators)
-    from swimoc.atlas.evaluate import point_variables
+    from swimoc.atlas.point import point_variables
 
     if set(point_variables(defn)[0]) != {"dQ_x", "dQ_y", "dphi", "torque_max", "residual", "max_deflection",
                                          "validity_flags", "wall_s"} | (
@@ -196,7 +231,7 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     if "first_order" in defn.evaluators:
         from swimoc.theory.external import C
 
-        from swimoc.atlas.evaluate import make_params
+        from swimoc.atlas.point import make_params
 
         c = np.empty(n)
         for rho, rf in set(zip(arrays["rho"].tolist(), arrays["rf_over_L"].tolist())):

@@ -1,0 +1,171 @@
+"""The house: no import circle inside swimoc, no module over ~500 lines, no swimmer-name branches outside the registry."""
+
+import ast
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1] / "swimoc"
+MAX_LINES = 500
+#: Modules over the limit, left to their owners (motion planning #13, solvers #11).
+KNOWN_LARGE = {"planning/plan.py", "solvers/spectral.py"}
+#: Circles owned by other work in progress, left to their owners (each a sorted tuple of modules):
+#: params.from_dimensional imports swimoc.units lazily, which imports Params back (units, issue #14).
+#: ocp/cli.py and atlas/cli.py reuse swimoc.cli's helpers (--swimmer FILE, the one error format) while swimoc.cli
+#: mounts their subcommands (#14, #10): the shared helpers belong in a module of their own.
+#: solvers/floquet.py and solvers/orbit_collocation.py import each other (Floquet multipliers, #8 item 4).
+KNOWN_CYCLES = {("swimoc.params", "swimoc.units"), ("swimoc.ocp.cli", "swimoc.cli"), ("swimoc.atlas.cli", "swimoc.cli"),
+                ("swimoc.solvers.floquet", "swimoc.solvers.orbit_collocation")}
+#: Packages and files still branching on swimmer names, migrated by their owners: optimal control (issue #9's ocp
+#: part), the nonlinear tail (#12), motion planning (#13), validity indicators and atlas budgets (#10).
+KNOWN_BRANCH_DIRS = ("ocp", "planning", "physics/nonlinear")
+KNOWN_BRANCHES = {"validity.py", "atlas/budget.py"}
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for path in sorted(ROOT.rglob("*.py")):
+        parts = path.relative_to(ROOT.parent).with_suffix("").parts
+        name = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        out[name] = path
+    return out
+
+
+def _resolve(target: str, modules: dict[str, Path]) -> str | None:
+    while target and target not in modules:
+        target = target.rpartition(".")[0]
+    return target or None
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Explicit imports between swimoc modules (module-level and inside functions alike)."""
+    modules = _modules()
+    graph: dict[str, set[str]] = {m: set() for m in modules}
+    for name, path in modules.items():
+        is_pkg = path.name == "__init__.py"
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            targets = []
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    pkg = name if is_pkg else name.rpartition(".")[0]
+                    for _ in range(node.level - 1):
+                        pkg = pkg.rpartition(".")[0]
+                    base = f"{pkg}.{base}" if base else pkg
+                targets = [f"{base}.{a.name}" for a in node.names]
+            for t in targets:
+                if t.split(".")[0] == "swimoc":
+                    dep = _resolve(t, modules)
+                    if dep and dep != name:
+                        graph[name].add(dep)
+    return graph
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One import cycle as a list of modules, or None."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(m: str) -> list[str] | None:
+        state[m] = 1
+        stack.append(m)
+        for d in sorted(graph[m]):
+            if state.get(d) == 1:
+                return stack[stack.index(d):] + [d]
+            if d not in state:
+                found = visit(d)
+                if found:
+                    return found
+        stack.pop()
+        state[m] = 2
+        return None
+
+    for m in sorted(graph):
+        if m not in state:
+            found = visit(m)
+            if found:
+                return found
+    return None
+
+
+def test_cycle_finder_finds_a_planted_cycle():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b"}, "b": set()}) is None
+
+
+def test_import_graph_sees_known_edges():
+    g = import_graph()
+    assert "swimoc.registry" in g["swimoc.physics.base"]
+    assert "swimoc.atlas.point" in g["swimoc.atlas.optimal"]
+
+
+HOUSE = ("swimoc.registry", "swimoc.theory", "swimoc.atlas", "swimoc.plotting", "swimoc.products", "swimoc.gaits",
+         "swimoc.io", "swimoc.params", "swimoc.physics.base")
+
+
+def strongly_connected(graph: dict[str, set[str]]) -> list[set[str]]:
+    """The import circles: strongly connected components with more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[set[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = set()
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.add(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(comp)
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_cycle_inside_swimoc():
+    # package __init__ modules re-export their children; an edge *into* a package from its own child is
+    # the implicit parent import, not a circle of concepts, so children -> own package are ignored
+    g = {m: {d for d in deps if not m.startswith(d + ".")} for m, deps in import_graph().items()}
+    for a, b in KNOWN_CYCLES:  # cut each known circle at one edge, then look for any other
+        g.get(a, set()).discard(b)
+    circles = strongly_connected(g)
+    assert find_cycle({"a": {"b"}, "b": {"a"}}) and strongly_connected({"a": {"b"}, "b": {"a"}}) == [{"a", "b"}]
+    # circles through the house's own modules fail; the others are reported to their owners by this list
+    ours = [sorted(c) for c in circles if any(m == h or m.startswith(h + ".") for m in c for h in HOUSE)]
+    assert not ours, ours
+
+
+@pytest.mark.parametrize("path", sorted(ROOT.rglob("*.py")), ids=lambda p: str(p.relative_to(ROOT)))
+def test_module_size(path):
+    n = len(path.read_text().splitlines())
+    if str(path.relative_to(ROOT)) in KNOWN_LARGE:
+        pytest.skip(f"{path.relative_to(ROOT)}: {n} lines, left to its owner")
+    assert n <= MAX_LINES, f"{path.relative_to(ROOT)} has {n} lines (> {MAX_LINES}): split it by concept"
+
+
+def test_no_swimmer_name_branches_outside_the_registry():
+    pat = re.compile(r'[!=]= "(external|internal)"')
+    files = [p for p in ROOT.rglob("*.py") if str(p.relative_to(ROOT)) not in KNOWN_BRANCHES
+             and not any(str(p.relative_to(ROOT)).startswith(d + "/") for d in KNOWN_BRANCH_DIRS)]
+    hits = [f"{p.relative_to(ROOT)}:{i}" for p in files
+            for i, line in enumerate(p.read_text().splitlines(), 1) if pat.search(line)]
+    assert not hits, hits
