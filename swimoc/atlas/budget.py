@@ -148,7 +148,11 @@ def _time_per_point(defn) -> float:
             t += 5e-2 * (_res(r.intervals, 64) / 64) * (_res(r.degree, 3) / 3) * (nodes / 10) ** 2
     if "optimal" in ev:
         o = defn.ocp
-        t += 10.0 * (_res(o.intervals, 30) / 30) * (_res(o.degree, 3) / 3) * (nodes / 8) ** 2
+        if getattr(o, "method", "collocation") == "phase":
+            # PhaseCollocation's global search (measured ~55 s/point at strokes 2, per_phase 6, 8 modes, loaded)
+            t += 80.0 * (o.strokes / 2) ** 2 * (o.per_phase / 6) * (_res(o.degree, 3) / 3) * (nodes / 8) ** 2
+        else:
+            t += 10.0 * (_res(o.intervals, 30) / 30) * (_res(o.degree, 3) / 3) * (nodes / 8) ** 2
     return t
 
 
