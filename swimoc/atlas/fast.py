@@ -154,7 +154,7 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     For definitions with swimmer 'external', drive 'angle', gait family
     'sinusoid' and evaluators among {'first_order', 'orbit'}: the points are
     grouped by their parameters and each group goes through
-    :func:`swimoc.solvers.spectral.spectral_orbits` with the sinusoids' inputs
+    :func:`swimoc.solvers.spectral_batch.spectral_orbits` with the sinusoids' inputs
     evaluated at once (one numpy batch, the same numbers
     as one :func:`~swimoc.solvers.periodic_orbit` per point).  Returns None
     for other definitions.
@@ -185,7 +185,7 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
             {"dQ_x_fo", "dQ_y_fo", "dphi_fo"} if "first_order" in defn.evaluators else set()):
         return None
     from swimoc.validity import Indicators, estimate, flags, indicator_grid
-    from swimoc.solvers.spectral import spectral_orbits
+    from swimoc.solvers.spectral_batch import spectral_orbits
 
     n = arrays["amplitude"].size
     vals = {k: np.full(n, np.nan) for k in ("dQ_x", "dQ_y", "dphi", "torque_max", "residual", "max_deflection",

@@ -5,7 +5,8 @@ from __future__ import annotations
 from swimoc.solvers.accuracy import DEFAULT_RTOL
 from swimoc.solvers.orbit_collocation import MAX_INTERVALS, collocation_orbit
 from swimoc.solvers.result import OrbitResult
-from swimoc.solvers.spectral import MAX_TIME_SAMPLES, OrbitBatch, spectral_orbit, spectral_orbits
+from swimoc.solvers.spectral import MAX_TIME_SAMPLES, spectral_orbit
+from swimoc.solvers.spectral_batch import OrbitBatch, spectral_orbits
 
 __all__ = ["periodic_orbit", "periodic_orbits", "METHODS"]
 
@@ -75,11 +76,11 @@ def periodic_orbits(model, gaits, *, n_time: int | str = "auto", phi_mean: float
                     max_n_time: int = MAX_TIME_SAMPLES, inputs=None) -> OrbitBatch:
     """Per-cycle results (dQ, dphi, peak torque, error estimate, status) of many gaits of one model, batched.
 
-    The batched spectral solver (:func:`swimoc.solvers.spectral.spectral_orbits`): for a
+    The batched spectral solver (:func:`swimoc.solvers.spectral_batch.spectral_orbits`): for a
     model with a linear core (the external swimmer).  It returns arrays, not
     trajectories; use :func:`periodic_orbit` for one gait's full orbit.  ``inputs``
     (optional) evaluates the gaits' drive inputs vectorised (see
-    :func:`~swimoc.solvers.spectral.spectral_orbits`).
+    :func:`~swimoc.solvers.spectral_batch.spectral_orbits`).
     """
     gaits = list(gaits)
     for g in gaits:
