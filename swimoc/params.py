@@ -179,7 +179,7 @@ class Params:
         :class:`swimoc.units.DimensionalSwimmer`.
         """
         if any(isinstance(v, str) or hasattr(v, "magnitude") for v in (L, a, r_f, mu, omega, B, E)):
-            from swimoc.units import si_arguments
+            from swimoc.quantities import si_arguments
 
             L, a, r_f, mu, omega, B, E = si_arguments(L=L, a=a, r_f=r_f, mu=mu, omega=omega, B=B, E=E)
         L = check_positive("L", L)

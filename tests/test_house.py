@@ -8,15 +8,12 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "swimoc"
 MAX_LINES = 500
-#: Modules over the limit, left to their owners (motion planning #13, solvers #11).
-KNOWN_LARGE = {"planning/plan.py", "solvers/spectral.py"}
-#: Circles owned by other work in progress, left to their owners (each a sorted tuple of modules):
-#: params.from_dimensional imports swimoc.units lazily, which imports Params back (units, issue #14).
-#: ocp/cli.py and atlas/cli.py reuse swimoc.cli's helpers (--swimmer FILE, the one error format) while swimoc.cli
-#: mounts their subcommands (#14, #10): the shared helpers belong in a module of their own.
-#: solvers/floquet.py and solvers/orbit_collocation.py import each other (Floquet multipliers, #8 item 4).
-KNOWN_CYCLES = {("swimoc.params", "swimoc.units"), ("swimoc.ocp.cli", "swimoc.cli"), ("swimoc.atlas.cli", "swimoc.cli"),
-                ("swimoc.solvers.floquet", "swimoc.solvers.orbit_collocation")}
+#: Modules over the limit, left to their owner (solvers #11).
+KNOWN_LARGE = {"solvers/spectral.py"}
+#: Circles owned by other work in progress, left to their owners (each a pair of modules; the edge a -> b is cut):
+#: ocp/cli.py reuses swimoc.cli's helpers while swimoc.cli mounts its subcommand; the helpers now live in
+#: swimoc/cli_common.py (as atlas/cli.py uses them), ocp/cli.py still imports them from swimoc.cli (#9's ocp part).
+KNOWN_CYCLES = {("swimoc.ocp.cli", "swimoc.cli")}
 #: Packages and files still branching on swimmer names, migrated by their owners: optimal control (issue #9's ocp
 #: part), the nonlinear tail (#12), motion planning (#13), validity indicators and atlas budgets (#10).
 KNOWN_BRANCH_DIRS = ("ocp", "planning", "physics/nonlinear")
@@ -102,10 +99,6 @@ def test_import_graph_sees_known_edges():
     assert "swimoc.atlas.point" in g["swimoc.atlas.optimal"]
 
 
-HOUSE = ("swimoc.registry", "swimoc.theory", "swimoc.atlas", "swimoc.plotting", "swimoc.products", "swimoc.gaits",
-         "swimoc.io", "swimoc.params", "swimoc.physics.base")
-
-
 def strongly_connected(graph: dict[str, set[str]]) -> list[set[str]]:
     """The import circles: strongly connected components with more than one module (Tarjan)."""
     index: dict[str, int] = {}
@@ -149,9 +142,7 @@ def test_no_import_cycle_inside_swimoc():
         g.get(a, set()).discard(b)
     circles = strongly_connected(g)
     assert find_cycle({"a": {"b"}, "b": {"a"}}) and strongly_connected({"a": {"b"}, "b": {"a"}}) == [{"a", "b"}]
-    # circles through the house's own modules fail; the others are reported to their owners by this list
-    ours = [sorted(c) for c in circles if any(m == h or m.startswith(h + ".") for m in c for h in HOUSE)]
-    assert not ours, ours
+    assert not circles, [sorted(c) for c in circles]
 
 
 @pytest.mark.parametrize("path", sorted(ROOT.rglob("*.py")), ids=lambda p: str(p.relative_to(ROOT)))
@@ -169,3 +160,23 @@ def test_no_swimmer_name_branches_outside_the_registry():
     hits = [f"{p.relative_to(ROOT)}:{i}" for p in files
             for i, line in enumerate(p.read_text().splitlines(), 1) if pat.search(line)]
     assert not hits, hits
+
+
+def test_names_moved_to_break_circles_stay_importable_where_they_were():
+    """Breaking the circles moved code down a layer; the old import paths still give the same objects."""
+    import swimoc.cli
+    import swimoc.cli_common
+    import swimoc.planning.plan
+    import swimoc.planning.result
+    import swimoc.quantities
+    import swimoc.solvers.collocation
+    import swimoc.solvers.orbit_collocation
+    import swimoc.units
+
+    for n in ("parse_quantity", "si_arguments", "unit_registry", "QUANTITY_KEYS", "NUMBER_KEYS"):
+        assert getattr(swimoc.units, n) is getattr(swimoc.quantities, n)
+    for n in ("CLIError", "one_line", "ArgumentParser", "add_swimmer_file_arg", "swimmer_from_args", "report_error"):
+        assert getattr(swimoc.cli, n) is getattr(swimoc.cli_common, n)
+    assert swimoc.solvers.orbit_collocation.dae_callables is swimoc.solvers.collocation.dae_callables
+    for n in ("Plan", "Run", "problem_statement"):
+        assert getattr(swimoc.planning.plan, n) is getattr(swimoc.planning.result, n)

@@ -6,7 +6,8 @@ import pytest
 
 from swimoc.gaits.sinusoid import Sinusoid
 from swimoc.params import Params
-from swimoc.physics.nonlinear.validity import compare_models, linear_model_error, linear_model_error_from_deflection
+from swimoc.physics.nonlinear.compare import compare_models
+from swimoc.physics.nonlinear.validity import linear_model_error, linear_model_error_from_deflection
 
 
 def test_map_agrees_with_a_direct_computation_off_the_grid():

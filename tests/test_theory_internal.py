@@ -17,7 +17,6 @@ Independent checks used here:
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -358,16 +357,26 @@ def test_values_at_alpha_half(th):
     np.testing.assert_allclose(th.V(0.5), [-1.825367660e-04, -1.098616013e-05], rtol=1e-8)
 
 
-def test_vectorised_speed(th):
-    a = np.linspace(-1.5, 1.5, 1_000_000)
-    th.V(a[:10])  # build interpolants
-    t0 = time.perf_counter()
-    W = th.W(a)
-    t1 = time.perf_counter()
-    V = th.V(a)
-    t2 = time.perf_counter()
+def test_vectorised_equals_scalar(th):
+    """The vectorised, chunked evaluation of W and V is the scalar one, element by element (any shape).
+
+    (Its speed is a benchmark figure -- benchmarks/theory_fields.py -- not a timed test.)
+    """
+    from swimoc.theory.internal.common import _CHUNK
+
+    a = np.linspace(-1.5, 1.5, 2 * _CHUNK + 7)  # spans several chunks and a ragged last one
+    W, V = th.W(a), th.V(a)
     assert W.shape == a.shape and V.shape == (2,) + a.shape
-    assert t1 - t0 < 1.0 and t2 - t1 < 1.0, (t1 - t0, t2 - t1)
+    idx = np.unique(np.r_[0, 1, _CHUNK - 1, _CHUNK, _CHUNK + 1, 2 * _CHUNK, a.size // 2, a.size - 1,
+                          np.linspace(0, a.size - 1, 25).astype(int)])
+    Ws = np.array([float(th.W(float(x))) for x in a[idx]])
+    Vs = np.array([np.asarray(th.V(float(x)), dtype=float).reshape(2) for x in a[idx]]).T
+    np.testing.assert_allclose(W[idx], Ws, rtol=1e-12, atol=1e-15 * np.max(np.abs(W)))
+    np.testing.assert_allclose(V[:, idx], Vs, rtol=1e-12, atol=1e-15 * np.max(np.abs(V)))
+    # shapes are kept: a (3, 4) array gives W (3, 4) and V (2, 3, 4) with the same values
+    a2 = a[idx[:12]].reshape(3, 4)
+    np.testing.assert_allclose(th.W(a2), Ws[:12].reshape(3, 4), rtol=1e-12, atol=1e-15 * np.max(np.abs(W)))
+    np.testing.assert_allclose(th.V(a2), Vs[:, :12].reshape(2, 3, 4), rtol=1e-12, atol=1e-15 * np.max(np.abs(V)))
 
 
 # -------------------------------------------------------------------- cycle integrals

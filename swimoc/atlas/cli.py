@@ -75,7 +75,7 @@ def add_atlas_parser(subparsers) -> argparse.ArgumentParser:
         "Run the sweep FILE.toml, or resume it: finished chunks are journaled next to the output and never "
         "recomputed; a changed definition is refused."))
     r.add_argument("file", help="sweep definition (.toml)")
-    from swimoc.cli import add_swimmer_file_arg
+    from swimoc.cli_common import add_swimmer_file_arg
 
     add_swimmer_file_arg(r)
     r.add_argument("--workers", type=_workers, default=None,
@@ -121,7 +121,7 @@ def add_atlas_parser(subparsers) -> argparse.ArgumentParser:
 
 def build_parser() -> argparse.ArgumentParser:
     """A stand-alone parser (``python -m swimoc.atlas``): ``swimoc-atlas atlas run|info|plot|assemble``."""
-    from swimoc.cli import ArgumentParser
+    from swimoc.cli_common import ArgumentParser
 
     parser = ArgumentParser(prog="swimoc", description="swimoc motility atlases")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -372,7 +372,7 @@ def run_atlas(args) -> int:
     mismatches give status 2, a sweep locked by another run status 1.
     """
     from swimoc.atlas.journal import SweepLocked
-    from swimoc.cli import one_line, report_error
+    from swimoc.cli_common import one_line, report_error
 
     cmd = {"run": _cmd_run, "info": _cmd_info, "plot": _cmd_plot, "assemble": _cmd_assemble}[args.atlas_command]
     try:
@@ -391,7 +391,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     Accepts both ``run FILE`` and ``atlas run FILE``.
     """
-    from swimoc.cli import report_error
+    from swimoc.cli_common import report_error
 
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] != "atlas":

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-__all__ = ["CollocationScheme", "collocation_residuals"]
+__all__ = ["CollocationScheme", "collocation_residuals", "dae_callables"]
 
 SCHEMES = ("radau", "legendre")
 
@@ -118,3 +118,14 @@ def collocation_residuals(ode, alg, scheme: CollocationScheme, h, x0, X, Z, U):
     for r in range(1, d + 1):
         x_end = x_end + scheme.D[r] * pts[r]
     return res, x_end
+
+
+def dae_callables(dae, psym=None):
+    """``ode(x, z, u)`` and ``alg(x, z, u)`` callables; with ``psym`` they close over the parameter symbols."""
+    if psym is None:
+        f = dae.functions()
+        return f["ode"], f["alg"]
+    args = [dae.x, dae.z, dae.u, psym]
+    fo = ca.Function("ode_p", args, [dae.ode])
+    fa = ca.Function("alg_p", args, [dae.alg])
+    return (lambda x, z, u: fo(x, z, u, psym)), (lambda x, z, u: fa(x, z, u, psym))

@@ -31,7 +31,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from swimoc.solvers.collocation import CollocationScheme, collocation_residuals
+from swimoc.solvers.collocation import CollocationScheme, collocation_residuals, dae_callables
 
 __all__ = ["Floquet", "periodic_state_split", "floquet_linear_core", "floquet_collocation", "STABILITY_MARGIN"]
 
@@ -99,8 +99,6 @@ _SHARED: dict = {}
 
 def _jacobian_function(dae, scheme: CollocationScheme, psym=None) -> ca.Function:
     """``(x0, V, U, h[, p]) -> dx_end/dx0``: one interval's map, by the implicit function theorem."""
-    from swimoc.solvers.orbit_collocation import dae_callables
-
     d = scheme.degree
     ode, alg = dae_callables(dae, psym)
     f = {"ode": ode, "alg": alg}

@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 
 from swimoc.solvers.accuracy import DEFAULT_RTOL, ROUNDOFF, check_rtol, needed_by_order, not_converged_message, verdict
-from swimoc.solvers.collocation import CollocationScheme, collocation_residuals
+from swimoc.solvers.collocation import CollocationScheme, collocation_residuals, dae_callables  # noqa: F401
 from swimoc.solvers.floquet import floquet_collocation
 from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
 
@@ -40,17 +40,6 @@ LINEAR_SOLVER = "qr"
 
 #: Compiled collocation systems shared by all parameter values: (class, drive, modes, K, d, anchor) -> entry.
 _SHARED: dict = {}
-
-
-def dae_callables(dae, psym=None):
-    """``ode(x, z, u)`` and ``alg(x, z, u)`` callables; with ``psym`` they close over the parameter symbols."""
-    if psym is None:
-        f = dae.functions()
-        return f["ode"], f["alg"]
-    args = [dae.x, dae.z, dae.u, psym]
-    fo = ca.Function("ode_p", args, [dae.ode])
-    fa = ca.Function("alg_p", args, [dae.alg])
-    return (lambda x, z, u: fo(x, z, u, psym)), (lambda x, z, u: fa(x, z, u, psym))
 
 
 def _build(dae, scheme: CollocationScheme, K: int, phi_anchor: str, psym=None):

@@ -8,8 +8,8 @@ Two ways:
     reference gait families: the external sinusoid ``phi = A sin 2 pi t``
     (rho = 0.15) and the internal offset gait ``alpha = 0.3 + A sin 2 pi t``
     (rho = 0.2).  For other gaits and cargo sizes it is an indication only
-    (use :func:`compare_models`).
-:func:`compare_models`
+    (use :func:`~swimoc.physics.nonlinear.compare.compare_models`).
+:func:`swimoc.physics.nonlinear.compare.compare_models`
     computes it for any gait and parameters: one linear and one nonlinear
     orbit at a small resolution (about 1 s).
 
@@ -28,8 +28,7 @@ import numpy as np
 
 from swimoc.params import finite_float
 
-__all__ = ["linear_model_error", "linear_model_error_from_deflection", "map_warning", "compare_models",
-           "VALIDITY_THRESHOLD"]
+__all__ = ["linear_model_error", "linear_model_error_from_deflection", "map_warning", "VALIDITY_THRESHOLD"]
 
 #: Relative error past which the linear model's results should carry a warning.
 VALIDITY_THRESHOLD = 0.10
@@ -113,7 +112,7 @@ def linear_model_error_from_deflection(swimmer: str, eps: float, deflection: flo
     For results of any gait the validity map is read at the amplitude A of the
     reference gait (external sinusoid, internal offset gait) whose *linear* max
     tail deflection (tail lengths) at this eps equals ``deflection``: an
-    indication, not a computation (:func:`compare_models` computes it).
+    indication, not a computation (:func:`swimoc.physics.nonlinear.compare.compare_models` computes it).
     """
     eps = finite_float("eps", eps)
     deflection = finite_float("deflection", deflection)
@@ -151,25 +150,3 @@ def map_warning(ind) -> str | None:
     return (f"validity map (nonlinear tail, issue #12): the linear model's dQ is off by about {100 * err:.0f} % at "
             f"eps = {ind.eps:g} with tail deflection {ind.max_deflection:.3g} L (read for the reference gait {ref}; "
             "swimoc simulate --model nonlinear computes it)")
-
-
-def compare_models(swimmer: str, params, gait, drive: str = "angle", modes: int = 8,
-                   intervals: int = 24) -> dict[str, float]:
-    """Linear vs nonlinear orbit of any gait: relative differences of dQ and dphi (a ~1 s computation).
-
-    Returns ``{'rel_dQ', 'rel_dphi', 'dQ_linear', 'dQ_nonlinear', 'dphi_linear', 'dphi_nonlinear',
-    'error_estimate'}`` (``rel_dphi`` NaN when the nonlinear dphi is ~ 0); ``error_estimate`` is the
-    nonlinear orbit's own (relative, two resolutions).
-    """
-    from swimoc.physics.nonlinear.orbit import nonlinear_orbit
-    from swimoc.registry import make_model
-    from swimoc.solvers.orbit import periodic_orbit
-
-    lin = periodic_orbit(make_model(swimmer, params, drive, modes), gait)
-    nl = nonlinear_orbit(make_model(swimmer, params, drive, modes, model="nonlinear"), gait, intervals=intervals)
-    dq_nl = float(np.linalg.norm(nl.dQ))
-    rel_dq = float(np.linalg.norm(lin.dQ - nl.dQ) / dq_nl) if dq_nl > 0 else float("nan")
-    rel_dphi = abs(lin.dphi - nl.dphi) / abs(nl.dphi) if abs(nl.dphi) > 1e-12 * max(dq_nl, 1e-300) else float("nan")
-    return {"rel_dQ": rel_dq, "rel_dphi": float(rel_dphi), "dQ_linear": [float(v) for v in lin.dQ],
-            "dQ_nonlinear": [float(v) for v in nl.dQ], "dphi_linear": float(lin.dphi),
-            "dphi_nonlinear": float(nl.dphi), "error_estimate": float(nl.convergence["error_estimate"])}
