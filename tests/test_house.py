@@ -2,6 +2,7 @@
 
 import ast
 import re
+import sys
 from pathlib import Path
 
 import pytest
@@ -178,5 +179,6 @@ def test_names_moved_to_break_circles_stay_importable_where_they_were():
     for n in ("CLIError", "one_line", "ArgumentParser", "add_swimmer_file_arg", "swimmer_from_args", "report_error"):
         assert getattr(swimoc.cli, n) is getattr(swimoc.cli_common, n)
     assert swimoc.solvers.orbit_collocation.dae_callables is swimoc.solvers.collocation.dae_callables
+    plan_module = sys.modules["swimoc.planning.plan"]  # the attribute swimoc.planning.plan is the function plan()
     for n in ("Plan", "Run", "problem_statement"):
-        assert getattr(swimoc.planning.plan, n) is getattr(swimoc.planning.result, n)
+        assert getattr(plan_module, n) is getattr(swimoc.planning.result, n)
