@@ -62,6 +62,8 @@ from typing import Callable
 
 import numpy as np
 
+from swimoc.registry import swimmer as swimmer_family, swimmer_names
+
 __all__ = ["Indicators", "THRESHOLDS", "ValidityWarning", "FLAG_BITS", "flags", "flag_meanings", "estimate", "linear_model_estimate", "use_estimator", "indicators",
            "orbit_warnings", "params_warnings", "attach_warnings", "format_warning"]
 
@@ -231,15 +233,16 @@ def indicators(orbit, n_x: int = 41) -> Indicators:
     params = orbit.model["params"]
     swimmer = orbit.model.get("swimmer")
     model = orbit.model.get("model", "linear")
+    fam = swimmer_family(swimmer) if swimmer in swimmer_names() else None
     x = indicator_grid(n_x)
     defl = angle = pen = None
     if getattr(orbit, "basis", None) is not None:
         y = np.asarray(orbit.tail_shape(x), dtype=float)
         defl = float(np.max(np.abs(y))) if y.size else 0.0
-        if swimmer == "internal" and model == "linear":  # the linear model's geometry R = b + x e + y e_perp
+        if fam is not None and fam.hinged and model == "linear":  # linear model's geometry R = b + x e + y e_perp
             pen = _penetration(orbit, x[1:], y[1:])
-    if swimmer == "internal":
-        angle = float(np.max(np.abs(orbit.sample("alpha"))))
+    if fam is not None and fam.angle_limit is not None:  # an angle past which the model is invalid
+        angle = float(np.max(np.abs(orbit.sample(fam.angle))))
     return Indicators(eps=float(params["eps"]), rho=float(params["rho"]), max_deflection=defl, max_angle=angle,
                       penetration=pen, swimmer=swimmer, model=model)
 

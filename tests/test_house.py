@@ -15,10 +15,9 @@ KNOWN_LARGE = {"solvers/spectral.py"}
 #: ocp/cli.py reuses swimoc.cli's helpers while swimoc.cli mounts its subcommand; the helpers now live in
 #: swimoc/cli_common.py (as atlas/cli.py uses them), ocp/cli.py still imports them from swimoc.cli (#9's ocp part).
 KNOWN_CYCLES = {("swimoc.ocp.cli", "swimoc.cli")}
-#: Packages and files still branching on swimmer names, migrated by their owners: optimal control (issue #9's ocp
-#: part), the nonlinear tail (#12), motion planning (#13), validity indicators and atlas budgets (#10).
-KNOWN_BRANCH_DIRS = ("ocp", "planning", "physics/nonlinear")
-KNOWN_BRANCHES = {"validity.py", "atlas/budget.py"}
+#: Packages still branching on swimmer names, migrated by their owner: optimal control (issue #9's ocp part).
+KNOWN_BRANCH_DIRS = ("ocp",)
+KNOWN_BRANCHES: set[str] = set()
 
 
 def _modules() -> dict[str, Path]:

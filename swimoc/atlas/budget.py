@@ -35,6 +35,8 @@ import math
 import os
 from dataclasses import dataclass
 
+from swimoc.registry import swimmer as swimmer_family, swimmer_names
+
 __all__ = ["BudgetEstimate", "BudgetExceeded", "Limits", "estimate", "check", "check_axis_length",
            "default_limits", "MAX_AXIS_VALUES", "MAX_CHUNK_POINTS", "MAX_DEFINITION_BYTES"]
 
@@ -135,14 +137,19 @@ def _res(value, default: float) -> float:
     return 4.0 * default
 
 
+#: Seconds per point of the first-order theory (closed forms for the external swimmer; others 2e-3 s).
+_FIRST_ORDER_SECONDS = {"external": 1e-4}
+
+
 def _time_per_point(defn) -> float:
     r, ev, sw = defn.resolution, set(defn.evaluators), defn.swimmer
     nodes = _res(r.nodes, 10)
     t = 0.0
+    method = swimmer_family(sw).orbit_method if sw in swimmer_names() else "collocation"
     if "first_order" in ev:
-        t += 1e-4 if sw == "external" else 2e-3
+        t += _FIRST_ORDER_SECONDS.get(sw, 2e-3)
     if "orbit" in ev:
-        if sw == "external":
+        if method == "spectral":
             t += 1.5e-2 * (_res(r.n_time, 256) / 256) * (nodes / 10) ** 2
         else:
             t += 5e-2 * (_res(r.intervals, 64) / 64) * (_res(r.degree, 3) / 3) * (nodes / 10) ** 2

@@ -33,6 +33,7 @@ import numpy as np
 
 from swimoc.params import Params
 from swimoc.planning.family import GaitFamily, family_for
+from swimoc.registry import swimmer as swimmer_family
 
 __all__ = ["CycleMap", "OUTPUTS", "orbit_outputs", "orbit_cycle_map", "first_order_cycle_map",
            "atlas_cycle_map", "measure_error", "make_model"]
@@ -73,12 +74,13 @@ def orbit_outputs(model, gait, intervals: int | None = None, rtol: float | None 
         raise RuntimeError(f"periodic orbit failed for {gait.spec()}: {orb.message}")
     t = np.linspace(0.0, 1.0, 257)
     Q = np.vstack([orb.sample("Qx", t), orb.sample("Qy", t)])
-    if model.kind == "internal":  # curved path: integrate the periodic velocity exactly on the solver grid
+    turns = swimmer_family(model.kind).turns
+    if turns:  # curved path: integrate the periodic velocity exactly on the solver grid
         tr = orb.trajectory
         Q = np.vstack([tr["Qx"], tr["Qy"]])
     exc = float(np.max(np.hypot(Q[0] - Q[0, 0], Q[1] - Q[1, 0])))
     tt = orb.t
-    rate = orb.sample(model.angle + "dot") if model.kind == "internal" else gait(tt, 1)
+    rate = orb.sample(model.angle + "dot") if turns else gait(tt, 1)
     tau = np.asarray(orb.torque, dtype=float)
     if tau.size != tt.size:
         tau = orb.sample("torque")
@@ -250,26 +252,14 @@ def first_order_cycle_map(params: Params, swimmer: str = "internal", sizes=(8, 1
     family = family or family_for(swimmer)
     model = make_model(swimmer, params)
     t0 = time.perf_counter()
-    if swimmer == "internal":
-        from swimoc.theory import InternalTheory
+    th = swimmer_family(swimmer).theory(params)  # the first-order adapter: one interface for every swimmer
 
-        th = InternalTheory(params)
-
-        def fo(p):
-            g = family.gait(p)
-            out = orbit_outputs(model, g)
-            out[:2] = th.dQ_first_order(g)
-            out[2] = th.dphi_first_order(g)
-            return out
-    else:
-        from swimoc.theory import external as ext
-
-        def fo(p):
-            g = family.gait(p)
-            out = orbit_outputs(model, g)
-            out[:2] = ext.dQ_first_order(params, g)
-            out[2] = 0.0
-            return out
+    def fo(p):
+        g = family.gait(p)
+        out = orbit_outputs(model, g)
+        out[:2] = th.dQ(g)
+        out[2] = th.dphi(g)
+        return out
     grid = _default_grid(family, sizes)
     values = _evaluate_grid(fo, family, grid)
     cmap = CycleMap(family=family, grid=grid, values=values, source="first-order", swimmer=swimmer,
@@ -298,8 +288,9 @@ def atlas_cycle_map(path, params: Params | None = None, check_points: int = 6, s
     from swimoc.planning.family import GaitFamily
 
     with xr.open_dataset(path) as ds:
-        if ds.attrs.get("swimmer") != "internal":
-            raise ValueError(f"atlas {path}: swimmer must be 'internal', got {ds.attrs.get('swimmer')!r}")
+        want = AtlasSineFamily.swimmer  # the atlases' family belongs to one swimmer
+        if ds.attrs.get("swimmer") != want:
+            raise ValueError(f"atlas {path}: swimmer must be {want!r}, got {ds.attrs.get('swimmer')!r}")
         sub = ds.sel(amplitude=slice(*amplitude), offset=slice(*offset))
         A, O = np.asarray(sub.amplitude), np.asarray(sub.offset)
         get = [np.asarray(sub[v].transpose("amplitude", "offset")) for v in ("dQ_x", "dQ_y", "dphi", "torque_max")]
@@ -310,7 +301,7 @@ def atlas_cycle_map(path, params: Params | None = None, check_points: int = 6, s
     exc = np.hypot(get[0], get[1]) + params.rho * A[:, None] * np.ones_like(get[0])
     values = np.stack(get + [exc, np.zeros_like(exc)])
     fam = AtlasSineFamily(lower=(float(A[0]), float(O[0])), upper=(float(A[-1]), float(O[-1])))
-    cmap = CycleMap(family=fam, grid=(A, O), values=values, source=f"atlas:{Path(path).name}", swimmer="internal",
+    cmap = CycleMap(family=fam, grid=(A, O), values=values, source=f"atlas:{Path(path).name}", swimmer=fam.swimmer,
                     params=params.to_dict(), build={"atlas": str(path)})
     if check_points:
         cmap = measure_error(cmap, params, check_points, seed=seed)
@@ -358,7 +349,7 @@ def measure_error(cmap: CycleMap, params: Params, n: int = 6, seed: int = 0, int
            "dphi_rel": float(np.max(dphi_abs) / scale) if scale > 1e-12 else 0.0,
            "torque_abs": float(np.max(np.abs(got[:, 3] - ref[:, 3]))), "n_points": int(n), "seed": int(seed)}
     centre = 0.5 * (lo + hi)
-    if cmap.swimmer == "internal":
+    if swimmer_family(cmap.swimmer).orbit_method == "collocation":  # a discretisation error to measure
         base = intervals or model.default_intervals
         # fixed resolutions, compared here: the solver's own 1e-6 check is loosened for them
         a = orbit_outputs(model, fam.gait(centre), base, rtol=1e-2)

@@ -32,6 +32,7 @@ import numpy as np
 
 from swimoc.params import Params
 from swimoc.planning.cyclemap import make_model
+from swimoc.registry import swimmer as family_of
 
 __all__ = ["Noise", "Execution", "execute", "run_schedule", "ScheduleState"]
 
@@ -112,7 +113,8 @@ def run_schedule(swimmer: str, params: Params, runs, state: ScheduleState, noise
     N = model.nodes
     h = 1.0 / steps_per_period
     noise = noise or Noise()
-    Dr = noise.D_r if swimmer == "internal" else 0.0
+    hinged = family_of(swimmer).hinged  # clamped tail: the gait prescribes the heading, no rotational noise
+    Dr = noise.D_r if hinged else 0.0
     s_r, s_t = math.sqrt(2.0 * Dr * h), math.sqrt(2.0 * noise.D_t * h)
     pose = np.array(state.pose, dtype=float)
     cyc, samples = [pose.copy()], [pose.copy()]
@@ -132,7 +134,7 @@ def run_schedule(swimmer: str, params: Params, runs, state: ScheduleState, noise
             c0, s0 = np.cos(phi[:-1]), np.sin(phi[:-1])
             bx, by = c0 * dQ[0] + s0 * dQ[1], -s0 * dQ[0] + c0 * dQ[1]
             m = dphi.size
-            if swimmer == "external":  # orientation prescribed (absolute) by the gait
+            if not hinged:  # orientation prescribed (absolute) by the gait
                 head = phi
             else:
                 xi = state.rng.standard_normal(m) * s_r if (state.rng is not None and s_r) else np.zeros(m)
@@ -226,7 +228,7 @@ def reproduce_by_orbits(plan, transients: bool = False) -> np.ndarray:
     pose = np.asarray(plan.start_pose, dtype=float)
     for r, g, d in zip(plan.runs, gaits, deltas):
         orb = periodic_orbit(model, g)
-        if plan.swimmer == "external":  # dQ is in the lab frame, phi prescribed
+        if not family_of(plan.swimmer).hinged:  # dQ is in the lab frame, phi prescribed
             pose = np.array([pose[0] + d[0] + r.cycles * orb.dQ[0], pose[1] + d[1] + r.cycles * orb.dQ[1],
                              r.heading or 0.0])
         else:

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swimoc.gaits import Sinusoid
+from swimoc.registry import Registry
 
 __all__ = ["GaitFamily", "InternalSineFamily", "ExternalSineFamily", "family_for"]
 
@@ -126,8 +127,8 @@ class ExternalSineFamily(GaitFamily):
 
 def family_for(swimmer: str) -> GaitFamily:
     """The default planning family of ``swimmer`` ('internal' or 'external')."""
-    if swimmer == "internal":
-        return InternalSineFamily()
-    if swimmer == "external":
-        return ExternalSineFamily()
-    raise ValueError(f"swimmer must be 'internal' or 'external', got {swimmer!r}")
+    return PLANNING_FAMILIES[PLANNING_FAMILIES.check(swimmer, "swimmer")]()
+
+
+#: The default planning gait family (a class) of each swimmer.
+PLANNING_FAMILIES = Registry("planning gait family", {"internal": InternalSineFamily, "external": ExternalSineFamily})

@@ -22,6 +22,7 @@ import numpy as np
 
 from swimoc.params import Params
 from swimoc.planning.cyclemap import CycleMap, make_model, orbit_cycle_map
+from swimoc.planning.family import family_for
 from swimoc.planning.guess import characteristic_gaits, leg_guess, wrap
 from swimoc.planning.motion import cycle_poses, repeat_pose_np
 from swimoc.planning.nlp import RunNLP
@@ -72,7 +73,7 @@ def default_cycle_map(swimmer: str, params: Params) -> CycleMap:
         cmap = CycleMap.load(stored)
         if cmap.params == params.to_dict():
             return cmap
-    sizes = (8, 11) if swimmer == "internal" else (12,)
+    sizes = {1: (12,), 2: (8, 11)}[family_for(swimmer).dim]  # grid points per family parameter
     return orbit_cycle_map(params, swimmer, sizes=sizes, check_points=3)
 
 

@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.polynomial import legendre as npleg
 
+from swimoc.registry import swimmer as swimmer_family
+
 __all__ = ["energy_balance"]
 
 
@@ -56,7 +58,9 @@ def energy_balance(orbit, model, n_s: int = 48) -> dict[str, float]:
         raise ValueError("energy_balance needs the closed uniform grid of a collocation orbit")
     sl = slice(0, t.size - 1)
     c = tr.x[: model.modes, sl]
-    alpha = np.asarray(tr["alpha"], dtype=float)[sl] if model.kind == "internal" else np.zeros(t.size - 1)
+    fam = swimmer_family(model.kind)
+    # the hinge angle (tail direction phi + alpha); a clamped tail has none
+    alpha = np.asarray(tr[fam.angle], dtype=float)[sl] if fam.hinged else np.zeros(t.size - 1)
     phidot = np.asarray(tr["phidot"], dtype=float)[sl]
     phi = np.asarray(tr["phi"], dtype=float)[sl]
     qdot = np.asarray(tr["Qdot"], dtype=float)[:, sl]
@@ -83,7 +87,7 @@ def energy_balance(orbit, model, n_s: int = 48) -> dict[str, float]:
     tail = np.einsum("j,jt->t", w, vn**2 + p.gamma * vt**2)
     cargo = p.eta * (qbx**2 + qby**2) + p.eta_rot * phidot**2
     diss = p.eps * float(np.mean(tail + cargo))
-    rate = np.asarray(tr["alphadot"] if model.kind == "internal" else tr["phidot"], dtype=float)[sl]
+    rate = np.asarray(tr[fam.angle + "dot"], dtype=float)[sl]  # the actuated angle's rate
     work = p.eps * float(np.mean(np.asarray(orbit.torque, dtype=float)[sl] * rate))
     diss_model = p.eps * float(np.mean(np.asarray(tr["dissipation"], dtype=float)[sl]))
     return {"work": work, "dissipation": diss, "dissipation_model": diss_model,

@@ -54,7 +54,9 @@ def longitudinal_defect(orbit, model) -> tuple[np.ndarray, float]:
     (delta_dQ, delta_dphi)
         Lab-frame correction of dQ (2,) and of dphi (0 for the external swimmer).
     """
-    if getattr(model, "kind", None) != "external" or getattr(model, "model_name", "linear") != "linear":
+    from swimoc.physics.external import ExternalSwimmer
+
+    if not isinstance(model, ExternalSwimmer) or getattr(model, "model_name", "linear") != "linear":
         raise ValueError("longitudinal_defect: model must be the linear external swimmer")
     tr = orbit.trajectory
     N, p = model.modes, model.params

@@ -146,7 +146,10 @@ def map_warning(ind) -> str | None:
     err = linear_model_error_from_deflection(ind.swimmer, ind.eps, ind.max_deflection)
     if not err > VALIDITY_THRESHOLD:
         return None
-    ref = "phi = A sin 2 pi t" if ind.swimmer == "external" else "alpha = 0.3 + A sin 2 pi t"
+    from swimoc.registry import swimmer as swimmer_family
+
+    offset = _table(ind.swimmer)["offset"]
+    ref = f"{swimmer_family(ind.swimmer).angle} = {f'{offset:g} + ' if offset else ''}A sin 2 pi t"
     return (f"validity map (nonlinear tail, issue #12): the linear model's dQ is off by about {100 * err:.0f} % at "
             f"eps = {ind.eps:g} with tail deflection {ind.max_deflection:.3g} L (read for the reference gait {ref}; "
             "swimoc simulate --model nonlinear computes it)")
