@@ -10,7 +10,6 @@ from typing import Any, Callable
 
 import numpy as np
 import numpy.polynomial.chebyshev as npcheb
-import scipy.fft
 
 __all__ = ["check_alpha", "ALPHA_MAX"]
 
@@ -159,6 +158,8 @@ def _cheb_nodes01(n: int, period: float) -> np.ndarray:
 
 def _vals_to_coef(f: np.ndarray) -> np.ndarray:
     n = f.shape[-1]
+    import scipy.fft  # on use: keeps the CLI's start-up light
+
     c = scipy.fft.dct(f, type=2, axis=-1) / n
     c[..., 0] *= 0.5
     return c
@@ -167,6 +168,8 @@ def _vals_to_coef(f: np.ndarray) -> np.ndarray:
 def _coef_to_vals(c: np.ndarray) -> np.ndarray:
     x = np.array(c, dtype=float, copy=True)
     x[..., 1:] *= 0.5
+    import scipy.fft  # on use
+
     return scipy.fft.dct(x, type=3, axis=-1)
 
 
