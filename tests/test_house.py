@@ -9,8 +9,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "swimoc"
 MAX_LINES = 500
-#: Modules over the limit, left to their owner (solvers #11).
-KNOWN_LARGE = {"solvers/spectral.py"}
+#: Modules over the limit, left to their owners (none left: spectral.py was split by the solvers' helper).
+KNOWN_LARGE: set[str] = set()
 #: Circles owned by other work in progress, left to their owners (each a pair of modules; the edge a -> b is cut):
 #: ocp/cli.py reuses swimoc.cli's helpers while swimoc.cli mounts its subcommand; the helpers now live in
 #: swimoc/cli_common.py (as atlas/cli.py uses them), ocp/cli.py still imports them from swimoc.cli (#9's ocp part).

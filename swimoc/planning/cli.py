@@ -76,7 +76,7 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
                    help="with --swimmer: the cargo's Brownian noise at the swimmer's own temperature "
                         "(overrides --noise-dr/--noise-dt)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    from swimoc.cli import add_swimmer_file_arg
+    from swimoc.cli_common import add_swimmer_file_arg
 
     add_swimmer_file_arg(p)
     p.set_defaults(func=run_plan)
@@ -99,7 +99,7 @@ def run_plan(args) -> int:
     from swimoc.planning import PlanOptions, plan
     from swimoc.planning.execute import Noise
 
-    from swimoc.cli import swimmer_from_args
+    from swimoc.cli_common import swimmer_from_args
 
     t0 = time.perf_counter()
     sw = swimmer_from_args(args)

@@ -1,6 +1,6 @@
 """Linear vs nonlinear orbit of any gait: the linear model's error computed, not read from the validity map.
 
-Kept apart from :mod:`.validity` (which only reads tables, and is read by
+Kept apart from :mod:`swimoc.physics.nonlinear.validity` (which only reads tables, and is read by
 :mod:`swimoc.validity` for every orbit's warnings) because it runs the orbit
 solvers: this way ``swimoc.validity -> nonlinear.validity`` does not lead back
 to :mod:`swimoc.solvers.orbit`.
