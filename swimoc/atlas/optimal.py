@@ -171,7 +171,7 @@ def _note(vals) -> str:
 
 def _solve_phase(defn, point, p, warm):
     """One point by the physical default (:class:`~swimoc.ocp.options.PhaseCollocation`)."""
-    from swimoc.atlas.evaluate import _PointFailure
+    from swimoc.atlas.point import PointFailure
     from swimoc.ocp import GaitOCP
     from swimoc.ocp.options import PhaseCollocation
 
@@ -180,7 +180,7 @@ def _solve_phase(defn, point, p, warm):
     method = PhaseCollocation(strokes=defn.ocp.strokes, per_phase=defn.ocp.per_phase, degree=defn.ocp.degree)
     res = ocp.solve(method)
     if not res.success:
-        raise _PointFailure("solver_failed", f"{res.return_status}: {res.message}")
+        raise PointFailure("solver_failed", f"{res.return_status}: {res.message}")
     base = getattr(res.baseline, "objective", math.nan)
     vals = {
         "opt_objective": float(res.objective_value),
