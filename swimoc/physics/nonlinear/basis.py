@@ -53,10 +53,10 @@ def default_quadrature(n_modes: int) -> int:
 
 @dataclass(frozen=True)
 class AngleBasis:
-    """Tangent-angle modes and the arc-length quadrature (see module docs).
+    """Tangent-angle modes and the arc-length quadrature (see module docs); the attributes are read-only arrays.
 
-    Attributes (read-only arrays)
-    -----------------------------
+    Attributes
+    ----------
     n_modes : int
         N, number of modes.
     s, w : (M,) arrays
