@@ -110,21 +110,7 @@ def solve_point(defn, point: Mapping[str, Any], warm):
     if res is None or not res.success:
         raise PointFailure("solver_failed", "no start converged (" + "; ".join(tried) + ")"
                             + (f": {res.message}" if res is not None else ""))
-    base = getattr(res.baseline, "objective", math.nan)
-    vals = {
-        "opt_objective": float(res.objective_value),
-        "opt_dQ_x": float(res.dQ[0]),
-        "opt_dQ_y": float(res.dQ[1]),
-        "opt_dphi": float(res.dphi),
-        "opt_torque_max": float(res.torque_max),
-        "opt_baseline": float(base) if base is not None else math.nan,
-        "gain": float(res.ratio_vs_baseline),
-    }
-    vals.update(_monotone(point, vals, warm))
-    vals["opt_resim_objective"] = float(res.resimulated.get("objective", math.nan))
-    strings = {"opt_gait": res.gait.spec(), "opt_return_status": str(res.return_status),
-               "opt_start": str(res.start_used), "opt_problem": str(res.problem_solved),
-               "opt_note": _note(vals)}
+    vals, strings = _record(res, point, warm)
     # pass on the winning start; 'sine+refined' (re-solved on a refined mesh) started as 'sine'
     from swimoc.ocp.solve import START_NAMES
 
@@ -141,6 +127,25 @@ def _previous(warm):
     if warm is not None and hasattr(warm, "objective_value"):
         return float(warm.problem.tau_max), float(warm.objective_value), float(warm.ratio_vs_baseline)
     return None
+
+
+def _record(res, point, warm) -> tuple[dict, dict]:
+    """The atlas variables (numbers, strings) of one OCP result, with its monotonicity along the line."""
+    base = getattr(res.baseline, "objective", math.nan)
+    vals = {
+        "opt_objective": float(res.objective_value),
+        "opt_dQ_x": float(res.dQ[0]),
+        "opt_dQ_y": float(res.dQ[1]),
+        "opt_dphi": float(res.dphi),
+        "opt_torque_max": float(res.torque_max),
+        "opt_baseline": float(base) if base is not None else math.nan,
+        "gain": float(res.ratio_vs_baseline),
+        "opt_resim_objective": float(res.resimulated.get("objective", math.nan)),
+    }
+    vals.update(_monotone(point, vals, warm))
+    strings = {"opt_gait": res.gait.spec(), "opt_return_status": str(res.return_status),
+               "opt_start": str(res.start_used), "opt_problem": str(res.problem_solved), "opt_note": _note(vals)}
+    return vals, strings
 
 
 def _monotone(point, vals, warm) -> dict:
@@ -181,20 +186,7 @@ def _solve_phase(defn, point, p, warm):
     res = ocp.solve(method)
     if not res.success:
         raise PointFailure("solver_failed", f"{res.return_status}: {res.message}")
-    base = getattr(res.baseline, "objective", math.nan)
-    vals = {
-        "opt_objective": float(res.objective_value),
-        "opt_dQ_x": float(res.dQ[0]),
-        "opt_dQ_y": float(res.dQ[1]),
-        "opt_dphi": float(res.dphi),
-        "opt_torque_max": float(res.torque_max),
-        "opt_baseline": float(base) if base is not None else math.nan,
-        "gain": float(res.ratio_vs_baseline),
-        "opt_resim_objective": float(res.resimulated.get("objective", math.nan)),
-    }
-    vals.update(_monotone(point, vals, warm))
-    strings = {"opt_gait": res.gait.spec(), "opt_return_status": str(res.return_status),
-               "opt_start": str(res.start_used), "opt_problem": str(res.problem_solved), "opt_note": _note(vals)}
+    vals, strings = _record(res, point, warm)
     nxt = {"tau_max": float(point["tau_max"]), "objective": vals["opt_objective"], "gain": vals["gain"]}
     prev = _previous(warm)
     if prev is not None and prev[0] is not None and prev[0] < nxt["tau_max"]:
