@@ -12,7 +12,7 @@ from swimoc.physics.dae import SwimmerDAE
 from swimoc.physics.tail import TailBasis, tail_basis
 from swimoc.registry import DRIVES, swimmer
 
-__all__ = ["SwimmerModel", "DRIVES", "DEFAULT_MODES", "PARAM_NAMES", "unit_vectors", "check_drive"]
+__all__ = ["SwimmerModel", "DRIVES", "DEFAULT_MODES", "PARAM_NAMES", "unit_vectors", "check_drive", "resolve_modes"]
 
 #: The numbers that enter the models' equations, in the order of :meth:`SwimmerModel.param_values`.
 PARAM_NAMES = ("eps", "rho", "gamma", "eta", "eta_rot")
@@ -37,6 +37,16 @@ DEFAULT_MODES = swimmer("external").default_modes
 def unit_vectors(angle: ca.SX) -> tuple[ca.SX, ca.SX]:
     """``e_a = (cos a, sin a)`` and ``e_a_perp = (-sin a, cos a)``."""
     return ca.vertcat(ca.cos(angle), ca.sin(angle)), ca.vertcat(-ca.sin(angle), ca.cos(angle))
+
+
+def resolve_modes(modes: int | None, nodes: int | None) -> int | None:
+    """``modes``, or its deprecated alias ``nodes`` (with a DeprecationWarning); ValueError if they disagree."""
+    if nodes is None:
+        return modes
+    warnings.warn("nodes= is deprecated, use modes= (number of tail modes)", DeprecationWarning, stacklevel=3)
+    if modes is not None and modes != nodes:
+        raise ValueError(f"modes={modes!r} and its deprecated alias nodes={nodes!r} disagree")
+    return nodes
 
 
 def check_drive(drive: str) -> str:
@@ -72,11 +82,7 @@ class SwimmerModel:
                  nodes: int | None = None) -> None:
         if not isinstance(params, Params):
             raise TypeError(f"params must be a swimoc.Params, got {type(params).__name__}")
-        if nodes is not None:
-            warnings.warn("nodes= is deprecated, use modes= (number of tail modes)", DeprecationWarning, stacklevel=2)
-            if modes is not None and modes != nodes:
-                raise ValueError(f"modes={modes!r} and its deprecated alias nodes={nodes!r} disagree")
-            modes = nodes
+        modes = resolve_modes(modes, nodes)
         if modes is None:
             modes = swimmer(self.kind).default_modes
         self.params = params

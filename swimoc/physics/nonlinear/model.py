@@ -41,12 +41,10 @@ never differentiated from the series; the free-end conditions are natural.
 
 from __future__ import annotations
 
-import warnings
-
 import casadi as ca
 
 from swimoc.params import Params
-from swimoc.physics.base import SwimmerModel, check_drive, unit_vectors
+from swimoc.physics.base import SwimmerModel, check_drive, resolve_modes, unit_vectors
 from swimoc.physics.dae import SwimmerDAE
 from swimoc.physics.nonlinear.basis import AngleBasis, angle_basis
 from swimoc.physics.nonlinear.kinematics import tail_dissipation, tail_geometry
@@ -102,11 +100,7 @@ class NonlinearSwimmer(SwimmerModel):
                  nodes: int | None = None, n_quad: int | None = None) -> None:
         if not isinstance(params, Params):
             raise TypeError(f"params must be a swimoc.Params, got {type(params).__name__}")
-        if nodes is not None:
-            warnings.warn("nodes= is deprecated, use modes= (number of tail modes)", DeprecationWarning, stacklevel=2)
-            if modes is not None and modes != nodes:
-                raise ValueError(f"modes={modes!r} and its deprecated alias nodes={nodes!r} disagree")
-            modes = nodes
+        modes = resolve_modes(modes, nodes)
         self.params = params
         self.drive = check_drive(drive)
         self.basis: AngleBasis = angle_basis(DEFAULT_MODES if modes is None else modes, n_quad)
