@@ -79,3 +79,18 @@ def test_bad_input_exit_2(parser, capsys, argv):
     assert code == 2
     assert out == ""
     assert len(err.strip().splitlines()) == 1 and "error" in err
+
+
+def test_tiny_tau_bound_default_problem(parser, capsys):
+    """``--tau-bound 1e-9`` on the default (physical) problem: success, and the reported and re-simulated
+    torque peaks hold the bound (this command once reported success with 11x the bound and a ratio of
+    99.8); the ratio to the best sinusoid is the O(1) small-torque limit."""
+    code, out, err = _run(parser, ["external", "--objective", "thrust", "--tau-bound", "1e-9", "--strokes", "2",
+                                   "--per-phase", "4", "--modes", "3", "--json"], capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["success"] is True and d["return_status"] == "Solve_Succeeded"
+    assert d["tau_bound"] == 1e-9 and "no regularisation" in d["problem_solved"]
+    assert d["torque_peak"] <= 1e-9 * (1 + 1e-9)
+    assert d["resimulated"]["torque_peak"] <= 1e-9 * (1 + 1e-3) and d["resimulated"]["bound_excess"] <= 1e-3
+    assert 1.8 < d["ratio_vs_baseline"] < 2.1 and 1.8 < d["ratio_vs_baseline_resimulated"] < 2.1

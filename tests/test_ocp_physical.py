@@ -79,22 +79,43 @@ def test_optimal_gait_refed_into_the_spectral_orbit(thrust, params):
     assert np.max(np.abs(g(np.linspace(0, 1, 1001)))) <= thrust.problem.tau_max * (1 + 1e-9)
 
 
-def test_tiny_bound_is_scaled(params):
-    """tau_bound = 1e-9: the NLP is scaled by the bound, so the answer is the small-torque limit and the
-    bound holds on the re-simulated gait (the old transcription returned 11x the bound and a ratio 99.8).
+#: Torque bounds of the small-torque checks: the issue's range 1e-6..1e-1 and the 1e-9 that once
+#: reported success with 11x the bound.
+SMALL_BOUNDS = (1e-9, 1e-6, 1e-1)
 
-    At this small resolution the re-simulation check may fail (the optimiser overstates the objective by
-    ~1 % at 4 intervals per phase): then the result must say so, never claim success."""
-    res = GaitOCP("external", params, "thrust", tau_max=1e-9, nodes=MODES).solve(SMALL)
-    assert res.resimulated["torque_peak"] <= 1e-9 * (1 + 1e-3)
-    # thrust ~ tau^2 at small torque: the (re-simulated) ratio to the best sinusoid is the O(1) limit
-    assert 1.8 < res.baseline_ratio_resimulated < 2.1
-    if res.success:
-        assert res.resimulated["objective_error"] < 5e-3
-    else:
-        assert res.return_status == "resimulation_mismatch" and "disagrees" in res.message
-        with pytest.raises(Exception, match="resimulation_mismatch"):
-            res.raise_for_status()
+
+@pytest.fixture(scope="module")
+def small_torque(params):
+    return {tb: GaitOCP("external", params, "thrust", tau_max=tb, nodes=MODES).solve(SMALL) for tb in SMALL_BOUNDS}
+
+
+def test_small_torque_bounds_succeed_and_hold(small_torque):
+    """tau_bound = 1e-9, 1e-6, 1e-1: success, the bound holds on the re-simulated gait (1e-3 relative) and is
+    used, and the re-simulation agrees (the NLP is scaled by the bound: the old transcription returned 11x
+    the bound at 1e-9 and called it a success)."""
+    for tb, res in small_torque.items():
+        assert res.success, (tb, res.return_status, res.message)
+        rs = res.resimulated
+        assert rs["torque_peak"] <= tb * (1 + 1e-3) and rs["bound_excess"] <= 1e-3, tb
+        assert res.torque_peak <= tb * (1 + 1e-9) and res.torque_peak > 0.99 * tb, tb
+        assert rs["objective_error"] < 5e-3, tb
+        # below the leading-order upper bound on the thrust at this torque bound
+        assert 0 < res.objective_value <= res.leading_order_bound, tb
+
+
+def test_small_torque_limit_of_the_ratio(small_torque):
+    """Thrust ~ tau_bound^2 at small torque (the tail is linear and phi ~ tau): the optimum divided by
+    tau_bound^2 is the same at 1e-9 and 1e-6 (a scale-invariant NLP), and the ratio to the best sinusoid at
+    1e-6 and 1e-1 stays within 2 % of that small-torque limit (optimiser's and re-simulated ratios)."""
+    lo, mid = small_torque[1e-9], small_torque[1e-6]
+    assert mid.objective_value / 1e-12 == pytest.approx(lo.objective_value / 1e-18, rel=1e-4)
+    assert mid.baseline.objective / 1e-12 == pytest.approx(lo.baseline.objective / 1e-18, rel=1e-6)
+    limit, limit_rs = lo.ratio_vs_baseline, lo.baseline_ratio_resimulated
+    assert 1.8 < limit_rs < 2.1  # an O(1) limit, not the old 99.8
+    for tb in (1e-6, 1e-1):
+        res = small_torque[tb]
+        assert abs(res.ratio_vs_baseline / limit - 1) <= 0.02, (tb, res.ratio_vs_baseline, limit)
+        assert abs(res.baseline_ratio_resimulated / limit_rs - 1) <= 0.02, (tb, res.baseline_ratio_resimulated)
 
 
 def test_same_objective_with_one_thread(thrust, params, tau_bound):

@@ -293,7 +293,9 @@ class PhaseCollocation:
         pauses while the tail relaxes.  The families then have ``4n`` phases.
     max_refinements : int
         While the re-simulation disagrees by more than 0.5 %, double the
-        intervals per phase and solve again (warm-started), at most this often.
+        intervals per phase and solve again (warm-started), at most this often
+        (default 1: at small torque bounds the stroke families lie within the
+        default mesh's discretisation error of each other).
     ipopt : IpoptOptions
     """
 
@@ -309,7 +311,7 @@ class PhaseCollocation:
     tie_break: float = 0.0
     controls: str = "auto"
     transitions: bool = True
-    max_refinements: int = 0
+    max_refinements: int = 1
     ipopt: IpoptOptions = IpoptOptions(max_iter=300)
 
     def phase_controls(self, problem) -> bool:

@@ -146,7 +146,8 @@ class PhaseNLP:
         self._eq(ca.sum1(ca.vertcat(*H)) - 1.0)
         pr = self.problem
         if pr.swimmer == "external":
-            self._eq(xs[K][f.index("I_phi")] * self.scales.x[f.index("I_phi")] - pr.phi_mean)
+            i = f.index("I_phi")  # a scaled row (the mean of phi is O(tau_bound): an unscaled row is ~0)
+            self._eq(xs[K][i] - pr.phi_mean / float(self.scales.x[i]))
             self.phi_anchor = "mean"
         elif pr.objective == "turn":
             self.phi_anchor = "start"  # bound phi(0) = 0
@@ -155,7 +156,7 @@ class PhaseNLP:
             self.phi_anchor = "mean"
         if "I_alpha" in f.names:
             i = f.index("I_alpha")
-            self._eq(xs[K][i] * self.scales.x[i] - pr.alpha_mean)
+            self._eq(xs[K][i] - pr.alpha_mean / float(self.scales.x[i]))
 
     def cycle_values(self, xs_end) -> CycleValues:
         """Cycle quantities from the end state (Q, quadratures start at 0; symbolic or numeric)."""

@@ -8,7 +8,7 @@ import numpy as np
 
 from swimoc.gaits import PeriodicSpline, PiecewiseConstant
 from swimoc.ocp.result import OCPResult
-from swimoc.ocp.shooting import merge_pieces
+from swimoc.ocp.shooting import cell_averaged, merge_pieces
 
 __all__ = ["assemble", "failure", "problem_statement", "realisation"]
 
@@ -57,24 +57,12 @@ def realisation(problem, method, val) -> str:
             f"it (largest Floquet multiplier |mu| = {lead:.4g}).")
 
 
-def _cell_averaged(gait: PiecewiseConstant, n: int = 4096) -> PeriodicSpline:
-    """A zero-mean piecewise-linear stand-in of a step torque: exact averages over the n cells around
-    ``j / n`` (the first-order theory samples the torque on that grid)."""
-    e, v = gait.edges, gait.values
-    edges = (np.arange(n + 1) - 0.5) / n
-    prim = lambda x: np.interp(np.mod(x, 1.0), e, np.concatenate([[0.0], np.cumsum(np.diff(e) * v)])) \
-        + np.floor(x) * float(np.dot(np.diff(e), v))  # noqa: E731
-    avg = (prim(edges[1:]) - prim(edges[:-1])) * n
-    avg -= avg.mean()
-    return PeriodicSpline(np.arange(n) / n, avg, degree=1)
-
-
 def _first_order(problem, gait, samples, t):
     from swimoc.ocp.validate import first_order
 
     try:
         if isinstance(gait, PiecewiseConstant):
-            gait = _cell_averaged(gait)
+            gait = cell_averaged(gait)
         return first_order(problem, gait, samples, t)
     except (ValueError, RuntimeError) as exc:
         return {"status": f"first-order theory not applicable: {exc}"}

@@ -9,7 +9,7 @@
    timing, thread count or the order in which starts finish.
 3. **Refinement.** The best ``keep`` distinct optima are re-solved at the
    problem's modes and ``per_phase`` intervals, warm-started; the best wins
-   (same tie rule); then, with ``refine``, at ``2 * per_phase``.  The last
+   (same rule: by the exact objective of its control, then the tie rule); then, with ``refine``, at ``2 * per_phase``.  The last
    level runs with the tie-break weight 0 (the polish): it solves exactly
    ``|tau~| <= tau_bound``.
 4. **Validation.** The optimum is re-simulated with 4 more modes (external
@@ -35,7 +35,7 @@ from swimoc.ocp.phase_nlp import PhaseNLP, Scales
 from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern,
                                      start_names, stroke_pattern, with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
-from swimoc.ocp.shooting import Shooting, ShootingOrbit, merge_pieces, orbit_stability
+from swimoc.ocp.shooting import Shooting, ShootingOrbit, cell_averaged, merge_pieces, orbit_stability
 
 __all__ = ["solve_phases", "SAME_RTOL", "TRIVIAL_FRACTION", "RESIM_TOL", "BOUND_RTOL"]
 
@@ -176,9 +176,14 @@ def _shoot(nlp_to, cand: Candidate, shooters: dict):
     return orb if orb.periodicity_residual < 1e-6 else None
 
 
+def _validation_modes(nlp) -> int:
+    """Tail modes of the re-simulation: 4 more than the optimiser's (at most 40)."""
+    return min(int(nlp.form.model.nodes) + 4, 40)
+
+
 def _validate(problem, method, nlp, w, reference: float) -> Validation:
     u = nlp.unscaled(w)
-    modes = min(nlp.form.model.nodes + 4, 40)
+    modes = _validation_modes(nlp)
     xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
     t0 = time.perf_counter()
     try:
@@ -220,10 +225,10 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
                       method=method_text, wall_s=orb.wall_s, status=status, orbit=orb.result)
 
 
-def _exact(problem, nlp, w, shooters: dict) -> float:
-    """The exact objective of a candidate's control with the NLP's own modes (nan on failure): the
-    spectral orbit (external swimmer) or periodic shooting."""
-    key = (nlp.form.kind, int(nlp.form.model.nodes))
+def _exact(problem, nlp, w, shooters: dict, modes: int | None = None) -> float:
+    """The exact objective of a candidate's control with ``modes`` tail modes (default: the NLP's own; nan on
+    failure): the spectral orbit (external swimmer) or periodic shooting."""
+    key = (nlp.form.kind, int(nlp.form.model.nodes) if modes is None else int(modes))
     if problem.swimmer == "external" and nlp.form.kind == "torque":
         u = nlp.unscaled(w)
         try:
@@ -257,7 +262,8 @@ def spectral_check(problem, edges, controls, modes: int, n_time: int = SPECTRAL_
 
     t0 = time.perf_counter()
     e, v = merge_pieces(edges, controls)
-    gait = PiecewiseConstant(e, v)
+    # cell averages on the sampling grid: exact integrals of the steps, exactly zero mean (see cell_averaged)
+    gait = cell_averaged(PiecewiseConstant(e, v), n_time)
     model = problem.model("torque", modes)
     orbit = periodic_orbit(model, gait, n_time=n_time, phi_mean=problem.phi_mean)
     tau, rate = np.asarray(orbit.torque), np.asarray(orbit.sample("phidot"))
@@ -353,9 +359,15 @@ def solve_phases(problem, method, verbose: bool = False):
         raw = nlp_f.solve(_warm(nlp_f, c, shooters), scale, min_thrust, last, settle=True)
         cf = _candidate(nlp_f, raw, PhaseStart(c.start, np.zeros(P), np.zeros(P), c.description), "fine",
                         c.order, scale)
+        if cf.success:
+            # ranked by the exact objective of its control too: the families' optima can lie closer together
+            # than the mesh's discretisation error (small torque bounds), so the NLP's value may pick wrongly
+            # (with the validation's modes: the modal truncation error is of the same size)
+            cf = replace(cf, exact_objective=_exact(problem, nlp_f, cf.w, shooters, _validation_modes(nlp_f)))
         cands.append(cf)
         fine.append(cf)
-        _log(verbose, f"fine {c.start}: {cf.return_status}, objective {cf.objective:.6g}, {cf.iterations} it")
+        _log(verbose, f"fine {c.start}: {cf.return_status}, objective {cf.objective:.6g} "
+                      f"(exact {cf.exact_objective:.6g}), {cf.iterations} it")
     ranked_f = rank(fine)
     if not ranked_f:
         return failure(problem, method, _failed_status(fine), "refinement of the screened optima failed: "

@@ -28,7 +28,7 @@ import numpy as np
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.objectives import CycleValues, get_objective
 
-__all__ = ["Shooting", "ShootingOrbit", "merge_pieces", "orbit_stability"]
+__all__ = ["Shooting", "ShootingOrbit", "merge_pieces", "cell_averaged", "orbit_stability"]
 
 #: Output samples per piece (bound checks, stored orbit).
 SAMPLES_PER_PIECE = 24
@@ -47,6 +47,43 @@ def merge_pieces(edges: np.ndarray, controls: np.ndarray, rtol: float = 1e-9):
     e = np.concatenate([left[keep], [1.0]])
     e[0] = 0.0
     return e, vals[keep]
+
+
+def cell_averaged(gait, n: int = 4096, zero_mean: bool = True):
+    """A piecewise-linear stand-in of a step gait, sampled on ``j / n``: its value at ``j / n`` is the exact
+    average of the steps over the cell ``[(j - 1/2) / n, (j + 1/2) / n]``.
+
+    Spectral methods sample a gait at ``j / n``; point samples of a step misplace each jump by up to a
+    cell, and the sampled mean of a zero-mean torque is then off by ``~1/n`` of its peak, enough for the
+    external swimmer to drift (no periodic orbit).  Cell averages keep every integral of the torque exact
+    (``zero_mean``: minus the cycle mean, the optimiser's periodicity residual) and never exceed the steps'
+    peak.
+
+    Parameters
+    ----------
+    gait : PiecewiseConstant
+    n : int
+        Samples per period.
+    zero_mean : bool
+        Subtract the exact cycle mean.
+
+    Returns
+    -------
+    PeriodicSpline
+    """
+    from swimoc.gaits import PeriodicSpline
+
+    e, v = np.asarray(gait.edges, float), np.asarray(gait.values, float)
+    cum = np.concatenate([[0.0], np.cumsum(np.diff(e) * v)])
+    total = float(cum[-1])
+    edges = (np.arange(n + 1) - 0.5) / n
+
+    def prim(x):
+        return np.interp(np.mod(x, 1.0), e, cum) + np.floor(x) * total
+    avg = (prim(edges[1:]) - prim(edges[:-1])) * n
+    if zero_mean:
+        avg -= total
+    return PeriodicSpline(np.arange(n) / n, avg, degree=1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,6 +179,10 @@ class Shooting:
         self.c_scale = float(c_scale)
         per = [i for i, p in enumerate(form.periodic) if p]
         self.neutral = {"orientation (phi)": form.index("phi")} if problem.swimmer == "external" else {}
+        if kind == "angle":
+            # the servo prescribes alpha(t) (alpha(1) = alpha(0) is a property of the control, its monodromy
+            # entry is 1 exactly): not a dynamic state of the closed loop, so neither solved for nor a multiplier
+            self.neutral["joint angle alpha (prescribed by the servo)"] = form.index("alpha")
         self.periodic = per
         self.newton = [i for i in per if i not in self.neutral.values()]
 
