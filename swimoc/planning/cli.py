@@ -67,6 +67,9 @@ def add_plan_parser(subparsers) -> argparse.ArgumentParser:
                    "(water, Stokes-Einstein-Debye); overrides --noise-dr/--noise-dt")
     p.add_argument("--closed-loop", type=int, default=None, metavar="K",
                    help="receding-horizon control under the noise, re-planning every K cycles")
+    p.add_argument("--controller", choices=("replan", "pursuit"), default="replan",
+                   help="closed-loop controller: NLP re-plan every K cycles (default) or the pursuit feedback "
+                        "law on the cycle map deciding every K cycles and stopping on arrival")
     p.add_argument("--trials", type=int, default=5, help="closed-loop seeds (default 5)")
     p.add_argument("--tol", type=float, default=0.05, help="closed-loop success radius [L] (default 0.05)")
     p.add_argument("--seed", type=int, default=0, help="noise seed (closed loop: first of --trials seeds)")
@@ -156,7 +159,7 @@ def run_plan(args) -> int:
         from swimoc.planning.closed_loop import closed_loop_trials
 
         cl = closed_loop_trials(pl, noise, args.closed_loop, range(args.seed, args.seed + args.trials), args.tol,
-                                args.steps_per_period)
+                                args.steps_per_period, controller=args.controller)
         cl.pop("paths", None)
         cl.pop("open_paths", None)
         out["closed_loop"] = cl
@@ -182,6 +185,6 @@ def run_plan(args) -> int:
             print(f"simulated pose {out['simulated_pose']}, error {out['pose_error']}")
         if out["closed_loop"] is not None:
             cl = out["closed_loop"]
-            print(f"closed loop (k={cl['k']}): success {cl['success_rate']:.0%} of {cl['trials']}; open loop "
+            print(f"closed loop ({cl['controller']}, k={cl['k']}): success {cl['success_rate']:.0%} of {cl['trials']}; open loop "
                   f"{cl['open_loop']['success_rate']:.0%}")
     return 0 if pl.success else 1

@@ -148,16 +148,44 @@ def receding_horizon(initial: Plan, noise: Noise, k: int = 20, seed: int = 0, to
 
 
 def closed_loop_trials(initial: Plan, noise: Noise, k: int = 20, seeds=range(20), tol: float = 0.05,
-                       steps_per_period: int = 32, open_loop: bool = True) -> dict:
+                       steps_per_period: int = 32, open_loop: bool = True, controller: str = "replan",
+                       library=None, pursuit_options=None) -> dict:
     """Closed loop over ``seeds`` (and the open-loop plan under the same noise): success rates and errors.
+
+    Parameters
+    ----------
+    initial : Plan
+        The open-loop plan (the receding horizon's first schedule; its target is the target).
+    controller : {'replan', 'pursuit'}
+        'replan': :func:`receding_horizon` (NLP re-plan every ``k`` cycles);
+        'pursuit': the feedback law :func:`swimoc.planning.feedback.pursuit` on the
+        cycle maps of ``library`` (default :func:`swimoc.planning.library.sine_library`),
+        deciding every ``k`` cycles (``pursuit_options`` for the rest; its ``k`` is replaced by ``k``),
+        stopping on arrival.
 
     Returns a dict with ``success_rate``, ``trials``, ``tol``, ``k``, per-trial
     summaries, and the same for the open loop (``open_loop``), plus the paths
-    (``paths``, ``open_paths``: lists of (m, 3) arrays) for plotting.
+    (``paths``, ``open_paths``: lists of (m, 3) arrays) for plotting; the pursuit
+    adds ``controller``, ``arrived_rate``, ``cycles_median``, ``wait_cycles_median``,
+    ``library`` and ``pursuit`` (its options).
     """
+    if controller not in ("replan", "pursuit"):
+        raise ValueError(f"closed-loop controller must be 'replan' or 'pursuit', got {controller!r}")
     closed, paths, open_s, open_paths = [], [], [], []
+    extra = {"controller": controller}
+    if controller == "pursuit":
+        from swimoc.planning.feedback import PursuitOptions, pursuit
+        from swimoc.planning.library import sine_library
+
+        library = library or sine_library(initial.params, torque_max=initial.options.torque_max)
+        popts = replace(pursuit_options or PursuitOptions(), k=int(k))
+        extra.update(library=library.to_dict(), pursuit=popts.to_dict())
     for s in seeds:
-        r = receding_horizon(initial, noise, k, int(s), tol, steps_per_period)
+        if controller == "pursuit":
+            r = pursuit(library, initial.params, initial.target, noise, int(s), tol, popts, steps_per_period,
+                        start_pose=initial.start_pose)
+        else:
+            r = receding_horizon(initial, noise, k, int(s), tol, steps_per_period)
         closed.append(r.summary())
         paths.append(r.path)
         if open_loop:
@@ -170,6 +198,11 @@ def closed_loop_trials(initial: Plan, noise: Noise, k: int = 20, seeds=range(20)
     out = {"success_rate": float(np.mean([c["success"] for c in closed])) if n else math.nan, "trials": n,
            "tol": tol, "k": int(k), "noise": noise.to_dict(), "position_error_median": float(np.median(pos)),
            "position_error_max": float(np.max(pos)), "runs": closed, "paths": paths}
+    out.update(extra)
+    if controller == "pursuit":
+        out.update(arrived_rate=float(np.mean([c["arrived"] for c in closed])),
+                   cycles_median=float(np.median([c["cycles"] for c in closed])),
+                   wait_cycles_median=float(np.median([c["wait_cycles"] for c in closed])))
     if open_loop:
         opos = np.array([o["pose_error"]["position"] for o in open_s])
         out["open_loop"] = {"success_rate": float(np.mean([o["success"] for o in open_s])), "trials": n,

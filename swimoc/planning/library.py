@@ -1,0 +1,168 @@
+"""Gait libraries: a few periodic gaits at the torque bound and their per-cycle rigid motion.
+
+A feedback law on the cycle map (:mod:`swimoc.planning.feedback`) chooses,
+every few cycles, one gait of a small library instead of re-solving the
+planning NLP.  Each entry carries its periodic-orbit rigid motion per cycle
+(``dQ`` in the body frame of the cycle start, ``dphi``) and its peak joint
+torque; entries are scaled onto the torque bound (the angle-driven linear
+model's torque is linear in the gait's amplitude, used as the secant step and
+re-checked by the orbit).
+
+Every gait of a library starts its cycle at ``alpha(0) = 0`` (the planning
+family's convention), so switching gaits at a cycle boundary keeps the joint
+angle continuous.  A gait whose ``alpha(0)`` differs from the previous one's
+would need a jump of the joint angle, i.e. an impulsive torque: the time
+stepper started from the old tail state does not see it and credits the
+swimmer with a turn it cannot make (measured in ``problems/plan_closed_loop.py``:
+a jump to ``0.4 + 0.7 sin 2 pi t`` changes the direction of travel by ~16 deg,
+the same offset reached by a smooth one-period ramp by ~3 deg).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from swimoc.params import Params
+
+__all__ = ["GaitLibrary", "library_from_gaits", "sine_library", "REST_SPEC"]
+
+#: The actuation switched off (joint angle held at 0): the swimmer only diffuses.
+REST_SPEC = "fourier:a0=0.0"
+
+
+@dataclass(frozen=True)
+class GaitLibrary:
+    """Gaits a feedback law chooses from, with their periodic rigid motion per cycle.
+
+    Attributes
+    ----------
+    swimmer : str
+    names, specs : tuple of str
+        Entry names and gait SPEC strings.
+    dQ : (m, 2) array
+        Body-frame displacement per cycle (frame of the heading at the cycle start).
+    dphi, torque : (m,) arrays
+        Rotation per cycle and peak |tau~| of each entry's periodic orbit.
+    cruise : int
+        Index of the entry used to finish the approach (the fastest straight gait).
+    torque_max : float
+        The bound every entry satisfies.
+    """
+
+    swimmer: str
+    names: tuple
+    specs: tuple
+    dQ: np.ndarray
+    dphi: np.ndarray
+    torque: np.ndarray
+    cruise: int
+    torque_max: float
+
+    def __len__(self) -> int:
+        return len(self.specs)
+
+    @property
+    def speed(self) -> np.ndarray:
+        """``|dQ|`` per cycle of each entry."""
+        return np.hypot(self.dQ[:, 0], self.dQ[:, 1])
+
+    @property
+    def turn_rate(self) -> float:
+        """Largest ``|dphi|`` per cycle over the entries."""
+        return float(np.max(np.abs(self.dphi)))
+
+    @property
+    def cone(self) -> float:
+        """Half-width [rad] of the body-frame directions of travel of the entries (about their mean)."""
+        ang = np.arctan2(-self.dQ[:, 1], -self.dQ[:, 0])
+        return float(0.5 * (np.max(ang) - np.min(ang)))
+
+    def to_dict(self) -> dict:
+        """JSON-ready description (one dict per entry)."""
+        return {"swimmer": self.swimmer, "cruise": self.names[self.cruise], "torque_max": self.torque_max,
+                "turn_rate": self.turn_rate, "cone": self.cone,
+                "entries": [{"name": n, "gait": s, "dQ": q.tolist(), "dphi": float(d), "torque": float(t)}
+                            for n, s, q, d, t in zip(self.names, self.specs, self.dQ, self.dphi, self.torque)]}
+
+
+def _orbit(model, gait):
+    from swimoc.solvers import periodic_orbit
+
+    orb = periodic_orbit(model, gait)
+    if not getattr(orb, "success", True):
+        raise RuntimeError(f"periodic orbit failed for {gait.spec()}: {orb.message}")
+    return orb
+
+
+def library_from_gaits(swimmer: str, params: Params, gaits: dict, cruise: str, torque_max: float | None = None,
+                       scale: bool = True) -> GaitLibrary:
+    """A :class:`GaitLibrary` of ``gaits`` (name -> Gait), each scaled onto ``torque_max``.
+
+    Parameters
+    ----------
+    swimmer : str
+        'internal' (angle drive).
+    params : Params
+    gaits : dict
+        Name -> :class:`~swimoc.gaits.Gait` with ``alpha(0) = 0``.
+    cruise : str
+        Name of the entry that finishes approaches.
+    torque_max : float, optional
+        Joint-torque bound (default :func:`swimoc.planning.plan.default_torque_bound`).
+    scale : bool
+        Scale every gait so that its peak torque equals the bound (two secant
+        steps, then shrunk until the orbit's peak is within it); otherwise only check.
+    """
+    from swimoc.planning.cyclemap import make_model
+    from swimoc.planning.plan import default_torque_bound
+
+    if cruise not in gaits:
+        raise ValueError(f"cruise entry {cruise!r} is not one of the library's gaits {tuple(gaits)}")
+    tb = default_torque_bound(swimmer, params) if torque_max is None else float(torque_max)
+    if not (tb > 0 and math.isfinite(tb)):
+        raise ValueError(f"torque_max must be a positive number, got {torque_max!r}")
+    model = make_model(swimmer, params)
+    names, specs, dQ, dphi, torque = [], [], [], [], []
+    for name, g in gaits.items():
+        if abs(float(g(0.0))) > 1e-9:
+            raise ValueError(f"gait {name!r} must start its cycle at alpha(0) = 0, got {float(g(0.0)):.3g}")
+        orb = _orbit(model, g)
+        if scale:
+            for _ in range(4):
+                if tb * (1 - 1e-6) <= orb.torque_max <= tb:
+                    break
+                g = g.scaled(tb / orb.torque_max * (1 - 1e-7))
+                orb = _orbit(model, g)
+            else:
+                if orb.torque_max > tb:
+                    raise RuntimeError(f"gait {name!r} could not be scaled onto the torque bound {tb:.6g}")
+        elif orb.torque_max > tb * (1 + 1e-9):
+            raise ValueError(f"gait {name!r} exceeds the torque bound: {orb.torque_max:.6g} > {tb:.6g}")
+        names.append(name)
+        specs.append(g.spec())
+        dQ.append(np.asarray(orb.dQ[:2], dtype=float))
+        dphi.append(float(orb.dphi))
+        torque.append(float(orb.torque_max))
+    return GaitLibrary(swimmer=swimmer, names=tuple(names), specs=tuple(specs), dQ=np.array(dQ),
+                       dphi=np.array(dphi), torque=np.array(torque), cruise=names.index(cruise), torque_max=tb)
+
+
+def sine_library(params: Params, skew: float = 0.9, torque_max: float | None = None) -> GaitLibrary:
+    """The planning family's extremes at the torque bound: straight ``A sin 2 pi t`` and skewed turns.
+
+    Entries ``straight`` (s = 0), ``ccw`` (s = -skew: beating about a negative
+    mean angle turns counter-clockwise) and ``cw`` (s = +skew) of
+    :class:`~swimoc.planning.family.InternalSineFamily`, each at the largest
+    amplitude within the bound.
+    """
+    from swimoc.planning.family import InternalSineFamily
+
+    fam = InternalSineFamily()
+    s = float(skew)
+    if not 0 < s < 1:
+        raise ValueError(f"skew must lie in (0, 1), got {skew!r}")
+    gaits = {"straight": fam.gait((0.5, 0.0)), "ccw": fam.gait((0.5, -s)), "cw": fam.gait((0.5, s))}
+    return library_from_gaits("internal", params, gaits, "straight", torque_max)
