@@ -36,17 +36,19 @@ from pathlib import Path
 
 from swimoc import Params
 from swimoc.ocp import GaitOCP
+from swimoc.products.ocp_report import ocp_script
 from swimoc.registry import reference_torque
-from swimoc.ocp.report import script_main
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def build(nodes: int) -> GaitOCP:
+def build(modes: int) -> GaitOCP:
     """The problem: rho = 0.15, eps = 0.4, thrust floor = the best sinusoid's thrust."""
     p = Params.paper(0.15, 0.4)
-    return GaitOCP("external", p, "efficiency", tau_max=reference_torque("external", p), nodes=nodes)
+    return GaitOCP("external", p, "efficiency", tau_max=reference_torque("external", p), nodes=modes)
 
+
+SCRIPT = ocp_script("external_efficiency", build, __doc__.split("\n")[0], results_root=ROOT / "results")
 
 if __name__ == "__main__":
-    sys.exit(script_main("external_efficiency", build, __doc__.split("\n")[0], results_root=ROOT / "results"))
+    sys.exit(SCRIPT.main())

@@ -38,17 +38,19 @@ from pathlib import Path
 
 from swimoc import Params
 from swimoc.ocp import GaitOCP
+from swimoc.products.ocp_report import ocp_script
 from swimoc.registry import reference_torque
-from swimoc.ocp.report import script_main
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def build(nodes: int) -> GaitOCP:
+def build(modes: int) -> GaitOCP:
     """The problem: rho = 0.15, eps = 0.4, mean phi = 0, displacement along +e2."""
     p = Params.paper(0.15, 0.4)
-    return GaitOCP("external", p, "lateral", tau_max=reference_torque("external", p), nodes=nodes, sense=1)
+    return GaitOCP("external", p, "lateral", tau_max=reference_torque("external", p), nodes=modes, sense=1)
 
+
+SCRIPT = ocp_script("external_lateral", build, __doc__.split("\n")[0], results_root=ROOT / "results")
 
 if __name__ == "__main__":
-    sys.exit(script_main("external_lateral", build, __doc__.split("\n")[0], results_root=ROOT / "results"))
+    sys.exit(SCRIPT.main())

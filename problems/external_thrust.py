@@ -42,29 +42,36 @@ import sys
 from pathlib import Path
 
 from swimoc import Params
-from swimoc.io import write_json
 from swimoc.ocp import GaitOCP
+from swimoc.products import Step, write_json
+from swimoc.products.ocp_report import mesh_convergence, ocp_script, plot_mesh_convergence
 from swimoc.registry import reference_torque
-from swimoc.ocp.report import mesh_convergence, plot_mesh_convergence, script_main
 
 ROOT = Path(__file__).resolve().parents[1]
 NAME = "external_thrust"
 
 
-def build(nodes: int) -> GaitOCP:
+def build(modes: int) -> GaitOCP:
     """The problem: rho = 0.15, eps = 0.4, tau_max from phi = sin(2 pi t)."""
     p = Params.paper(0.15, 0.4)
-    return GaitOCP("external", p, "thrust", tau_max=reference_torque("external", p), nodes=nodes)
+    return GaitOCP("external", p, "thrust", tau_max=reference_torque("external", p), nodes=modes)
 
 
-def study(res, out: Path, args) -> None:
-    """Mesh convergence of the regularised and the unregularised optimum from the same start."""
-    rows = mesh_convergence(res.problem, intervals=(20, 30, 40, 60, 80, 120), degree=args.degree,
+def compute_mesh(opts) -> Path:
+    """Mesh convergence of the regularised and the unregularised optimum from the same start (stored)."""
+    rows = mesh_convergence(opts.problem(), intervals=(20, 30, 40, 60, 80, 120), degree=opts.degree,
                             start="square2", ramps=(None, "off"))
-    write_json(out / "mesh_convergence.json", {"start": "square2", "rows": rows,
-                                                "note": "ramp None = no torque-rate bound"})
-    plot_mesh_convergence(rows, out / "mesh_convergence.png")
+    return write_json(opts.out / "mesh_convergence.json", {"start": "square2", "rows": rows,
+                                                           "note": "ramp None = no torque-rate bound"})
 
+
+def plot_mesh(opts) -> Path:
+    """The mesh study, drawn from ``mesh_convergence.json``."""
+    return plot_mesh_convergence(opts.out / "mesh_convergence.json", opts.out / "mesh_convergence.png")
+
+
+SCRIPT = ocp_script(NAME, build, __doc__.split("\n")[0], results_root=ROOT / "results",
+                    studies=(Step("mesh", compute_mesh, plot_mesh),))
 
 if __name__ == "__main__":
-    sys.exit(script_main(NAME, build, __doc__.split("\n")[0], extra=study, results_root=ROOT / "results"))
+    sys.exit(SCRIPT.main())

@@ -37,17 +37,19 @@ from pathlib import Path
 
 from swimoc import Params
 from swimoc.ocp import GaitOCP
+from swimoc.products.ocp_report import ocp_script
 from swimoc.registry import reference_torque
-from swimoc.ocp.report import script_main
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def build(nodes: int) -> GaitOCP:
+def build(modes: int) -> GaitOCP:
     """The problem: rho = 0.2, eps = 0.7, tau_max from alpha = 0.3 + 0.8 sin(2 pi t), CCW."""
     p = Params.paper(0.2, 0.7)
-    return GaitOCP("internal", p, "turn", tau_max=reference_torque("internal", p), nodes=nodes, sense=1)
+    return GaitOCP("internal", p, "turn", tau_max=reference_torque("internal", p), nodes=modes, sense=1)
 
+
+SCRIPT = ocp_script("internal_turn", build, __doc__.split("\n")[0], results_root=ROOT / "results")
 
 if __name__ == "__main__":
-    sys.exit(script_main("internal_turn", build, __doc__.split("\n")[0], results_root=ROOT / "results"))
+    sys.exit(SCRIPT.main())

@@ -122,7 +122,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     if only == "simulate":
         return parser
     try:
-        from swimoc.ocp.cli import add_optimize_parser
+        from swimoc.products.ocp_cli import add_optimize_parser
     except ImportError:  # pragma: no cover - optional layer missing
         pass
     else:

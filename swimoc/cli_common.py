@@ -1,7 +1,7 @@
 """Helpers shared by every ``swimoc`` subcommand: the one error format, ``--swimmer FILE.toml``.
 
 Both :mod:`swimoc.cli` (which mounts the subcommands) and the subcommands'
-modules (:mod:`swimoc.atlas.cli`, :mod:`swimoc.ocp.cli`, ...) import these, so
+modules (:mod:`swimoc.atlas.cli`, :mod:`swimoc.products.ocp_cli`, ...) import these, so
 they live below all of them (no import circle ``swimoc.cli <-> atlas.cli``).
 Every name is re-exported by :mod:`swimoc.cli`.
 """

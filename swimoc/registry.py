@@ -195,6 +195,14 @@ class SwimmerFamily:
         Default atlas points per chunk for orbit sweeps (cost per point).
     baseline_overrides : mapping
         Objective -> baseline family where it differs from ``baseline``.
+    ocp_formulations : tuple of str
+        Formulations of the switching-time transcription offered for it
+        ('torque': open-loop torque; 'angle': joint angle driven through its
+        rate, joint torque bounded).
+    physical_objectives : tuple of str
+        Objectives whose physical problem (``|tau~| <= bound`` only) the
+        optimiser solves reliably; the others default to the stated actuator
+        rate limit.
     """
 
     name: str
@@ -217,6 +225,8 @@ class SwimmerFamily:
     orbit_method: str = "collocation"
     atlas_chunk_points: int = 8
     baseline_overrides: Mapping[str, str] = field(default_factory=dict)
+    ocp_formulations: tuple[str, ...] = ("torque",)
+    physical_objectives: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         for d in self.drives:
@@ -381,7 +391,7 @@ register_swimmer(SwimmerFamily(
                 "efficiency": ("sine", "square2", "square3")},
     objectives=("thrust", "lateral", "efficiency"), paper_params=(0.15, 0.4), ocp_modes=8,
     angle_limit=None, turns=False, hinged=False, first_order_drives=DRIVES, orbit_method="spectral",
-    atlas_chunk_points=64,
+    atlas_chunk_points=64, ocp_formulations=("torque",), physical_objectives=("thrust",),
 ))
 
 register_swimmer(SwimmerFamily(
@@ -395,7 +405,7 @@ register_swimmer(SwimmerFamily(
                 "efficiency": ("sine", "square1")},
     objectives=("turn", "thrust", "efficiency"), paper_params=(0.2, 0.7), ocp_modes=8,
     angle_limit=0.5 * math.pi, turns=True, hinged=True, first_order_drives=("angle",),
-    orbit_method="collocation", atlas_chunk_points=8,
+    orbit_method="collocation", atlas_chunk_points=8, ocp_formulations=("torque", "angle"), physical_objectives=(),
 ))
 
 

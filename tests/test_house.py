@@ -12,9 +12,10 @@ MAX_LINES = 500
 #: Modules over the limit, left to their owners (none left: spectral.py was split by the solvers' helper).
 KNOWN_LARGE: set[str] = set()
 #: Circles owned by other work in progress, left to their owners (each a pair of modules; the edge a -> b is cut):
-#: ocp/cli.py reuses swimoc.cli's helpers while swimoc.cli mounts its subcommand; the helpers now live in
-#: swimoc/cli_common.py (as atlas/cli.py uses them), ocp/cli.py still imports them from swimoc.cli (#9's ocp part).
-KNOWN_CYCLES = {("swimoc.ocp.cli", "swimoc.cli")}
+#: none left (the optimize command imports swimoc.cli_common, not swimoc.cli).
+KNOWN_CYCLES: set[tuple[str, str]] = set()
+#: Layers that sit below presentation: none of their modules imports these packages.
+BELOW_PRESENTATION = {"swimoc.ocp": ("swimoc.plotting", "swimoc.products")}
 #: Packages still branching on swimmer names, migrated by their owner: optimal control (issue #9's ocp part).
 KNOWN_BRANCH_DIRS = ("ocp",)
 KNOWN_BRANCHES: set[str] = set()
@@ -143,6 +144,15 @@ def test_no_import_cycle_inside_swimoc():
     circles = strongly_connected(g)
     assert find_cycle({"a": {"b"}, "b": {"a"}}) and strongly_connected({"a": {"b"}, "b": {"a"}}) == [{"a", "b"}]
     assert not circles, [sorted(c) for c in circles]
+
+
+def test_the_optimiser_sits_below_the_products_layer():
+    g = import_graph()
+    for low, above in BELOW_PRESENTATION.items():
+        bad = sorted(f"{m} -> {d}" for m, deps in g.items() if m == low or m.startswith(low + ".")
+                     for d in deps if any(d == a or d.startswith(a + ".") for a in above))
+        assert not bad, bad
+    assert "swimoc.products.store" in g["swimoc.products.ocp_report"]  # the checker sees these edges
 
 
 @pytest.mark.parametrize("path", sorted(ROOT.rglob("*.py")), ids=lambda p: str(p.relative_to(ROOT)))

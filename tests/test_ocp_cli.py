@@ -1,4 +1,4 @@
-"""``swimoc optimize`` through :func:`swimoc.ocp.cli.run_optimize` (JSON keys, exit codes)."""
+"""``swimoc optimize`` through :func:`swimoc.products.ocp_cli.run_optimize` (JSON keys, exit codes)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from swimoc.ocp.cli import add_optimize_parser, run_optimize
+from swimoc.products.ocp_cli import add_optimize_parser, run_optimize
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,12 @@ Modules: :mod:`~swimoc.ocp.problem` (the problem and its objectives),
 :mod:`~swimoc.ocp.starts` (initial guesses), :mod:`~swimoc.ocp.baseline`
 (best sinusoids), :mod:`~swimoc.ocp.validate` (re-simulation, first order),
 :mod:`~swimoc.ocp.solve` (multi-start driver), :mod:`~swimoc.ocp.result`,
-:mod:`~swimoc.ocp.cli` (``swimoc optimize``), :mod:`~swimoc.ocp.bench`.
+:mod:`~swimoc.ocp.bench`.
+
+The optimiser sits below the products layer: storing, drawing and tabulating
+optima is :mod:`swimoc.products.ocp_report` (formerly ``swimoc.ocp.report``),
+the command ``swimoc optimize`` is :mod:`swimoc.products.ocp_cli` (formerly
+``swimoc.ocp.cli``, a deprecated alias for one release).
 """
 
 from swimoc.ocp.baseline import Baseline, best_sinusoid

@@ -21,7 +21,7 @@ def default_problem(name: str) -> GaitOCP:
     """The default benchmark problems: ``'external_thrust'`` (rho = 0.15, eps = 0.4, tau_max from
     ``phi = sin(2 pi t)``) and ``'internal_turn'`` (rho = 0.2, eps = 0.7, tau_max from
     ``alpha = 0.3 + 0.8 sin(2 pi t)``)."""
-    from swimoc.ocp.cli import reference_torque
+    from swimoc.registry import reference_torque
 
     if name == "external_thrust":
         p = Params.paper(0.15, 0.4)

@@ -93,6 +93,15 @@ class ExternalFirstOrder:
                              "into the gait")
         return np.asarray(dQ_first_order(self.params, gait, drive=drive, **kw), dtype=float)
 
+    #: Half-width of the angle window on which the motility field is sampled for figures.
+    field_window = 4.0
+
+    def fields(self, angle) -> dict[str, np.ndarray]:
+        """The motility field on ``angle`` values: ``{'V': (n, 2)}`` (:func:`swimoc.theory.external.velocity_field`)."""
+        from swimoc.theory.external import velocity_field
+
+        return {"V": np.asarray(velocity_field(self.params, np.asarray(angle, dtype=float)))}
+
     def dphi(self, gait, drive: str = "angle", angle_mean: float = 0.0, **kw) -> float:
         """``eps Delta phi1``: zero (a clamped tail driven periodically does not rotate the swimmer at O(eps))."""
         _check_drive(drive)
@@ -125,6 +134,14 @@ class InternalFirstOrder:
             raise TypeError(f"params must be a swimoc.Params, got {type(params).__name__}")
         self.params = params
         self.theory = InternalTheory(params) if theory is None else theory
+
+    #: Half-width of the angle window on which the fields are sampled for figures (inside |alpha| < pi/2).
+    field_window = 1.55
+
+    def fields(self, angle) -> dict[str, np.ndarray]:
+        """The fields on ``angle`` values: ``{'V': (n, 2), 'W': (n,)}`` (motility and rotation maps)."""
+        a = np.asarray(angle, dtype=float)
+        return {"V": np.asarray(self.theory.V(a)), "W": np.asarray(self.theory.W(a))}
 
     def _angle_gait(self, gait, drive: str, angle_mean: float):
         _check_drive(drive)
