@@ -203,6 +203,16 @@ class SwimmerFamily:
         Objectives whose physical problem (``|tau~| <= bound`` only) the
         optimiser solves reliably; the others default to the stated actuator
         rate limit.
+    rotation_objectives : tuple of str
+        Objectives that measure the net rotation per cycle: there ``phi`` is
+        not periodic and the optimal-control transcriptions anchor
+        ``phi(0) = 0`` instead of the cycle mean (see :meth:`phi_anchor`).
+    ocp_angle_max : float or None
+        Default bound on ``|angle|`` in optimal control (None: unbounded unless
+        the problem gives one); must lie inside :attr:`angle_limit`.
+    torque_name : str
+        What the actuation torque is ('external torque', 'joint torque'), for
+        the one-sentence problem statements.
     """
 
     name: str
@@ -227,6 +237,9 @@ class SwimmerFamily:
     baseline_overrides: Mapping[str, str] = field(default_factory=dict)
     ocp_formulations: tuple[str, ...] = ("torque",)
     physical_objectives: tuple[str, ...] = ()
+    rotation_objectives: tuple[str, ...] = ()
+    ocp_angle_max: float | None = None
+    torque_name: str = "torque"
 
     def __post_init__(self) -> None:
         for d in self.drives:
@@ -238,9 +251,13 @@ class SwimmerFamily:
             object.__setattr__(self, "first_order", _Lazy(self.first_order))
         if "linear" not in self.models:
             raise ValueError(f"swimmer family {self.name!r} needs a 'linear' model")
-        for obj in self.ocp_starts:
-            if obj not in self.objectives:
-                raise ValueError(f"ocp_starts names objective {obj!r}, not in objectives {self.objectives}")
+        for what, names in (("ocp_starts", tuple(self.ocp_starts)), ("physical_objectives", self.physical_objectives),
+                            ("rotation_objectives", self.rotation_objectives)):
+            for obj in names:
+                if obj not in self.objectives:
+                    raise ValueError(f"{what} names objective {obj!r}, not in objectives {self.objectives}")
+        if self.ocp_angle_max is not None and self.angle_limit is not None and not 0 < self.ocp_angle_max < self.angle_limit:
+            raise ValueError(f"ocp_angle_max must lie in (0, angle_limit = {self.angle_limit}), got {self.ocp_angle_max}")
 
     # ------------------------------------------------------------------ checks
     def check_drive(self, drive: Any) -> str:
@@ -265,6 +282,29 @@ class SwimmerFamily:
     def baseline_for(self, objective: str) -> str:
         """Baseline gait family of ``objective``."""
         return self.baseline_overrides.get(objective, self.baseline)
+
+    @property
+    def angle_rate(self) -> str:
+        """Name of the actuated angle's rate ('phidot', 'alphadot'): its product with the torque is the power."""
+        return self.angle + "dot"
+
+    def phi_anchor(self, objective: str) -> str:
+        """How optimal control removes the rotation symmetry for ``objective``.
+
+        Returns
+        -------
+        str
+            ``'mean'``: the cycle mean of ``phi`` is fixed (a clamped tail:
+            ``phi`` is the beat angle, its mean the problem's ``phi_mean``; a
+            hinged tail: the mean cargo axis is ``e1``); ``'start'``:
+            ``phi(0) = 0`` (a :attr:`rotation_objectives` objective, whose
+            ``phi`` is not periodic).
+        """
+        return "start" if objective in self.rotation_objectives else "mean"
+
+    def ocp_starts_for(self, objective: str) -> tuple[str, ...]:
+        """Default optimal-control starts of ``objective`` (ValueError if it is not this family's)."""
+        return tuple(self.ocp_starts[self.check_objective(objective)])
 
     # ------------------------------------------------------------------ construction
     def model_class(self, model: str = "linear") -> type:
@@ -392,6 +432,7 @@ register_swimmer(SwimmerFamily(
     objectives=("thrust", "lateral", "efficiency"), paper_params=(0.15, 0.4), ocp_modes=8,
     angle_limit=None, turns=False, hinged=False, first_order_drives=DRIVES, orbit_method="spectral",
     atlas_chunk_points=64, ocp_formulations=("torque",), physical_objectives=("thrust",),
+    rotation_objectives=(), ocp_angle_max=None, torque_name="external torque",
 ))
 
 register_swimmer(SwimmerFamily(
@@ -406,6 +447,7 @@ register_swimmer(SwimmerFamily(
     objectives=("turn", "thrust", "efficiency"), paper_params=(0.2, 0.7), ocp_modes=8,
     angle_limit=0.5 * math.pi, turns=True, hinged=True, first_order_drives=("angle",),
     orbit_method="collocation", atlas_chunk_points=8, ocp_formulations=("torque", "angle"), physical_objectives=(),
+    rotation_objectives=("turn",), ocp_angle_max=1.2, torque_name="joint torque",
 ))
 
 

@@ -96,6 +96,15 @@ class ExternalFirstOrder:
     #: Half-width of the angle window on which the motility field is sampled for figures.
     field_window = 4.0
 
+    def thrust_bound(self, tau_bound: float) -> float:
+        """Leading-order bound on the displacement per cycle under ``|tau~| <= tau_bound``.
+
+        ``eps |C| (tau_bound / T0)^2`` (:func:`swimoc.theory.external.torque_bound_thrust`).
+        """
+        from swimoc.theory.external import torque_bound_thrust
+
+        return float(torque_bound_thrust(self.params, tau_bound))
+
     def fields(self, angle) -> dict[str, np.ndarray]:
         """The motility field on ``angle`` values: ``{'V': (n, 2)}`` (:func:`swimoc.theory.external.velocity_field`)."""
         from swimoc.theory.external import velocity_field
@@ -137,6 +146,10 @@ class InternalFirstOrder:
 
     #: Half-width of the angle window on which the fields are sampled for figures (inside |alpha| < pi/2).
     field_window = 1.55
+
+    def thrust_bound(self, tau_bound: float) -> None:
+        """No closed-form bound on the displacement per cycle is known for the hinged swimmer: None."""
+        return None
 
     def fields(self, angle) -> dict[str, np.ndarray]:
         """The fields on ``angle`` values: ``{'V': (n, 2), 'W': (n,)}`` (motility and rotation maps)."""
