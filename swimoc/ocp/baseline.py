@@ -110,9 +110,9 @@ def orbit_metrics(problem, orbit, torque_gait=None) -> dict:
         rate = orbit.sample(ang + "dot")
         energy = _trapz_periodic(t, orbit.torque * rate)
     dQ = np.asarray(orbit.dQ, dtype=float)
-    if problem.swimmer == "internal":
+    if problem.family.hinged:  # phi is the cargo's free orientation: measure dQ in the problem's frame
         phi = orbit.sample("phi")
-        ref = float(phi[0]) if problem.objective == "turn" else _trapz_periodic(t, phi)
+        ref = float(phi[0]) if problem.phi_anchor == "start" else _trapz_periodic(t, phi)
         c, s = math.cos(-ref), math.sin(-ref)
         dQ = np.array([c * dQ[0] - s * dQ[1], s * dQ[0] + c * dQ[1]])
     return {"dQ": dQ, "dphi": float(orbit.dphi), "energy": energy,
@@ -127,7 +127,7 @@ class _Evaluator:
     def __init__(self, problem, method) -> None:
         self.problem = problem
         self.model = problem.model("angle", problem.nodes)
-        if problem.swimmer == "external":
+        if problem.family.orbit_method == "spectral":
             self.kw = {"n_time": EXTERNAL_TIME_SAMPLES}
         else:
             self.kw = {"intervals": max(method.intervals, 16), "degree": method.degree}
@@ -173,11 +173,14 @@ def best_sinusoid(problem, method, min_thrust: float | None = None) -> Baseline:
         If no sinusoid satisfies the constraints.
     """
     ev = _Evaluator(problem, method)
-    if problem.swimmer == "external":
-        if problem.objective == "lateral":
-            return _external_modulated(problem, ev)
+    family = problem.family.baseline_for(problem.objective)  # the registry's baseline family
+    if family == "velocity_modulated":
+        return _external_modulated(problem, ev)
+    if family == "sinusoid":
         return _external_sine(problem, ev, min_thrust)
-    return _internal_sine(problem, ev, method, min_thrust)
+    if family == "offset_sinusoid":
+        return _internal_sine(problem, ev, method, min_thrust)
+    raise ValueError(f"no baseline of family {family!r} (swimmer {problem.swimmer}, objective {problem.objective})")
 
 
 def _objective_or_nan(res: dict | None) -> float:

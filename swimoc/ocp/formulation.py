@@ -77,7 +77,7 @@ class Formulation:
         """The formulation ``kind`` of ``problem`` with ``modes`` tail modes."""
         if kind not in FORMULATIONS:
             raise ValueError(f"formulation must be one of {FORMULATIONS}, got {kind!r}")
-        if kind == "angle" and problem.swimmer != "internal":
+        if kind not in problem.family.ocp_formulations:
             raise ValueError("the angle formulation is offered for the internal swimmer (joint torque bounded); "
                              "the external swimmer's torque formulation already is the physical problem")
         model = problem.model("torque" if kind == "torque" else "angle", modes)
@@ -86,13 +86,13 @@ class Formulation:
         xn, zn = list(dae.x_names), list(dae.z_names)
         anchor_angle = "phi"
         quads = ["I_phi"]
-        if problem.swimmer == "internal" and problem.alpha_mean is not None:
+        if problem.alpha_mean is not None:
             quads.append("I_alpha")
         quads.append("E")
         if kind == "torque":
             c = u  # the torque
             tau = u
-            rate = z[zn.index("phidot" if problem.swimmer == "external" else "alphadot")]
+            rate = z[zn.index(problem.family.angle_rate)]
             xa = ca.vertcat(x, *[ca.SX.sym(q) for q in quads])
             names = tuple(xn) + tuple(quads)
             periodic = tuple(dae.periodic) + (False,) * len(quads)

@@ -145,14 +145,9 @@ class PhaseNLP:
         self._eq(ca.vertcat(*[xs[K][i] - xs[0][i] for i in per]))
         self._eq(ca.sum1(ca.vertcat(*H)) - 1.0)
         pr = self.problem
-        if pr.swimmer == "external":
+        self.phi_anchor = pr.phi_anchor  # the registry's: 'start' bounds phi(0) = 0 (see _bounds)
+        if self.phi_anchor == "mean":
             self._eq(xs[K][f.index("I_phi")] * self.scales.x[f.index("I_phi")] - pr.phi_mean)
-            self.phi_anchor = "mean"
-        elif pr.objective == "turn":
-            self.phi_anchor = "start"  # bound phi(0) = 0
-        else:
-            self._eq(xs[K][f.index("I_phi")])
-            self.phi_anchor = "mean"
         if "I_alpha" in f.names:
             i = f.index("I_alpha")
             self._eq(xs[K][i] * self.scales.x[i] - pr.alpha_mean)
@@ -162,13 +157,13 @@ class PhaseNLP:
         f, S = self.form, self.scales.x
         pr = self.problem
         get = lambda n: xs_end[f.index(n)] * float(S[f.index(n)])  # noqa: E731
-        dphi = get("phi") - (0.0 if self.phi_anchor == "start" else self._phi0) if pr.swimmer == "internal" else 0.0
+        dphi = get("phi") - (0.0 if self.phi_anchor == "start" else self._phi0) if pr.family.turns else 0.0
         return CycleValues(get("Qx"), get("Qy"), dphi, get("E"), tuple(float(a) for a in pr.axis()), pr.sense)
 
     def _objective(self, xs, H, par):
         pr = self.problem
         obj = get_objective(pr.objective)
-        if pr.swimmer == "internal" and self.phi_anchor == "mean":
+        if pr.family.turns and self.phi_anchor == "mean":
             self._phi0 = xs[0][self.form.index("phi")] * float(self.scales.x[self.form.index("phi")])
         else:
             self._phi0 = 0.0
@@ -201,10 +196,8 @@ class PhaseNLP:
         for n in fix0:
             lbw[o["xs"] + f.index(n)] = ubw[o["xs"] + f.index(n)] = 0.0
         lim = {}
-        if pr.swimmer == "internal":
-            lim["alpha"] = pr.alpha_limit
-        elif pr.phi_max is not None:
-            lim["phi"] = pr.phi_max
+        if pr.angle_bound is not None:
+            lim[pr.family.angle] = pr.angle_bound
         for n, v in lim.items():
             i = f.index(n)
             idx = L.state_index(i)

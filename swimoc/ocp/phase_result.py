@@ -18,14 +18,12 @@ def problem_statement(problem, method, nlp=None) -> str:
     pr = problem
     what = {"thrust": "head-first displacement per cycle", "lateral": "lateral displacement per cycle",
             "turn": "net cargo rotation per cycle", "efficiency": "thrust per unit actuation work"}[pr.objective]
-    tq = "external torque" if pr.swimmer == "external" else "joint torque"
-    cons = [f"|tau~(t)| <= {pr.tau_max:.6g} ({tq})"]
-    if pr.swimmer == "internal":
-        cons.append(f"|alpha| <= {pr.alpha_limit:.4g}")
-        if pr.alpha_mean is not None:
-            cons.append(f"mean alpha = {pr.alpha_mean:.4g}")
-    if pr.phi_max is not None:
-        cons.append(f"|phi| <= {pr.phi_max:.4g}")
+    fam = pr.family
+    cons = [f"|tau~(t)| <= {pr.tau_max:.6g} ({fam.torque_name})"]
+    if pr.angle_bound is not None:
+        cons.append(f"|{fam.angle}| <= {pr.angle_bound:.4g}")
+    if pr.alpha_mean is not None:
+        cons.append(f"mean alpha = {pr.alpha_mean:.4g}")
     if pr.objective == "efficiency":
         cons.append("thrust >= the thrust floor")
     drive = ("open-loop torque, piecewise constant" if method.formulation == "torque"
@@ -116,10 +114,8 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -
     if warns:
         msg += "; " + "; ".join(warns)
     bound = None
-    if problem.swimmer == "external" and problem.objective in ("thrust", "lateral"):
-        from swimoc.theory import external as text
-
-        bound = text.torque_bound_thrust(problem.params, problem.tau_max)
+    if problem.objective in ("thrust", "lateral"):  # a displacement: the first-order bound where one is known
+        bound = problem.family.theory(problem.params).thrust_bound(problem.tau_max)
     if isinstance(fo, dict) and fo.get("objective") is not None and val.objective:
         fo["ratio_to_resimulated"] = float(fo["objective"] / val.objective)
     res = OCPResult(

@@ -88,7 +88,7 @@ def orbit_of_pattern(problem, start: PhaseStart, modes: int, kind: str):
     """The physical orbit of a start (see module docs) and its samples ``(t, {name: values})``."""
     tb = problem.tau_max
     e, s = _edges_values(start)
-    if problem.swimmer == "external":
+    if not problem.family.hinged:  # clamped tail: the torque pattern itself
         model = problem.model("torque", modes)
         orbit = periodic_orbit(model, PiecewiseConstant(e, tb * s), n_time=2048, phi_mean=problem.phi_mean)
         names = list(model.dae.x_names) + list(model.dae.z_names) + ["tau"]
@@ -133,7 +133,9 @@ def with_quadratures(form, t, smp) -> dict:
     out["I_phi"] = _cumulative(t, smp["phi"])
     if "I_alpha" in form.names:
         out["I_alpha"] = _cumulative(t, smp["alpha"])
-    rate = smp["phidot"] if form.model.kind == "external" else smp["alphadot"]
+    from swimoc.registry import swimmer
+
+    rate = smp[swimmer(form.model.kind).angle_rate]  # power = torque x rate of the actuated angle
     out["E"] = _cumulative(t, smp["tau"] * rate)
     return out
 

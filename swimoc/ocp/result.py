@@ -54,8 +54,7 @@ def _rate_limited_statement(problem, method) -> str:
             f"{problem.objective} subject to |tau~(t)| <= {problem.tau_max:.6g}, {lim}, and periodicity; "
             f"torque-rate collocation (K={getattr(method, 'intervals', '?')}, degree {getattr(method, 'degree', '?')}),"
             f" {problem.nodes} tail modes; a local optimum of the discretised problem, not the physical optimum."
-            + (LATERAL_ILL_POSED if problem.objective == "lateral" and problem.swimmer == "external"
-               and tr.ramp is not None else ""))
+            + (LATERAL_ILL_POSED if problem.objective == "lateral" and tr.ramp is not None else ""))
 
 
 #: Said by every external lateral result: the torque-bound-only problem has no optimum.

@@ -157,7 +157,7 @@ def _warm(nlp_to, cand: Candidate, shooters: dict) -> np.ndarray:
 
 def _shoot(nlp_to, cand: Candidate, shooters: dict):
     key = (nlp_to.form.kind, int(nlp_to.form.model.nodes))
-    if nlp_to.problem.swimmer == "external" and key[0] == "torque":
+    if nlp_to.problem.family.orbit_method == "spectral" and key[0] == "torque":
         u = cand.nlp.unscaled(cand.w)
         try:
             return spectral_check(nlp_to.problem, u["edges"], u["controls"], key[1], n_time=RANK_SAMPLES,
@@ -182,7 +182,7 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
     xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
     t0 = time.perf_counter()
     try:
-        if problem.swimmer == "external":
+        if problem.family.orbit_method == "spectral":
             orb = spectral_check(problem, u["edges"], u["controls"], modes)
         else:
             sh = Shooting(problem, nlp.form.kind, modes, xscale, nlp.scales.c)
@@ -198,16 +198,13 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
     tb = problem.tau_max
     excess = max(orb.torque_peak / tb - 1.0, 0.0)
     ang_peak, ang_excess = None, 0.0
-    if problem.swimmer == "internal":
-        ang_peak = float(np.max(np.abs(orb.samples["alpha"])))
-        ang_excess = max(ang_peak / problem.alpha_limit - 1.0, 0.0)
-    elif problem.phi_max is not None:
-        ang_peak = float(np.max(np.abs(orb.samples["phi"])))
-        ang_excess = max(ang_peak / problem.phi_max - 1.0, 0.0)
+    if problem.angle_bound is not None:
+        ang_peak = float(np.max(np.abs(orb.samples[problem.family.angle])))
+        ang_excess = max(ang_peak / problem.angle_bound - 1.0, 0.0)
     err = abs(reference - orb.objective) / max(abs(orb.objective), 1e-300)
     converged = orb.periodicity_residual < 1e-8
     method_text = (f"spectral periodic orbit (exact per harmonic, {SPECTRAL_SAMPLES} samples), {modes} modes"
-                   if problem.swimmer == "external" else
+                   if problem.family.orbit_method == "spectral" else
                    f"periodic shooting, CVODES (rtol 1e-10) across the switches, {modes} modes")
     ok = bool(err <= RESIM_TOL and excess <= BOUND_RTOL and ang_excess <= BOUND_RTOL and converged)
     status = "" if converged else f"shooting Newton did not converge (residual {orb.periodicity_residual:.2g})"
@@ -224,7 +221,7 @@ def _exact(problem, nlp, w, shooters: dict) -> float:
     """The exact objective of a candidate's control with the NLP's own modes (nan on failure): the
     spectral orbit (external swimmer) or periodic shooting."""
     key = (nlp.form.kind, int(nlp.form.model.nodes))
-    if problem.swimmer == "external" and nlp.form.kind == "torque":
+    if problem.family.orbit_method == "spectral" and nlp.form.kind == "torque":
         u = nlp.unscaled(w)
         try:
             return float(spectral_check(problem, u["edges"], u["controls"], key[1], n_time=RANK_SAMPLES).objective)

@@ -141,7 +141,8 @@ class Shooting:
         self.step = ca.Function("step", [X0, P], [xf, ca.jacobian(xf[:, -1], X0)])
         self.c_scale = float(c_scale)
         per = [i for i, p in enumerate(form.periodic) if p]
-        self.neutral = {"orientation (phi)": form.index("phi")} if problem.swimmer == "external" else {}
+        # a periodic phi (the clamped tail's beat angle): a rotation of the swimmer is a neutral direction
+        self.neutral = {"orientation (phi)": form.index("phi")} if not problem.family.turns else {}
         self.periodic = per
         self.newton = [i for i in per if i not in self.neutral.values()]
 
@@ -169,7 +170,7 @@ class Shooting:
         for n in ("Qx", "Qy", "I_phi", "I_alpha", "E"):
             if n in form.names:
                 x[form.index(n)] = 0.0
-        if self.problem.swimmer == "internal" and self.problem.objective == "turn":
+        if self.problem.phi_anchor == "start":
             x[form.index("phi")] = 0.0
         nw = self.newton
         res = math.inf
@@ -195,10 +196,9 @@ class Shooting:
         pr = self.problem
         end = xs_phys[-1]
         dq = np.array([end[form.index("Qx")], end[form.index("Qy")]])
-        dphi = float(end[form.index("phi")] - xs_phys[0, form.index("phi")]) if pr.swimmer == "internal" else 0.0
-        if not (pr.swimmer == "internal" and pr.objective == "turn"):
-            target = pr.phi_mean if pr.swimmer == "external" else 0.0
-            rot = target - float(end[form.index("I_phi")])
+        dphi = float(end[form.index("phi")] - xs_phys[0, form.index("phi")]) if pr.family.turns else 0.0
+        if pr.phi_anchor == "mean":
+            rot = pr.phi_mean - float(end[form.index("I_phi")])
             c, s = math.cos(rot), math.sin(rot)
             dq = np.array([c * dq[0] - s * dq[1], s * dq[0] + c * dq[1]])
         energy = float(end[form.index("E")])

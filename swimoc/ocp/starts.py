@@ -25,20 +25,16 @@ import numpy as np
 
 from swimoc.gaits import Fourier, PeriodicSpline, Sinusoid, velocity_modulated
 from swimoc.gaits.base import Gait
+from swimoc.registry import swimmer, swimmer_names
 from swimoc.solvers import periodic_orbit
 
 __all__ = ["Start", "square_torque", "triangle_angle", "guess_from_orbit", "upward_zero", "orbit_samples",
            "DEFAULT_STARTS"]
 
-#: Starts tried by ``start='auto'`` for each (swimmer, objective).
-DEFAULT_STARTS = {
-    ("external", "thrust"): ("square2", "square3", "square1", "sine"),
-    ("external", "lateral"): ("modulated", "skewed1", "skewed2"),
-    ("external", "efficiency"): ("sine", "square2", "square3"),
-    ("internal", "turn"): ("sine", "modulated", "square1"),
-    ("internal", "thrust"): ("sine", "square1", "square2"),
-    ("internal", "efficiency"): ("sine", "square1"),
-}
+#: Starts tried by ``start='auto'`` for each (swimmer, objective): a view of the registry's
+#: ``SwimmerFamily.ocp_starts`` for the families registered at import (kept name).
+DEFAULT_STARTS = {(name, objective): tuple(starts) for name in swimmer_names()
+                  for objective, starts in swimmer(name).ocp_starts.items()}
 
 
 @dataclass(frozen=True)
@@ -230,7 +226,7 @@ def make_start(name: str, nlp, problem, baseline, orbit_kw: dict) -> Start:
     if name == "zero":
         w0 = np.zeros(nlp.n_w)
         return Start(name, w0, "the trivial gait tau~ = 0 (a stationary point; refused if it wins)")
-    if problem.swimmer == "external":
+    if not problem.family.hinged:  # clamped tail: torque patterns and angle gaits of phi
         if name.startswith("square") or name.startswith("skewed"):
             pairs = int(name[-1])
             duty = 0.5
@@ -259,8 +255,8 @@ def make_start(name: str, nlp, problem, baseline, orbit_kw: dict) -> Start:
                 g = g.plus(-problem.phi_mean).scaled(s).plus(problem.phi_mean)
                 orbit, shifted = aligned_angle_orbit(problem, g, nodes, {"n_time": 1024})
             return Start(name, guess_from_orbit(nlp, orbit), f"angle gait {shifted.spec()}")
-        raise ValueError(f"unknown start {name!r} for the external swimmer")
-    # internal swimmer: angle gaits, angle drive
+        raise ValueError(f"unknown start {name!r} for the {problem.swimmer} swimmer")
+    # hinged tail (internal swimmer): angle gaits, angle drive
     K = max(nlp.K, 32)
     kw = {"intervals": K, "degree": 3}
     off = baseline.parameters.get("offset", 0.0) if baseline is not None else 0.0
@@ -273,7 +269,7 @@ def make_start(name: str, nlp, problem, baseline, orbit_kw: dict) -> Start:
     elif name == "modulated":
         g = velocity_modulated(amp, 0.5 * (1 if problem.objective != "turn" else problem.sense), off)
     else:
-        raise ValueError(f"unknown start {name!r} for the internal swimmer")
+        raise ValueError(f"unknown start {name!r} for the {problem.swimmer} swimmer")
     orbit, shifted = aligned_angle_orbit(problem, g, nodes, kw)
     if name != "sine":
         # rescale the oscillation to the torque bound (torque ~ amplitude)

@@ -50,7 +50,7 @@ from swimoc.gaits import PeriodicSpline
 from swimoc.ocp.baseline import orbit_metrics
 from swimoc.solvers import SolverError, periodic_orbit
 from swimoc.solvers.result import OrbitResult, Trajectory
-from swimoc.theory import external as text
+from swimoc.theory.external import T0, dQ_first_order
 
 __all__ = ["resimulate", "first_order", "alpha0_from_torque", "RESIM_TOL", "RESIM_TIME_SAMPLES", "relative_error"]
 
@@ -74,7 +74,7 @@ def _summary(problem, orbit, reference: dict, torque_gait=None) -> dict:
            "objective": float(m["objective"]), "torque_max": float(m["torque_max"]),
            "objective_error": relative_error(reference["objective"], m["objective"]),
            "dQ_error": float(np.linalg.norm(dq_ref - m["dQ"]) / max(np.linalg.norm(m["dQ"]), 1e-300)),
-           "dphi_error": relative_error(reference["dphi"], m["dphi"]) if problem.swimmer == "internal" else 0.0,
+           "dphi_error": relative_error(reference["dphi"], m["dphi"]) if problem.family.turns else 0.0,
            "method": orbit.method, "discretisation": dict(orbit.discretisation), "residual": float(orbit.residual),
            "wall_s": float(orbit.wall_s)}
     key = "dphi_error" if problem.objective == "turn" else "objective_error"
@@ -116,7 +116,7 @@ def resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, referenc
         the internal swimmer ``angle`` (the angle-drive re-simulation); on a
         solver failure ``ok`` is False and ``status`` holds the message.
     """
-    if problem.swimmer == "external":
+    if problem.family.orbit_method == "spectral":
         nodes_f = min(problem.nodes + 8, 40)
         model = problem.model("torque", nodes_f)
         g0 = tau_gait.plus(-tau_gait.mean())
@@ -209,17 +209,17 @@ def first_order(problem, tau_gait, samples: dict, t: np.ndarray) -> dict:
     the external thrust, ``bound`` = ``eps |C| (tau_max / T0)^2``.
     """
     p = problem.params
-    if problem.swimmer == "external":
+    if "torque" in problem.family.first_order_drives:  # the theory predicts a torque-driven gait directly
         g0 = tau_gait.plus(-tau_gait.mean())
-        dq = text.dQ_first_order(p, g0, drive="torque", phi_mean=problem.phi_mean, n=RESIM_TIME_SAMPLES,
+        dq = dQ_first_order(p, g0, drive="torque", phi_mean=problem.phi_mean, n=RESIM_TIME_SAMPLES,
                                  mean_rtol=1e-6)
         tt = np.arange(RESIM_TIME_SAMPLES) / RESIM_TIME_SAMPLES
-        energy = float(np.mean(np.asarray(g0(tt)) ** 2) / text.T0(p))
+        energy = float(np.mean(np.asarray(g0(tt)) ** 2) / T0(p))
         out = {"dQ": [float(v) for v in dq], "dphi": 0.0, "energy": energy,
                "objective": problem.value(dq, 0.0, energy),
                "theory": "swimoc.theory.external.dQ_first_order(drive='torque'), phi0 = phi_in + T0^-1 int tau~"}
         if problem.objective in ("thrust", "lateral"):
-            out["bound"] = text.torque_bound_thrust(p, problem.tau_max)
+            out["bound"] = problem.family.theory(p).thrust_bound(problem.tau_max)
         return out
     from swimoc.theory.internal import InternalTheory
 
