@@ -87,6 +87,11 @@ class Registry(Mapping):
         self._entries[name] = obj
         return obj
 
+    def unregister(self, name: str) -> Any:
+        """Remove ``name`` (ValueError naming the choices if unknown); returns what was registered."""
+        self.check(name)
+        return self._entries.pop(name)
+
     def check(self, name: Any, what: str | None = None) -> str:
         """Return ``name`` if registered, else raise ValueError naming ``what`` and the choices."""
         if not isinstance(name, str) or name not in self._entries:

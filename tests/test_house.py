@@ -16,8 +16,8 @@ KNOWN_LARGE: set[str] = set()
 KNOWN_CYCLES: set[tuple[str, str]] = set()
 #: Layers that sit below presentation: none of their modules imports these packages.
 BELOW_PRESENTATION = {"swimoc.ocp": ("swimoc.plotting", "swimoc.products")}
-#: Packages still branching on swimmer names, migrated by their owner: optimal control (issue #9's ocp part).
-KNOWN_BRANCH_DIRS = ("ocp",)
+#: Packages still branching on swimmer names (none left: optimal control reads the registry).
+KNOWN_BRANCH_DIRS: tuple[str, ...] = ()
 KNOWN_BRANCHES: set[str] = set()
 
 

@@ -51,14 +51,18 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from swimoc.ocp.objectives import CycleValues, get_objective
 from swimoc.ocp.options import DirectCollocation, TorqueRate
 from swimoc.params import Params, finite_float
+from swimoc.registry import swimmer as _family
+from swimoc.registry import swimmer_names
 
 __all__ = ["GaitOCP", "OBJECTIVES", "SWIMMERS", "DEFAULT_ALPHA_MAX", "DEFAULT_NODES", "objective_value"]
 
-SWIMMERS = ("external", "internal")
-#: Objectives valid for each swimmer.
-OBJECTIVES = {"external": ("thrust", "lateral", "efficiency"), "internal": ("turn", "thrust", "efficiency")}
+#: The swimmer families registered at import (:func:`swimoc.registry.swimmer_names`; kept name).
+SWIMMERS = swimmer_names()
+#: Objectives valid for each swimmer (the registry's ``SwimmerFamily.objectives``; kept name).
+OBJECTIVES = {name: _family(name).objectives for name in SWIMMERS}
 #: Default bound on |alpha| for the internal swimmer (must stay < pi/2).
 DEFAULT_ALPHA_MAX = 1.2
 #: Default number of tail modes in the optimisation (re-simulation uses 4 more; at the default problems
@@ -69,19 +73,22 @@ DEFAULT_NODES = 4
 def objective_value(objective: str, sense: int, axis: np.ndarray, dQ, dphi: float, energy: float) -> float:
     """The objective from the cycle's displacement ``dQ``, rotation ``dphi`` and energy ``E``.
 
-    ``axis`` is the unit mean beat axis ``e_a`` (head-first is ``-e_a``).
+    ``axis`` is the unit mean beat axis ``e_a`` (head-first is ``-e_a``).  The formula is the
+    objective's one (:mod:`swimoc.ocp.objectives`, shared with the NLPs); an efficiency without
+    positive energy is nan.
     """
+    obj = get_objective(objective)
     dQ = np.asarray(dQ, dtype=float)
-    thrust = -float(axis @ dQ)
-    if objective == "thrust":
-        return thrust
-    if objective == "lateral":
-        return float(sense * (-axis[1] * dQ[0] + axis[0] * dQ[1]))
-    if objective == "turn":
-        return float(sense * dphi)
-    if objective == "efficiency":
-        return thrust / energy if energy > 0 else float("nan")
-    raise ValueError(f"unknown objective {objective!r}")
+    if obj.name == "efficiency" and not energy > 0:
+        return float("nan")
+    q = CycleValues(float(dQ[0]), float(dQ[1]), float(dphi), float(energy), (float(axis[0]), float(axis[1])),
+                    int(sense))
+    return float(obj.value(q))
+
+
+def _users(angle: str) -> str:
+    """The registered swimmers whose actuated angle is ``angle`` (for error messages)."""
+    return ", ".join(n for n in swimmer_names() if _family(n).angle == angle) or "no"
 
 
 @dataclass(frozen=True)
@@ -135,11 +142,12 @@ class GaitOCP:
     min_thrust: float | None = None
 
     def __post_init__(self) -> None:
-        if self.swimmer not in SWIMMERS:
-            raise ValueError(f"swimmer must be one of {SWIMMERS}, got {self.swimmer!r}")
+        if self.swimmer not in swimmer_names():
+            raise ValueError(f"swimmer must be one of {swimmer_names()}, got {self.swimmer!r}")
         if not isinstance(self.params, Params):
             raise ValueError(f"params must be a swimoc.Params, got {type(self.params).__name__}")
-        valid = OBJECTIVES[self.swimmer]
+        fam = _family(self.swimmer)
+        valid = fam.objectives
         if self.objective not in valid:
             raise ValueError(f"objective {self.objective!r} is not valid for the {self.swimmer} swimmer; "
                              f"choose one of {valid}")
@@ -148,25 +156,25 @@ class GaitOCP:
             raise ValueError(f"tau_max must be > 0, got {self.tau_max!r}")
         object.__setattr__(self, "tau_max", tm)
         if self.phi_max is not None:
-            if self.swimmer != "external":
-                raise ValueError("phi_max applies to the external swimmer only (use alpha_max)")
+            if fam.angle != "phi":
+                raise ValueError(f"phi_max applies to the {_users('phi')} swimmer only (use {fam.angle}_max)")
             pm = finite_float("phi_max", self.phi_max)
             if pm <= 0:
                 raise ValueError(f"phi_max must be > 0, got {self.phi_max!r}")
             object.__setattr__(self, "phi_max", pm)
         if self.alpha_max is not None:
-            if self.swimmer != "internal":
-                raise ValueError("alpha_max applies to the internal swimmer only (use phi_max)")
+            if fam.angle != "alpha":
+                raise ValueError(f"alpha_max applies to the {_users('alpha')} swimmer only (use {fam.angle}_max)")
             am = finite_float("alpha_max", self.alpha_max)
-            if not 0 < am < math.pi / 2:
+            if not 0 < am < (math.pi / 2 if fam.angle_limit is None else fam.angle_limit):
                 raise ValueError(f"alpha_max must be in (0, pi/2), got {self.alpha_max!r}")
             object.__setattr__(self, "alpha_max", am)
         object.__setattr__(self, "phi_mean", finite_float("phi_mean", self.phi_mean))
-        if self.swimmer == "internal" and self.phi_mean != 0.0:
-            raise ValueError("phi_mean applies to the external swimmer only")
+        if fam.angle != "phi" and self.phi_mean != 0.0:
+            raise ValueError(f"phi_mean applies to the {_users('phi')} swimmer only")
         if self.alpha_mean is not None:
-            if self.swimmer != "internal":
-                raise ValueError("alpha_mean applies to the internal swimmer only")
+            if fam.angle != "alpha":
+                raise ValueError(f"alpha_mean applies to the {_users('alpha')} swimmer only")
             a = finite_float("alpha_mean", self.alpha_mean)
             if abs(a) >= self.alpha_limit:
                 raise ValueError(f"|alpha_mean| must be < alpha_max = {self.alpha_limit}, got {a}")
@@ -190,6 +198,24 @@ class GaitOCP:
 
     # ------------------------------------------------------------------ helpers
     @property
+    def family(self):
+        """The swimmer's :class:`~swimoc.registry.SwimmerFamily` (angle, drives, anchors, starts...)."""
+        return _family(self.swimmer)
+
+    @property
+    def angle_bound(self) -> float | None:
+        """The bound on ``|angle|`` in force: ``phi_max`` / ``alpha_max`` as given, else the family's default
+        (``ocp_angle_max``: 1.2 for the hinge, none for the clamped tail)."""
+        given = self.phi_max if self.family.angle == "phi" else self.alpha_max
+        return given if given is not None else self.family.ocp_angle_max
+
+    @property
+    def phi_anchor(self) -> str:
+        """How the transcriptions remove the rotation symmetry: ``'mean'`` (cycle mean of ``phi`` =
+        ``phi_mean``) or ``'start'`` (``phi(0) = 0``), from :meth:`SwimmerFamily.phi_anchor`."""
+        return self.family.phi_anchor(self.objective)
+
+    @property
     def alpha_limit(self) -> float:
         """The bound on |alpha| in force (internal swimmer)."""
         return DEFAULT_ALPHA_MAX if self.alpha_max is None else self.alpha_max
@@ -204,7 +230,7 @@ class GaitOCP:
         """True where the default method solves the physical problem (external thrust so far); elsewhere
         the default states the actuator rate limit ``TorqueRate()`` (the phase transcription is not yet
         validated there)."""
-        return self.swimmer == "external" and self.objective == "thrust"
+        return self.objective in self.family.physical_objectives
 
     @property
     def tau_bound(self) -> float:
@@ -218,12 +244,12 @@ class GaitOCP:
 
     @property
     def angle_name(self) -> str:
-        """The actuated angle: ``'phi'`` (external) or ``'alpha'`` (internal)."""
-        return "phi" if self.swimmer == "external" else "alpha"
+        """The actuated angle: ``'phi'`` (external) or ``'alpha'`` (internal), from the registry."""
+        return self.family.angle
 
     def axis(self) -> np.ndarray:
         """The unit mean beat axis ``e_a`` (head-first is ``-e_a``)."""
-        a = self.phi_mean if self.swimmer == "external" else 0.0
+        a = self.phi_mean  # 0 unless the actuated angle is phi (checked at construction)
         return np.array([math.cos(a), math.sin(a)])
 
     def value(self, dQ, dphi: float = 0.0, energy: float = float("nan")) -> float:
@@ -232,10 +258,7 @@ class GaitOCP:
 
     def model(self, drive: str = "torque", nodes: int | None = None):
         """The swimmer model (torque drive by default) at ``nodes`` (default: ``self.nodes``)."""
-        from swimoc.physics.external import ExternalSwimmer
-        from swimoc.physics.internal import InternalSwimmer
-
-        cls = ExternalSwimmer if self.swimmer == "external" else InternalSwimmer
+        cls = self.family.model_class("linear")  # the paper's model of the family (registry)
         return _cached_model(cls, self.params, drive, self.nodes if nodes is None else int(nodes))
 
     def with_eps(self, eps: float) -> "GaitOCP":
@@ -246,7 +269,7 @@ class GaitOCP:
         """JSON-ready dict."""
         return {"swimmer": self.swimmer, "params": self.params.to_dict(), "objective": self.objective,
                 "tau_max": self.tau_max, "phi_max": self.phi_max,
-                "alpha_max": self.alpha_limit if self.swimmer == "internal" else None,
+                "alpha_max": self.alpha_limit if self.family.angle == "alpha" else None,
                 "phi_mean": self.phi_mean, "alpha_mean": self.alpha_mean, "nodes": self.nodes,
                 "torque_rate": None if self.torque_rate is None else self.torque_rate.to_dict(),
                 "rate_max": self.rate_limit.rate_max(self.tau_max), "sense": self.sense,

@@ -6,31 +6,34 @@ Globalisation
 The NLP has several local optima (differing in the number of strokes per
 period) and the zero gait is a stationary point that IPOPT reports as a
 success.  ``start='auto'`` therefore runs every start of
-:data:`swimoc.ocp.starts.DEFAULT_STARTS` for the problem (smoothed square
+the swimmer family's ``ocp_starts`` (:mod:`swimoc.registry`) for the problem (smoothed square
 torques with 1-3 switch pairs, the best sinusoid, velocity-modulated gaits;
 for the internal swimmer smoothed triangle angle waves) plus, if none of them
 succeeds, an eps continuation (``eps/4 -> eps/2 -> eps`` from the first
 start), and keeps the best non-trivial optimum.  A candidate whose objective
 is below :data:`TRIVIAL_FRACTION` of the baseline's, or whose peak torque is
 below :data:`TRIVIAL_FRACTION` of ``tau_max``, is refused
-(``'trivial_solution'``).
+(``'trivial_solution'``).  Every start's outcome is a typed
+:class:`~swimoc.ocp.rate_candidate.StartCandidate` (``success``,
+``return_status``, ``message``, ``raise_for_status()``).
 """
 
 from __future__ import annotations
 
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from swimoc.ocp.baseline import best_sinusoid
+from swimoc.ocp.rate_candidate import StartCandidate
 from swimoc.ocp.result import OCPResult
-from swimoc.ocp.starts import DEFAULT_STARTS, Start, guess_from_orbit, make_start
+from swimoc.ocp.starts import Start, guess_from_orbit, make_start
 from swimoc.ocp.transcription import build_nlp
 from swimoc.ocp.validate import RESIM_TOL, first_order, resimulate
-from swimoc.theory import external as text
 
-__all__ = ["solve_ocp", "TRIVIAL_FRACTION", "START_NAMES", "extract"]
+__all__ = ["solve_ocp", "TRIVIAL_FRACTION", "START_NAMES", "extract", "StartCandidate"]
 
 #: Objective (relative to the baseline) or peak torque (relative to tau_max) below which an optimum is trivial.
 TRIVIAL_FRACTION = 1e-2
@@ -102,30 +105,15 @@ def _reference_scale(problem, baseline) -> float:
     """Objective normalisation: the baseline's objective, or a first-order scale when it vanishes."""
     if baseline is not None and abs(baseline.objective) > 0:
         return abs(float(baseline.objective))
-    p = problem.params
-    if problem.swimmer == "external":
-        return text.torque_bound_thrust(p, problem.tau_max)
-    return 1e-3
+    bound = problem.family.theory(problem.params).thrust_bound(problem.tau_max)
+    return bound if bound is not None else 1e-3
 
 
-def _candidate(nlp, raw, start: Start, problem, scale: float) -> dict:
-    q = nlp.quantities(raw.w)
-    J = float(q[0])
-    u = nlp.unpack(raw.w)
-    tmax_sol = float(np.max(np.abs(u["xs"][:, -1]))) if raw.w.size else 0.0
-    tmax_sol = max(tmax_sol, float(np.max(np.abs(u["X"][:, :, -1]), initial=0.0)))
-    trivial = (not np.isfinite(J)) or J <= TRIVIAL_FRACTION * scale or tmax_sol <= TRIVIAL_FRACTION * problem.tau_max
-    status = raw.return_status
-    ok = raw.success and not trivial
-    if raw.success and trivial:
-        status = "trivial_solution"
-    return {"start": start.name, "description": start.description, "success": bool(ok),
-            "return_status": status, "ipopt_status": raw.return_status, "objective": J,
-            "iterations": raw.iterations, "wall_s": raw.wall_s, "torque_max": tmax_sol,
-            "max_violation": raw.max_violation, "_raw": raw, "_nlp": nlp}
+def _candidate(nlp, raw, start: Start, problem, scale: float) -> StartCandidate:
+    return StartCandidate.of_run(nlp, raw, start, problem, scale, TRIVIAL_FRACTION)
 
 
-def _continuation(problem, method, baseline, scale, min_thrust, first: str, verbose: bool) -> dict:
+def _continuation(problem, method, baseline, scale, min_thrust, first: str, verbose: bool) -> StartCandidate:
     eps = problem.params.eps
     seq = [eps / 4.0, eps / 2.0, eps]
     w = None
@@ -136,7 +124,8 @@ def _continuation(problem, method, baseline, scale, min_thrust, first: str, verb
         pr = problem.with_eps(e)
         nlp = build_nlp(pr, method)
         if w is None:
-            st = make_start(first, nlp, pr, None if pr.swimmer == "external" else baseline, {})
+            # a clamped tail's starts are rebuilt at each eps from the torque bound; a hinge's need the baseline
+            st = make_start(first, nlp, pr, baseline if pr.family.hinged else None, {})
             w = st.w0
         raw = nlp.solve(w, scale, min_thrust)
         iters += raw.iterations
@@ -145,27 +134,19 @@ def _continuation(problem, method, baseline, scale, min_thrust, first: str, verb
             break
         w = raw.w
     start = Start(f"continuation({first})", w, f"eps continuation {seq} from {first}")
-    cand = _candidate(nlp, raw, start, problem, scale)
-    cand["iterations"] = iters
-    cand["wall_s"] = time.perf_counter() - t0
+    cand = replace(_candidate(nlp, raw, start, problem, scale), iterations=iters, wall_s=time.perf_counter() - t0)
     if abs(nlp.problem.params.eps - eps) > 0:
-        cand["success"] = False
-        cand["return_status"] = "continuation_failed"
+        cand = replace(cand, success=False, return_status="continuation_failed")
     return cand
 
 
 def _failure(problem, method, status, message, baseline, starts, wall, nlp) -> OCPResult:
     empty = np.zeros(0)
     return OCPResult(problem=problem, method=method, success=False, return_status=status, message=message,
-                     iterations=max([s.get("iterations", 0) for s in starts] or [0]), wall_s=wall,
+                     iterations=max([s.iterations for s in starts] or [0]), wall_s=wall,
                      objective_value=float("nan"), dQ=np.full(2, np.nan), dphi=float("nan"), energy=float("nan"),
                      torque_max=float("nan"), t=empty, samples={}, knots=empty, tau_knots=empty, rates=empty,
-                     baseline=baseline, starts=tuple(_public(s) for s in starts),
-                     nlp_size=nlp.size() if nlp is not None else {})
-
-
-def _public(c: dict) -> dict:
-    return {k: v for k, v in c.items() if not k.startswith("_")}
+                     baseline=baseline, starts=tuple(starts), nlp_size=nlp.size() if nlp is not None else {})
 
 
 def solve_ocp(problem, method, start: str = "auto", verbose: bool = False, refine: bool = True,
@@ -210,7 +191,7 @@ def solve_ocp(problem, method, start: str = "auto", verbose: bool = False, refin
             return _failure(problem, method, "infeasible_baseline",
                             f"no sinusoid satisfies the constraints ({baseline_error}); give min_thrust",
                             None, [], time.perf_counter() - t_all, nlp)
-    names = list(DEFAULT_STARTS[(problem.swimmer, problem.objective)]) if start == "auto" else [start]
+    names = list(problem.family.ocp_starts_for(problem.objective)) if start == "auto" else [start]
     cands = []
     warm_orbit = None if warm is None or not warm.success else warm.resimulated.get("orbit")
     if warm_orbit is not None:
@@ -218,40 +199,38 @@ def solve_ocp(problem, method, start: str = "auto", verbose: bool = False, refin
             st = Start("warm", guess_from_orbit(nlp, warm_orbit),
                        f"warm start from a neighbour's optimum ({warm.start_used})")
         except Exception as exc:  # a neighbour that does not fit this NLP is skipped, not fatal
-            cands.append({"start": "warm", "success": False, "return_status": "start_failed",
-                          "message": str(exc), "iterations": 0, "wall_s": 0.0})
+            cands.append(StartCandidate("warm", message=str(exc)))
         else:
             c = _candidate(nlp, nlp.solve(st.w0, scale, min_thrust), st, problem, scale)
             cands.append(c)
-            _log(verbose, f"start warm: {c['return_status']}, objective {c.get('objective', float('nan')):.6g}")
+            _log(verbose, f"start warm: {c.return_status}, objective {c.objective:.6g}")
     for name in names:
         if name == "continuation":
-            first = DEFAULT_STARTS[(problem.swimmer, problem.objective)][0]
+            first = problem.family.ocp_starts_for(problem.objective)[0]
             c = _continuation(problem, method, baseline, scale, min_thrust, first, verbose)
         else:
             try:
                 st = make_start(name, nlp, problem, baseline, {})
             except Exception as exc:  # a start that cannot be built is skipped, not fatal
-                cands.append({"start": name, "success": False, "return_status": "start_failed",
-                              "message": str(exc), "iterations": 0, "wall_s": 0.0})
+                cands.append(StartCandidate(name, message=str(exc)))
                 _log(verbose, f"start {name}: could not be built ({exc})")
                 continue
             raw = nlp.solve(st.w0, scale, min_thrust)
             c = _candidate(nlp, raw, st, problem, scale)
         cands.append(c)
-        _log(verbose, f"start {c['start']}: {c['return_status']}, objective {c.get('objective', float('nan')):.6g}, "
-                      f"{c['iterations']} it, {c['wall_s']:.2f} s")
-    good = [c for c in cands if c["success"]]
+        _log(verbose, f"start {c.start}: {c.return_status}, objective {c.objective:.6g}, "
+                      f"{c.iterations} it, {c.wall_s:.2f} s")
+    good = [c for c in cands if c.success]
     if not good and start == "auto":
         c = _continuation(problem, method, baseline, scale, min_thrust, names[0], verbose)
         cands.append(c)
-        good = [c] if c["success"] else []
+        good = [c] if c.success else []
     if not good:
-        statuses = [c["return_status"] for c in cands]
+        statuses = [c.return_status for c in cands]
         status = "trivial_solution" if "trivial_solution" in statuses and all(
             s in ("trivial_solution", "start_failed") for s in statuses) else next(
             (s for s in statuses if s not in ("start_failed",)), "start_failed")
-        msg = "; ".join(f"{c['start']}: {c['return_status']}" for c in cands)
+        msg = "; ".join(f"{c.start}: {c.return_status}" for c in cands)
         if status == "trivial_solution":
             msg = ("refused: the optimiser converged to the trivial (zero) gait, a stationary point of the "
                    f"problem; starts: {msg}")
@@ -260,7 +239,7 @@ def solve_ocp(problem, method, start: str = "auto", verbose: bool = False, refin
         if baseline_error is not None:
             msg += f"; no sinusoid satisfies the constraints either: {baseline_error}"
         return _failure(problem, method, status, msg, baseline, cands, time.perf_counter() - t_all, nlp)
-    best = max(good, key=lambda c: c["objective"])
+    best = max(good, key=lambda c: c.objective)
     res = _assemble(problem, method, best, baseline, cands, scale, t_all)
     cur = method
     notes: list[str] = []
@@ -277,25 +256,19 @@ def solve_ocp(problem, method, start: str = "auto", verbose: bool = False, refin
         st = Start(f"{res.start_used}+refined", w0, f"refined mesh K={fine.intervals} from {res.start_used}")
         c = _candidate(nlp_f, raw, st, problem, scale)
         cands.append(c)
-        _log(verbose, f"start {c['start']}: {c['return_status']}, objective {c.get('objective', float('nan')):.6g}")
-        if not c["success"]:
+        _log(verbose, f"start {c.start}: {c.return_status}, objective {c.objective:.6g}")
+        if not c.success:
             break
         res2 = _assemble(problem, fine, c, baseline, cands, scale, t_all)
         notes.append(f"mesh refined from K={cur.intervals} to K={fine.intervals} after a re-simulation error "
                      f"of {res.resimulated.get('objective_error', float('nan')):.3g} (> 1 %)")
-        res = _replace(res2, warnings=tuple(res2.warnings) + tuple(notes))
+        res = replace(res2, warnings=tuple(res2.warnings) + tuple(notes))
         cur = fine
     return res
 
 
-def _replace(res: OCPResult, **kw) -> OCPResult:
-    from dataclasses import replace
-
-    return replace(res, **kw)
-
-
-def _assemble(problem, method, best: dict, baseline, cands, scale, t_all) -> OCPResult:
-    nlp, raw = best["_nlp"], best["_raw"]
+def _assemble(problem, method, best: StartCandidate, baseline, cands, scale, t_all) -> OCPResult:
+    nlp, raw = best.nlp, best.raw
     q = nlp.quantities(raw.w)
     J, dQ, dphi, energy = float(q[0]), np.array(q[1]).ravel(), float(q[2]), float(q[3])
     t, samples = extract(nlp, raw.w)
@@ -312,23 +285,23 @@ def _assemble(problem, method, best: dict, baseline, cands, scale, t_all) -> OCP
     if not resim.get("ok", False):
         warns.append(f"re-simulation disagrees by {resim.get('objective_error', float('nan')):.3g} "
                      f"(> {RESIM_TOL:g}) or failed: {resim.get('status', '')}".strip())
-    if problem.swimmer == "internal":
-        ang = resim.get("angle", {})
+    if "angle" in resim:  # the hinge's angle-drive cross-check (validate.resimulate)
+        ang = resim["angle"]
         if not ang.get("ok", False):
             warns.append(f"angle-drive re-simulation disagrees by {ang.get('objective_error', float('nan')):.3g}")
     if fo.get("objective") is not None and resim.get("objective"):
         fo["ratio_to_resimulated"] = float(fo["objective"] / resim["objective"])
     bound = None
-    if problem.swimmer == "external" and problem.objective in ("thrust", "lateral"):
-        bound = text.torque_bound_thrust(problem.params, problem.tau_max)
+    if problem.objective in ("thrust", "lateral"):  # a displacement: the first-order bound where one is known
+        bound = problem.family.theory(problem.params).thrust_bound(problem.tau_max)
     ratio = J / baseline.objective if baseline is not None and baseline.objective else float("nan")
     return OCPResult(
-        problem=problem, method=method, success=True, return_status=best["return_status"],
+        problem=problem, method=method, success=True, return_status=best.return_status,
         message="converged" if not warns else "converged; " + "; ".join(warns),
-        iterations=int(best["iterations"]), wall_s=time.perf_counter() - t_all, objective_value=J, dQ=dQ,
+        iterations=int(best.iterations), wall_s=time.perf_counter() - t_all, objective_value=J, dQ=dQ,
         dphi=dphi, energy=energy, torque_max=float(np.max(np.abs(samples["tau"]))), t=t, samples=samples,
         knots=nlp.grid.copy(), tau_knots=tau_k, rates=u["V"], baseline=baseline, ratio_vs_baseline=float(ratio),
-        resimulated=resim, first_order=fo, leading_order_bound=bound, start_used=best["start"],
-        starts=tuple(_public(c) for c in cands), nlp_size=nlp.size(), warnings=tuple(warns),
+        resimulated=resim, first_order=fo, leading_order_bound=bound, start_used=best.start,
+        starts=tuple(cands), nlp_size=nlp.size(), warnings=tuple(warns),
         objective_scale=scale,
     )

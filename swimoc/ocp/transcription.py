@@ -17,9 +17,14 @@ periodic problem:
 * translation: ``Q(0) = 0`` (bounds);
 * time shift: ``tau~(0) = 0`` and ``v >= 0`` on the first interval (the cycle
   starts at an upward zero crossing of the torque);
-* rotation: external swimmer, cycle mean of ``phi`` fixed (``phi_mean``);
-  internal swimmer, ``phi(0) = 0`` (turning) or cycle mean of ``phi`` = 0
-  (thrust and efficiency: the mean cargo axis is ``e1``).
+* rotation (:meth:`swimoc.registry.SwimmerFamily.phi_anchor`): cycle mean of
+  ``phi`` fixed to ``phi_mean`` (external swimmer: ``phi`` is the beat angle;
+  internal swimmer, thrust and efficiency: ``phi_mean = 0``, the mean cargo
+  axis is ``e1``), or ``phi(0) = 0`` for an objective that measures the net
+  rotation (internal turn).
+
+The objective is the :class:`~swimoc.ocp.objectives.Objective` of the problem
+(one formula, shared with the phase transcription and the re-simulation).
 
 Cycle means and the energy use the d-point quadrature of the stages (Radau:
 exact to degree 2d - 2).  Parameters of the NLP (so it is built once per
@@ -38,6 +43,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from swimoc.ocp.objectives import CycleValues, get_objective
 from swimoc.solvers.collocation import CollocationScheme, collocation_residuals
 
 __all__ = ["CollocationNLP", "RawSolution", "build_nlp", "stage_weights", "stdout_to_stderr"]
@@ -180,43 +186,32 @@ class CollocationNLP:
                     m = m + float(hk[k] * self.wq[j]) * X[k][j][i]
             return m
 
-        swimmer = problem.swimmer
-        objective = problem.objective
-        # rotation anchor
-        if swimmer == "external":
+        fam = problem.family
+        objective = get_objective(problem.objective)
+        # rotation anchor (the registry's): cycle mean of phi, or phi(0) = 0 (bound below)
+        self.phi_anchor = problem.phi_anchor
+        if self.phi_anchor == "mean":
             eq(mean_of(i_phi) - problem.phi_mean)
-            self.phi_anchor = "mean"
-        elif objective == "turn":
-            self.phi_anchor = "start"
-        else:
-            eq(mean_of(i_phi) - 0.0)
-            self.phi_anchor = "mean"
-        if swimmer == "internal" and problem.alpha_mean is not None:
+        if problem.alpha_mean is not None:
             eq(mean_of(names.index("alpha")) - problem.alpha_mean)
 
         # ---- quantities of interest
         Q1 = ca.vertcat(xs[K][iQx], xs[K][iQy])  # Q(0) = 0
         dphi = xs[K][i_phi] - xs[0][i_phi]
-        rate_name = "phidot" if swimmer == "external" else "alphadot"
-        i_rate = dae.z_names.index(rate_name)
+        i_rate = dae.z_names.index(fam.angle_rate)  # power = torque x rate of the actuated angle
         energy = 0
         for k in range(K):
             for j in range(d):
                 energy = energy + float(hk[k] * self.wq[j]) * X[k][j][i_tau] * Z[k][j][i_rate]
-        axis = problem.axis()
-        thrust = -(axis[0] * Q1[0] + axis[1] * Q1[1])
-        lateral = problem.sense * (-axis[1] * Q1[0] + axis[0] * Q1[1])
-        if objective == "thrust":
-            J = thrust
-        elif objective == "lateral":
-            J = lateral
-        elif objective == "turn":
-            J = problem.sense * dphi
-        else:  # efficiency
+        axis = tuple(float(a) for a in problem.axis())
+        q = CycleValues(Q1[0], Q1[1], dphi, energy, axis, problem.sense)
+        thrust, lateral = q.thrust, q.lateral
+        J = objective.value(q)
+        if self.n_aux:  # efficiency: the same formula on the auxiliary thrust and energy
             T_aux, E_aux = w[self.o_V + K], w[self.o_V + K + 1]
             eq(T_aux - thrust)
             eq(E_aux - energy)
-            J = T_aux / E_aux
+            J = objective.value(CycleValues(-T_aux * axis[0], -T_aux * axis[1], dphi, E_aux, axis, problem.sense))
             g.append(T_aux - min_thrust)
             lbg.append(np.zeros(1))
             ubg.append(np.full(1, np.inf))
@@ -228,7 +223,7 @@ class CollocationNLP:
                 pen = pen + float(hk[k]) * (V[k] / rs) ** 2
             pen = tr.penalty * pen
         f = -J / obj_scale + pen
-        J_expr = thrust / energy if self.n_aux else J
+        J_expr = objective.value(q)  # the objective of the states (efficiency: not of the auxiliaries)
         self.quantities = ca.Function("quantities", [w], [J_expr, Q1, dphi, energy, thrust, lateral],
                                       ["w"], ["J", "dQ", "dphi", "energy", "thrust", "lateral"])
         G = ca.vertcat(*g)
@@ -258,12 +253,9 @@ class CollocationNLP:
             lbw[self.o_xs + i] = ubw[self.o_xs + i] = 0.0
         if self.phi_anchor == "start":
             lbw[self.o_xs + i_phi] = ubw[self.o_xs + i_phi] = 0.0
-        if swimmer == "external" and problem.phi_max is not None:
-            ix = xidx(i_phi)
-            lbw[ix], ubw[ix] = -problem.phi_max, problem.phi_max
-        if swimmer == "internal":
-            ix = xidx(names.index("alpha"))
-            lbw[ix], ubw[ix] = -problem.alpha_limit, problem.alpha_limit
+        if problem.angle_bound is not None:
+            ix = xidx(names.index(fam.angle))
+            lbw[ix], ubw[ix] = -problem.angle_bound, problem.angle_bound
         if self.n_aux:
             lbw[self.o_V + K + 1] = 1e-9  # energy > 0
         self.lbw, self.ubw = lbw, ubw

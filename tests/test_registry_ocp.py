@@ -1,0 +1,79 @@
+"""Optimal control reads the swimmer registry: a family registered under a new name is solved like the original."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from swimoc import registry
+from swimoc.ocp import DirectCollocation, GaitOCP
+from swimoc.ocp.rate_candidate import StartCandidate
+from swimoc.params import Params
+
+P = Params.paper(0.15, 0.4)
+METHOD = DirectCollocation(intervals=20, degree=3)
+
+
+@pytest.fixture()
+def twin():
+    """The external family registered again as 'external_twin' (removed afterwards)."""
+    fam = dataclasses.replace(registry.swimmer("external"), name="external_twin",
+                              models=dict(registry.swimmer("external").models))
+    registry.register_swimmer(fam)
+    try:
+        yield fam
+    finally:
+        registry.swimmers.unregister("external_twin")
+
+
+def _solve(name):
+    return GaitOCP(name, P, "thrust", tau_max=2.468, nodes=4, torque_rate=0.05).solve(METHOD, start="square2")
+
+
+def test_a_registered_family_is_optimised_like_the_one_it_copies(twin):
+    ref, res = _solve("external"), _solve("external_twin")
+    assert ref.success and res.success
+    # no swimmer-name branch anywhere on the way: the same NLP, baseline, re-simulation and first order
+    assert res.objective_value == ref.objective_value
+    assert res.baseline.objective == ref.baseline.objective
+    assert res.resimulated["objective"] == ref.resimulated["objective"]
+    assert res.first_order["objective"] == ref.first_order["objective"]
+    assert res.leading_order_bound == ref.leading_order_bound
+    # the bound is the first-order thrust bound eps |C| (tau / T0)^2, above what the optimum reaches
+    from swimoc.theory.external import C, T0
+
+    assert ref.leading_order_bound == pytest.approx(P.eps * abs(C(P)) * (2.468 / T0(P)) ** 2, rel=1e-12)
+    assert ref.objective_value < ref.leading_order_bound
+
+
+def test_unknown_families_and_objectives_are_refused_by_the_registry(twin):
+    with pytest.raises(ValueError, match="swimmer must be one of"):
+        GaitOCP("nonesuch", P)
+    with pytest.raises(ValueError, match="not valid for the external_twin swimmer"):
+        GaitOCP("external_twin", P, "turn")
+    with pytest.raises(ValueError, match="alpha_max applies to the internal swimmer only"):
+        GaitOCP("external_twin", P, alpha_max=1.0)
+
+
+def test_start_candidates_are_typed_with_one_failure_convention():
+    res = _solve("external")
+    cands = res.starts
+    assert all(isinstance(c, StartCandidate) for c in cands)
+    won = next(c for c in cands if c.start == res.start_used)
+    assert won.success and won.raise_for_status() is won and won.status == 0
+    assert won.objective == pytest.approx(res.objective_value, rel=0, abs=0)
+    assert won.to_dict().keys() == {"start", "description", "success", "return_status", "ipopt_status",
+                                    "objective", "iterations", "wall_s", "torque_max", "max_violation"}
+    assert won["return_status"] == won.return_status  # the mapping access of the former dicts
+    bad = StartCandidate("square9", message="cannot build")
+    assert not bad.success and bad.status == 1 and set(bad.to_dict()) == {
+        "start", "success", "return_status", "message", "iterations", "wall_s"}
+    from swimoc.ocp.result import OCPError
+
+    with pytest.raises(OCPError, match="cannot build"):
+        bad.raise_for_status()
+    trivial = dataclasses.replace(won, success=False, return_status="trivial_solution")
+    assert trivial.status == 2
+    assert np.isfinite(res.to_dict()["starts"][0]["objective"])  # JSON still carries them
