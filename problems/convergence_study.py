@@ -16,7 +16,6 @@ Expect: errors falling exponentially in N, spectrally in n_time, like K^-5 for c
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -24,6 +23,8 @@ import numpy as np
 
 from swimoc import ExternalSwimmer, InternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
 from swimoc.io import load_arrays, save_arrays
+from swimoc.plotting import new_figure, savefig
+from swimoc.products import ProblemScript, Step
 from swimoc.solvers.orbit_collocation import collocation_orbit
 from swimoc.solvers.spectral import spectral_orbit
 
@@ -97,11 +98,10 @@ def plot(out: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     ext, _ = load_arrays(out / "external")
     inn, _ = load_arrays(out / "internal")
-    fig, axes = plt.subplots(1, 4, figsize=(17, 4))
+    fig = new_figure(17.0, 4.0)
+    axes = fig.subplots(1, 4)
     floor = 1e-16
     for i in range(len(ext["A"])):
         lab = f"A={ext['A'][i]:g}, eps={ext['eps'][i]:g}"
@@ -123,9 +123,7 @@ def plot(out: Path) -> None:
         ax.set_ylabel("relative error of dQ")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "convergence.png", dpi=130)
-    plt.close(fig)
+    savefig(fig, out / "convergence.png")
     lines = ["# Convergence of the periodic-orbit solvers", "",
              "Relative errors against a fine reference (external: N=14, n_time=4096; internal: N=12, K=128).",
              "", "## External swimmer, default resolution (N=10, spectral n_time=256)", "",
@@ -145,20 +143,23 @@ def plot(out: Path) -> None:
     (out / "table.md").write_text("\n".join(lines))
 
 
+def compute(args) -> list[Path]:
+    """Both studies, stored as ``external.npz`` / ``internal.npz`` (+ JSON side-cars)."""
+    meta = {"nodes": NODES, "n_time": NTIME, "intervals": KS}
+    return [save_arrays(args.out / "external", external_study(), {"study": "external", "rho": 0.15, **meta}),
+            save_arrays(args.out / "internal", internal_study(), {"study": "internal", "rho": 0.2, "eps": 0.7,
+                                                                 **meta})]
+
+
+#: The script: the studies (stored), then the figure and table (from the store).
+SCRIPT = ProblemScript(name="convergence_study", description="convergence study of the periodic-orbit solvers",
+                       steps=(Step("convergence", compute, lambda a: plot(a.out)),), default_out=OUT,
+                       report=lambda a: (a.out / "table.md").read_text() if (a.out / "table.md").exists() else "")
+
+
 def main(argv=None) -> int:
-    """Compute (unless --plot-only), store and plot the convergence studies."""
-    ap = argparse.ArgumentParser(description="convergence study of the periodic-orbit solvers")
-    ap.add_argument("--plot-only", action="store_true", help="redraw from stored results")
-    ap.add_argument("--out", type=Path, default=OUT)
-    args = ap.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
-    if not args.plot_only:
-        meta = {"nodes": NODES, "n_time": NTIME, "intervals": KS}
-        save_arrays(args.out / "external", external_study(), {"study": "external", "rho": 0.15, **meta})
-        save_arrays(args.out / "internal", internal_study(), {"study": "internal", "rho": 0.2, "eps": 0.7, **meta})
-    plot(args.out)
-    print((args.out / "table.md").read_text())
-    return 0
+    """Compute (unless --plot-only), store and plot the convergence studies; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -37,7 +37,6 @@ period, first order -0.028); the modulated gait drifts sideways to ``+e2``
 
 from __future__ import annotations
 
-import argparse
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,7 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from swimoc import ExternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
-from swimoc.products import options_to_dict, stderr_logger
+from swimoc.products import ProblemScript, Step, options_to_dict, read_json, stderr_logger
 from swimoc.io import load_arrays, provenance, save_arrays, write_json
 from swimoc.plotting import (OrbitData, field_from_samples, motility_map, new_figure, plot_trajectory, savefig,
                              style_context)
@@ -178,30 +177,37 @@ def report(summary: dict) -> str:
     return "\n".join(lines)
 
 
-def parse_args(argv: list[str] | None) -> tuple[DemoOptions, bool]:
-    """Command line -> (options, no_plot)."""
+def _add_arguments(ap) -> None:
     d = DemoOptions()
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", type=Path, default=d.out, help="output directory (default results/demo)")
-    ap.add_argument("--nodes", type=int, default=d.nodes, help="tail modes")
+    ap.add_argument("--nodes", "--modes", dest="nodes", type=int, default=d.nodes, help="tail modes")
     ap.add_argument("--n-time", type=int, default=d.n_time, help="time samples per period")
     ap.add_argument("--modulation", type=float, default=d.modulation, help="velocity modulation m")
     ap.add_argument("--cycles", type=int, default=d.cycles, help="periods in the trajectory plot")
-    ap.add_argument("--no-plot", action="store_true", help="compute and write summary.json only")
-    a = ap.parse_args(argv)
-    return DemoOptions(out=a.out, nodes=a.nodes, n_time=a.n_time, modulation=a.modulation, cycles=a.cycles), a.no_plot
+
+
+def _options(a) -> DemoOptions:
+    return DemoOptions(out=a.out, nodes=a.nodes, n_time=a.n_time, modulation=a.modulation, cycles=a.cycles)
+
+
+def _compute_step(opts: DemoOptions) -> Path:
+    compute(opts)
+    return opts.out / "summary.json"
+
+
+def _report(opts: DemoOptions) -> str:
+    path = opts.out / "summary.json"
+    return f"{report(read_json(path))}\n  outputs in {opts.out}" if path.exists() else ""
+
+
+#: The script (``--no-plot``: compute and write summary.json / demo.npz only).
+SCRIPT = ProblemScript(name="demo", description=__doc__.split("\n")[0],
+                       steps=(Step("orbits", _compute_step, plot),), default_out=DemoOptions().out,
+                       options=_options, add_arguments=_add_arguments, report=_report)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Compute, plot, print the summary."""
-    opts, no_plot = parse_args(argv)
-    t0 = time.perf_counter()
-    summary = compute(opts)
-    if not no_plot:
-        plot(opts)
-    print(report(summary))
-    print(f"  total {time.perf_counter() - t0:.2f} s; outputs in {opts.out}")
-    return 0
+    """Compute, plot, print the summary; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

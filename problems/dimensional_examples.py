@@ -27,7 +27,7 @@ import numpy as np
 from swimoc import ExternalSwimmer, Sinusoid, periodic_orbit
 from swimoc.dimensional import dimensional_block
 from swimoc.io import load_arrays, read_json, save_arrays
-from swimoc.products import figure_parser, selected_figures
+from swimoc.products import ProblemScript, Step
 from swimoc.theory import external as fo
 from swimoc.units import DimensionalSwimmer
 
@@ -157,17 +157,23 @@ def plot(out: Path) -> None:
     savefig(fig, out / "speed_vs_frequency.png")
 
 
-def main() -> None:
-    ap = figure_parser(__doc__.splitlines()[0], FIGURES, OUT)
-    args = ap.parse_args()
-    selected_figures(ap, args, FIGURES)
+def _report(args) -> str:
     out = args.out
-    if not args.plot_only:
-        compute(out)
-    plot(out)
-    meta = read_json(out / "examples.json")
-    print((out / "table.md").read_text() if (out / "table.md").exists() else table_markdown(meta))
+    if (out / "table.md").exists():
+        return (out / "table.md").read_text()
+    return table_markdown(read_json(out / "examples.json")) if (out / "examples.json").exists() else ""
+
+
+#: The script: the sweeps (stored) and their figure (from the store), the table on stdout.
+SCRIPT = ProblemScript(name="dimensional_examples", description=__doc__.splitlines()[0],
+                       steps=(Step(FIGURES[0], lambda a: compute(a.out), lambda a: plot(a.out)),),
+                       default_out=OUT, report=_report)
+
+
+def main(argv=None) -> int:
+    """Compute (unless --plot-only), draw, print the table; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

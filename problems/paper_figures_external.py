@@ -52,7 +52,7 @@ from matplotlib.lines import Line2D
 from scipy.optimize import brentq
 
 from swimoc import ExternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
-from swimoc.products import figure_parser, options_to_dict, run_figures, selected_figures, stderr_logger
+from swimoc.products import ProblemScript, Step, options_to_dict, stderr_logger
 from swimoc.io import load_arrays, save_arrays
 from swimoc.plotting import (OmegaCurve, OrbitData, field_from_samples, motility_map, new_figure, panel_label, plot_snapshots,
                              plot_time_series, plot_trajectory, savefig, style_context)
@@ -372,27 +372,29 @@ def summary(opts: ExternalFigureOptions) -> str:
     return "\n".join(lines)
 
 
-def parse_args(argv: list[str] | None) -> tuple[ExternalFigureOptions, bool, tuple[str, ...]]:
-    """Command line -> (options, plot_only, figures)."""
+def _add_arguments(ap) -> None:
     d = ExternalFigureOptions()
-    ap = figure_parser(__doc__.split("\n")[0], FIGURES, d.out)
-    ap.add_argument("--nodes", type=int, default=d.nodes, help="tail modes")
+    ap.add_argument("--nodes", "--modes", dest="nodes", type=int, default=d.nodes, help="tail modes")
     ap.add_argument("--n-time", type=int, default=d.n_time, help="time samples per period (spectral solver)")
     ap.add_argument("--amplitudes", type=int, default=d.n_amplitudes, help="amplitudes in the Fig. 4 sweep")
     ap.add_argument("--modulation", type=float, default=d.modulation, help="velocity modulation m of Fig. 3")
-    a = ap.parse_args(argv)
-    figs = selected_figures(ap, a, FIGURES)
-    opts = ExternalFigureOptions(out=a.out, nodes=a.nodes, n_time=a.n_time, n_amplitudes=a.amplitudes,
+
+
+def _options(a) -> ExternalFigureOptions:
+    return ExternalFigureOptions(out=a.out, nodes=a.nodes, n_time=a.n_time, n_amplitudes=a.amplitudes,
                                  modulation=a.modulation)
-    return opts, a.plot_only, figs
+
+
+#: The script: one step per figure (compute -> store, plot from the store), the summary on stdout.
+SCRIPT = ProblemScript(name="paper_figures_external", description=__doc__.split("\n")[0],
+                       steps=tuple(Step(f, COMPUTE[f], PLOT[f]) for f in FIGURES),
+                       default_out=ExternalFigureOptions().out, options=_options, add_arguments=_add_arguments,
+                       report=summary)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Compute (unless --plot-only) and draw the selected figures."""
-    opts, plot_only, figs = parse_args(argv)
-    run_figures(figs, COMPUTE, PLOT, opts, plot_only=plot_only, log=log)
-    print(summary(opts))
-    return 0
+    """Compute (unless --plot-only) and draw the selected figures; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -60,7 +60,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
-from swimoc.products import figure_parser, options_to_dict, run_figures, selected_figures, stderr_logger
+from swimoc.products import ProblemScript, Step, options_to_dict, stderr_logger
 from swimoc.io import load_arrays, save_arrays
 from swimoc.validity import indicators, orbit_warnings
 from swimoc.plotting import (OrbitData, field_from_samples, motility_map, new_figure, panel_label, plot_snapshots,
@@ -290,11 +290,9 @@ def summary(opts: InternalFigureOptions) -> str:
     return "\n".join(lines)
 
 
-def parse_args(argv: list[str] | None) -> tuple[InternalFigureOptions, bool, tuple[str, ...]]:
-    """Command line -> (options, plot_only, figures)."""
+def _add_arguments(ap) -> None:
     d = InternalFigureOptions()
-    ap = figure_parser(__doc__.split("\n")[0], FIGURES, d.out)
-    ap.add_argument("--nodes", type=int, default=d.nodes, help="tail modes")
+    ap.add_argument("--nodes", "--modes", dest="nodes", type=int, default=d.nodes, help="tail modes")
     ap.add_argument("--intervals", type=int, default=d.intervals, help="collocation intervals per period")
     ap.add_argument("--amplitude", type=float, default=d.amplitude, help="alpha amplitude of Fig. 6 (<= pi/2)")
     ap.add_argument("--fig5-amplitude", type=float, default=d.fig5_amplitude,
@@ -302,20 +300,24 @@ def parse_args(argv: list[str] | None) -> tuple[InternalFigureOptions, bool, tup
     ap.add_argument("--modulation", type=float, default=d.modulation, help="velocity modulation m of Fig. 6")
     ap.add_argument("--cycles-curve", type=int, default=d.cycles_curve,
                     help="periods of the Fig. 6 path (0: about a quarter turn)")
-    a = ap.parse_args(argv)
-    figs = selected_figures(ap, a, FIGURES)
-    opts = InternalFigureOptions(out=a.out, nodes=a.nodes, intervals=a.intervals, amplitude=a.amplitude,
-                                 fig5_amplitude=a.fig5_amplitude,
-                                 modulation=a.modulation, cycles_curve=a.cycles_curve)
-    return opts, a.plot_only, figs
+
+
+def _options(a) -> InternalFigureOptions:
+    return InternalFigureOptions(out=a.out, nodes=a.nodes, intervals=a.intervals, amplitude=a.amplitude,
+                                 fig5_amplitude=a.fig5_amplitude, modulation=a.modulation,
+                                 cycles_curve=a.cycles_curve)
+
+
+#: The script: one step per figure (compute -> store, plot from the store), the summary on stdout.
+SCRIPT = ProblemScript(name="paper_figures_internal", description=__doc__.split("\n")[0],
+                       steps=tuple(Step(f, COMPUTE[f], PLOT[f]) for f in FIGURES),
+                       default_out=InternalFigureOptions().out, options=_options, add_arguments=_add_arguments,
+                       report=summary)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Compute (unless --plot-only) and draw the selected figures."""
-    opts, plot_only, figs = parse_args(argv)
-    run_figures(figs, COMPUTE, PLOT, opts, plot_only=plot_only, log=log)
-    print(summary(opts))
-    return 0
+    """Compute (unless --plot-only) and draw the selected figures; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@ A script declares its products as :class:`Step` s (a ``compute`` that solves
 and stores ``.npz`` + ``.json`` through :mod:`swimoc.products.store`, and a
 ``plot`` that draws from the stored files only) and hands them to a
 :class:`ProblemScript`, which supplies the shared command line
-(``--out``, ``--plot-only``, ``--only``, plus the script's own options), the
+(``--out``, ``--plot-only``, ``--no-plot``, ``--only``, plus the script's own options), the
 progress log on stderr, the timing of every step and the exit status::
 
     from swimoc.products import ProblemScript, Step
@@ -29,10 +29,12 @@ progress log on stderr, the timing of every step and the exit status::
 
 ``options`` turns the parsed arguments into the script's (frozen) options
 object handed to every step; without it the ``argparse.Namespace`` itself is
-passed.  A step whose computation fails raises :class:`StepFailed` (exit
+passed.  ``report(opts)``, if given, returns a short summary printed on stdout
+after a successful run (read from the stored files).  A step whose computation fails raises :class:`StepFailed` (exit
 status 1, its message on stderr, later steps skipped); bad input raises
 ``ValueError`` (exit status 2, one line).  ``--plot-only`` redraws every
-selected figure from the stored files; ``--only a,b`` runs a subset.
+selected figure from the stored files, ``--no-plot`` computes and stores
+without drawing; ``--only a,b`` runs a subset.
 """
 
 from __future__ import annotations
@@ -69,24 +71,28 @@ def options_to_dict(opts: Any, root: Path) -> dict:
 
 def run_figures(figures: Iterable[str], compute: Mapping[str, Callable[[Any], Any]],
                 plot: Mapping[str, Callable[[Any], Any]], opts: Any, *, plot_only: bool,
-                log: Callable[[str], None]) -> None:
-    """For each figure: ``compute[f](opts)`` (unless ``plot_only``), then ``plot[f](opts)``, timing both."""
+                log: Callable[[str], None], no_plot: bool = False) -> None:
+    """For each figure: ``compute[f](opts)`` (unless ``plot_only``), then ``plot[f](opts)`` (unless ``no_plot``),
+    timing both."""
+    if plot_only and no_plot:
+        raise ValueError("--plot-only and --no-plot exclude each other")
     for f in figures:
         if not plot_only and compute.get(f) is not None:
             t0 = time.perf_counter()
             path = compute[f](opts)
             log(f"{f}: computed -> {path} ({time.perf_counter() - t0:.2f} s)")
-        if plot.get(f) is not None:
+        if plot.get(f) is not None and not no_plot:
             t0 = time.perf_counter()
             png = plot[f](opts)
             log(f"{f}: drawn -> {png} ({time.perf_counter() - t0:.2f} s)")
 
 
 def figure_parser(description: str, figures: tuple[str, ...], default_out: Path) -> argparse.ArgumentParser:
-    """An argument parser with the options every figure script shares: --out, --plot-only, --only."""
+    """An argument parser with the options every figure script shares: --out, --plot-only, --no-plot, --only."""
     ap = argparse.ArgumentParser(description=description)
     ap.add_argument("--out", type=Path, default=default_out, help=f"output directory (default {default_out})")
     ap.add_argument("--plot-only", action="store_true", help="redraw the PNGs from the stored .npz files")
+    ap.add_argument("--no-plot", action="store_true", help="compute and store only, draw nothing")
     ap.add_argument("--only", default=",".join(figures), help=f"comma-separated subset of {','.join(figures)}")
     return ap
 
@@ -144,6 +150,8 @@ class ProblemScript:
         ``argparse.Namespace``).
     add_arguments : callable, optional
         ``add_arguments(parser)`` adds the script's own options.
+    report : callable, optional
+        ``report(opts) -> str``: summary printed on stdout after a successful run.
     """
 
     name: str
@@ -152,6 +160,7 @@ class ProblemScript:
     default_out: Path
     options: Callable[[argparse.Namespace], Any] | None = None
     add_arguments: Callable[[argparse.ArgumentParser], Any] | None = None
+    report: Callable[[Any], str] | None = None
 
     def __post_init__(self) -> None:
         names = [s.name for s in self.steps]
@@ -171,12 +180,12 @@ class ProblemScript:
         return ap
 
     def run(self, opts: Any, only: Sequence[str] | None = None, *, plot_only: bool = False,
-            log: Callable[[str], None] | None = None) -> None:
-        """Run the selected steps (all by default): compute (unless ``plot_only``), then plot."""
+            log: Callable[[str], None] | None = None, no_plot: bool = False) -> None:
+        """Run the selected steps (all by default): compute (unless ``plot_only``), then plot (unless ``no_plot``)."""
         steps = {s.name: s for s in self.steps}
         run_figures(tuple(only) if only is not None else self.step_names,
                     {n: s.compute for n, s in steps.items()}, {n: s.plot for n, s in steps.items()}, opts,
-                    plot_only=plot_only, log=log or stderr_logger(self.name))
+                    plot_only=plot_only, log=log or stderr_logger(self.name), no_plot=no_plot)
 
     def main(self, argv: Sequence[str] | None = None) -> int:
         """Parse ``argv``, run, and return the exit status (0 done, 1 a step failed, 2 bad input)."""
@@ -186,7 +195,11 @@ class ProblemScript:
         log = stderr_logger(self.name)
         try:
             opts = self.options(args) if self.options is not None else args
-            self.run(opts, only, plot_only=args.plot_only, log=log)
+            self.run(opts, only, plot_only=args.plot_only, log=log, no_plot=args.no_plot)
+            if self.report is not None:
+                text = self.report(opts)
+                if text:
+                    print(text)
         except StepFailed as exc:
             print(f"{self.name}: failed: {exc}", file=sys.stderr)
             return 1
