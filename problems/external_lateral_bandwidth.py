@@ -35,7 +35,6 @@ bandwidth-limited one at each stated ramp.
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 import time
@@ -43,6 +42,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+
+from swimoc.products import ProblemScript, Step
 
 ROOT = Path(__file__).resolve().parents[1]
 RAMPS = (0.2, 0.1, 0.05, 0.03, 0.02)
@@ -93,17 +94,14 @@ def run(out: Path, ramps=RAMPS, nodes: int = 8) -> Path:
 
 
 def plot(out: Path) -> Path:
-    """Draw the trade-off curve from ``bandwidth.npz`` (Agg)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    """Draw the trade-off curve from ``bandwidth.npz`` (an Agg figure, no pyplot state)."""
     from swimoc.io import load_arrays
+    from swimoc.plotting import new_figure, savefig
 
     a, meta = load_arrays(out / "bandwidth.npz")
     ok = a["success"].astype(bool)
-    fig, ax = plt.subplots(figsize=(5, 3.6))
+    fig = new_figure(5.0, 3.6)
+    ax = fig.add_subplot(1, 1, 1)
     ax.plot(1 / a["ramp"][ok], a["objective"][ok], "o-", label="NLP optimum (local)")
     ax.plot(1 / a["ramp"][ok], a["resimulated"][ok], "x", label="re-simulated")
     for r, k, y in zip(a["ramp"][ok], a["intervals"][ok], a["objective"][ok]):
@@ -113,24 +111,25 @@ def plot(out: Path) -> Path:
     ax.set_title("External lateral: objective vs torque-rate limit\n"
                  "(still growing at the smallest ramp: no unregularised optimum)", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    path = out / "bandwidth.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return savefig(fig, out / "bandwidth.png")
+
+
+def _out(args) -> Path:
+    return args.results / "external_lateral" if args.results is not None else args.out
+
+
+#: The script: the ramp sweep (stored), then its curve (from the store).
+SCRIPT = ProblemScript(
+    name="external_lateral_bandwidth", description=__doc__.split("\n")[0],
+    steps=(Step("bandwidth", lambda a: run(_out(a)), lambda a: plot(_out(a))),),
+    default_out=ROOT / "results" / "external_lateral",
+    add_arguments=lambda ap: ap.add_argument("--results", type=Path, default=None,
+                                             help="results root (--out is then ROOT/external_lateral)"))
 
 
 def main(argv=None) -> int:
-    """Command line: run + store + plot, or ``--plot-only``."""
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--results", type=Path, default=ROOT / "results")
-    ap.add_argument("--plot-only", action="store_true")
-    args = ap.parse_args(argv)
-    out = args.results / "external_lateral"
-    if not args.plot_only:
-        print(run(out))
-    print(plot(out))
-    return 0
+    """Command line: run + store + plot, or ``--plot-only``; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ import pytest
 from swimoc import ExternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_modulated
 from swimoc.ocp import DirectCollocation, GaitOCP, IpoptOptions, OCPError, TorqueRate
 from swimoc.ocp.transcription import CollocationNLP, RawSolution
-from swimoc.theory import external as text
+from swimoc.theory.external import torque_bound_thrust
 
 NODES = 6
 #: Allowed excess over the leading-order bound eps |C| (tau_max/T0)^2: factor (1 + C_BOUND * eps).
@@ -53,7 +53,7 @@ def test_thrust_beats_sinusoid_and_validates(thrust, params, tau_max):
     assert res.torque_max <= tau_max * (1 + 1e-6)
     assert res.torque_max > 0.99 * tau_max
     # below the leading-order bound times (1 + C eps)
-    bound = text.torque_bound_thrust(params, tau_max)
+    bound = torque_bound_thrust(params, tau_max)
     assert res.leading_order_bound == pytest.approx(bound)
     assert res.objective_value < bound * (1 + C_BOUND * params.eps)
     assert res.resimulated["objective"] < bound * (1 + C_BOUND * params.eps)

@@ -77,3 +77,28 @@ def test_start_candidates_are_typed_with_one_failure_convention():
     trivial = dataclasses.replace(won, success=False, return_status="trivial_solution")
     assert trivial.status == 2
     assert np.isfinite(res.to_dict()["starts"][0]["objective"])  # JSON still carries them
+
+
+def test_checks_are_typed_records_that_still_read_as_mappings():
+    from swimoc import ExternalSwimmer, periodic_orbit
+    from swimoc.ocp.checks import FirstOrderCheck, Resimulation
+
+    res = _solve("external")
+    rs, fo = res.resimulated, res.first_order
+    assert isinstance(rs, Resimulation) and isinstance(fo, FirstOrderCheck)
+    assert rs.success and rs.raise_for_status() is rs and fo.success
+    assert rs["objective"] == rs.objective and rs.get("orbit") is rs.orbit and "orbit" not in rs.to_dict()
+    # the re-simulated objective, recomputed here from the optimal torque alone (spectral orbit, 12 modes,
+    # zero-mean torque as the re-simulation uses): the head-first displacement -dQ . e1
+    g = res.gait
+    orbit = periodic_orbit(ExternalSwimmer(P, "torque", modes=12), g.plus(-g.mean()), n_time=4096)
+    assert rs.objective == pytest.approx(-orbit.dQ[0], rel=1e-6)
+    assert fo.to_dict()["ratio_to_resimulated"] == pytest.approx(fo.objective / rs.objective, rel=1e-12)
+    d = res.to_dict()  # JSON keys shipped before stay
+    assert {"dQ", "dphi", "objective", "objective_error", "ok", "method"} <= set(d["resimulated"])
+    assert {"dQ", "dphi", "objective", "energy", "theory", "bound"} <= set(d["first_order"])
+    failed = Resimulation(ok=False, status="solver failed")
+    from swimoc.ocp.result import OCPError
+
+    with pytest.raises(OCPError, match="solver failed"):
+        failed.raise_for_status()

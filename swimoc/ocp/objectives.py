@@ -59,8 +59,6 @@ class Objective:
     Attributes
     ----------
     name : str
-    swimmers : tuple of str
-        Swimmer families it makes sense for.
     formula : callable
         ``CycleValues -> value`` with arithmetic only (numpy and CasADi).
     description : str
@@ -70,7 +68,6 @@ class Objective:
     """
 
     name: str
-    swimmers: tuple[str, ...]
     formula: Callable[[CycleValues], Any]
     description: str
     scales_like_torque_squared: bool = True
@@ -79,13 +76,20 @@ class Objective:
         """The objective of the cycle ``q``."""
         return self.formula(q)
 
+    @property
+    def swimmers(self) -> tuple[str, ...]:
+        """Swimmer families it makes sense for (read from :mod:`swimoc.registry`, the one vocabulary)."""
+        from swimoc.registry import swimmer, swimmer_names
 
-THRUST = Objective("thrust", ("external", "internal"), lambda q: q.thrust,
+        return tuple(n for n in swimmer_names() if self.name in swimmer(n).objectives)
+
+
+THRUST = Objective("thrust", lambda q: q.thrust,
                    "head-first displacement per cycle along the mean beat axis, -dQ . e_a")
-LATERAL = Objective("lateral", ("external",), lambda q: q.lateral,
+LATERAL = Objective("lateral", lambda q: q.lateral,
                     "displacement per cycle perpendicular to the mean beat axis, sense * dQ . e_a^perp")
-TURN = Objective("turn", ("internal",), lambda q: q.sense * q.dphi, "net rotation of the cargo per cycle, sense*dphi")
-EFFICIENCY = Objective("efficiency", ("external", "internal"), lambda q: q.thrust / q.energy,
+TURN = Objective("turn", lambda q: q.sense * q.dphi, "net rotation of the cargo per cycle, sense*dphi")
+EFFICIENCY = Objective("efficiency", lambda q: q.thrust / q.energy,
                        "thrust per unit actuation work (thrust / E), with a thrust floor",
                        scales_like_torque_squared=False)
 

@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from swimoc.gaits import PeriodicSpline, PiecewiseConstant
+from swimoc.ocp.checks import FirstOrderCheck
 from swimoc.ocp.result import OCPResult
 from swimoc.ocp.shooting import merge_pieces
 
@@ -75,7 +76,7 @@ def _first_order(problem, gait, samples, t):
             gait = _cell_averaged(gait)
         return first_order(problem, gait, samples, t)
     except (ValueError, RuntimeError) as exc:
-        return {"status": f"first-order theory not applicable: {exc}"}
+        return FirstOrderCheck(status=f"first-order theory not applicable: {exc}")
 
 
 def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -> OCPResult:
@@ -92,7 +93,7 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -
         tg = u["edges"]
         ag = np.interp(tg, t, smp["alpha"])
         gait = PeriodicSpline(tg[:-1], ag[:-1], degree=1)
-        fo = {"status": "angle formulation: see the torque formulation's first-order check"}
+        fo = FirstOrderCheck(status="angle formulation: see the torque formulation's first-order check")
     warns, status, success = [], best.return_status, True
     if val.status:
         warns.append(val.status)
@@ -116,8 +117,7 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -
     bound = None
     if problem.objective in ("thrust", "lateral"):  # a displacement: the first-order bound where one is known
         bound = problem.family.theory(problem.params).thrust_bound(problem.tau_max)
-    if isinstance(fo, dict) and fo.get("objective") is not None and val.objective:
-        fo["ratio_to_resimulated"] = float(fo["objective"] / val.objective)
+    fo = fo.compared_with(val.objective)
     res = OCPResult(
         problem=problem, method=method, success=success, return_status=status, message=msg,
         iterations=int(sum(x.iterations for x in cands)), wall_s=time.perf_counter() - t_all, objective_value=J,

@@ -93,8 +93,9 @@ class OCPResult:
         The best sinusoid under the same constraints (:mod:`swimoc.ocp.baseline`).
     ratio_vs_baseline : float
         ``objective_value / baseline.objective``.
-    resimulated, first_order : dict
-        Validation (:mod:`swimoc.ocp.validate`).
+    resimulated, first_order : Resimulation or Validation, FirstOrderCheck
+        Validation (:mod:`swimoc.ocp.validate`, :mod:`swimoc.ocp.checks`): typed records that
+        also read as mappings (``res.resimulated["objective"]``).
     leading_order_bound : float or None
         External thrust / lateral: ``eps |C| (tau_max / T0)^2``.
     start_used : str

@@ -289,8 +289,7 @@ def _assemble(problem, method, best: StartCandidate, baseline, cands, scale, t_a
         ang = resim["angle"]
         if not ang.get("ok", False):
             warns.append(f"angle-drive re-simulation disagrees by {ang.get('objective_error', float('nan')):.3g}")
-    if fo.get("objective") is not None and resim.get("objective"):
-        fo["ratio_to_resimulated"] = float(fo["objective"] / resim["objective"])
+    fo = fo.compared_with(resim.get("objective"))
     bound = None
     if problem.objective in ("thrust", "lateral"):  # a displacement: the first-order bound where one is known
         bound = problem.family.theory(problem.params).thrust_bound(problem.tau_max)

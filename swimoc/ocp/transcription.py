@@ -106,6 +106,11 @@ class RawSolution:
 class CollocationNLP:
     """The transcribed NLP of one (problem, method) pair (build with :func:`build_nlp`).
 
+    Built in five steps, one method each: :meth:`_layout` (the unknowns),
+    :meth:`_dynamics` (collocation, continuity, periodicity), :meth:`_anchors`
+    (rotation and mean-angle anchors), :meth:`_objective` (the problem's
+    :class:`~swimoc.ocp.objectives.Objective`) and :meth:`_bounds`.
+
     Attributes
     ----------
     n_w, n_g : int
@@ -116,153 +121,153 @@ class CollocationNLP:
 
     def __init__(self, problem, method) -> None:
         t_build = time.perf_counter()
-        self.problem = problem
-        self.method = method
-        model = problem.model()
-        self.model = model
-        dae = model.dae
-        self.dae = dae
-        scheme = CollocationScheme(method.degree, method.scheme)
-        self.scheme = scheme
-        self.wq = stage_weights(scheme)
-        K, d = method.intervals, method.degree
-        self.K, self.d = K, d
-        grid = method.grid
-        self.grid = grid
-        hk = np.diff(grid)
-        self.h = hk
-        nx, nz = dae.nx, dae.nz
-        na = nx + 1  # augmented with tau~
-        self.nx, self.nz, self.na = nx, nz, na
-        # ---- variable layout
+        self.problem, self.method = problem, method
+        self.model = problem.model()
+        self.dae = dae = self.model.dae
+        self.scheme = CollocationScheme(method.degree, method.scheme)
+        self.wq = stage_weights(self.scheme)
+        self.K, self.d = method.intervals, method.degree
+        self.grid = method.grid
+        self.h = np.diff(self.grid)
+        self.nx, self.nz = dae.nx, dae.nz
+        self.na = self.nx + 1  # augmented with tau~
+        self.aug_names = tuple(dae.x_names) + ("tau",)
+        self._g, self._lbg, self._ubg = [], [], []
+        w, xs, X, Z, V = self._layout()
+        par = ca.SX.sym("par", 2)  # parameters: objective scale, minimum thrust
+        self.n_par = 2
+        self._dynamics(xs, X, Z, V)
+        self._anchors(X)
+        f = self._objective(w, xs, X, Z, V, par)
+        G = ca.vertcat(*self._g)
+        self.lbg, self.ubg = np.concatenate(self._lbg), np.concatenate(self._ubg)
+        self.n_g = G.numel()
+        del self._g, self._lbg, self._ubg
+        self.lbw, self.ubw = self._bounds()
+        self.solver = ca.nlpsol("gait_ocp", "ipopt", {"x": w, "p": par, "f": f, "g": G},
+                                method.ipopt.casadi_options())
+        self.build_s = time.perf_counter() - t_build
+
+    # ------------------------------------------------------------------ building blocks
+    def _eq(self, expr) -> None:
+        self._g.append(expr)
+        self._lbg.append(np.zeros(expr.numel()))
+        self._ubg.append(np.zeros(expr.numel()))
+
+    def _layout(self):
+        """Offsets and symbols of ``xs, X, Z, V`` (and the efficiency's two auxiliaries)."""
+        K, d, na, nz = self.K, self.d, self.na, self.nz
         n_xs, n_X, n_Z = (K + 1) * na, K * d * na, K * d * nz
         self.o_xs, self.o_X, self.o_Z, self.o_V = 0, n_xs, n_xs + n_X, n_xs + n_X + n_Z
         # efficiency: the thrust and the energy are auxiliary unknowns (keeps the Hessian sparse:
         # the ratio's curvature lives in a 2x2 block instead of coupling every stage)
-        self.n_aux = 2 if problem.objective == "efficiency" else 0
-        n_w = n_xs + n_X + n_Z + K + self.n_aux
-        self.n_w = n_w
-        w = ca.SX.sym("w", n_w)
+        self.n_aux = 2 if self.problem.objective == "efficiency" else 0
+        self.n_w = n_xs + n_X + n_Z + K + self.n_aux
+        w = ca.SX.sym("w", self.n_w)
         xs = [w[self.o_xs + k * na : self.o_xs + (k + 1) * na] for k in range(K + 1)]
         X = [[w[self.o_X + (k * d + j) * na : self.o_X + (k * d + j + 1) * na] for j in range(d)] for k in range(K)]
         Z = [[w[self.o_Z + (k * d + j) * nz : self.o_Z + (k * d + j + 1) * nz] for j in range(d)] for k in range(K)]
         V = [w[self.o_V + k] for k in range(K)]
-        # ---- augmented DAE: x' = f(x,z,tau), tau' = v ; 0 = g(x,z,tau)
+        return w, xs, X, Z, V
+
+    def _dynamics(self, xs, X, Z, V) -> None:
+        """Collocation of ``x' = f(x, z, tau~), tau~' = v, 0 = g(x, z, tau~)``, continuity, periodicity."""
+        dae, nx, nz, na, K, d = self.dae, self.nx, self.nz, self.na, self.K, self.d
         fns = dae.functions()
         xa, za, va = ca.SX.sym("xa", na), ca.SX.sym("za", nz), ca.SX.sym("va")
-        ode_a = ca.Function("ode_a", [xa, za, va],
-                            [ca.vertcat(fns["ode"](xa[:nx], za, xa[nx]), va)])
+        ode_a = ca.Function("ode_a", [xa, za, va], [ca.vertcat(fns["ode"](xa[:nx], za, xa[nx]), va)])
         alg_a = ca.Function("alg_a", [xa, za, va], [fns["alg"](xa[:nx], za, xa[nx])])
-        # ---- parameters: objective scale, minimum thrust
-        par = ca.SX.sym("par", 2)
-        obj_scale, min_thrust = par[0], par[1]
-        self.n_par = 2
-        g, lbg, ubg = [], [], []
-
-        def eq(expr):
-            g.append(expr)
-            lbg.append(np.zeros(expr.numel()))
-            ubg.append(np.zeros(expr.numel()))
-
         for k in range(K):
-            res, x_end = collocation_residuals(ode_a, alg_a, scheme, float(hk[k]), xs[k], X[k], Z[k], [V[k]] * d)
+            res, x_end = collocation_residuals(ode_a, alg_a, self.scheme, float(self.h[k]), xs[k], X[k], Z[k],
+                                               [V[k]] * d)
             for r in res:
-                eq(r)
-            eq(xs[k + 1] - x_end)
+                self._eq(r)
+            self._eq(xs[k + 1] - x_end)
         periodic = list(dae.periodic) + [True]
-        per_idx = [i for i in range(na) if periodic[i]]
-        eq(ca.vertcat(*[xs[K][i] - xs[0][i] for i in per_idx]))
+        self._eq(ca.vertcat(*[xs[K][i] - xs[0][i] for i in range(na) if periodic[i]]))
 
-        names = list(dae.x_names) + ["tau"]
-        self.aug_names = tuple(names)
-        i_phi = names.index("phi")
-        iQx, iQy = names.index("Qx"), names.index("Qy")
-        i_tau = na - 1
+    def _mean(self, X, i: int):
+        """Cycle mean of augmented state ``i`` by the stage quadrature."""
+        m = 0
+        for k in range(self.K):
+            for j in range(self.d):
+                m = m + float(self.h[k] * self.wq[j]) * X[k][j][i]
+        return m
 
-        def mean_of(i):
-            m = 0
-            for k in range(K):
-                for j in range(d):
-                    m = m + float(hk[k] * self.wq[j]) * X[k][j][i]
-            return m
-
-        fam = problem.family
-        objective = get_objective(problem.objective)
-        # rotation anchor (the registry's): cycle mean of phi, or phi(0) = 0 (bound below)
+    def _anchors(self, X) -> None:
+        """The rotation anchor of the registry (cycle mean of phi; ``'start'`` is a bound) and a fixed mean alpha."""
+        problem, names = self.problem, self.aug_names
         self.phi_anchor = problem.phi_anchor
         if self.phi_anchor == "mean":
-            eq(mean_of(i_phi) - problem.phi_mean)
+            self._eq(self._mean(X, names.index("phi")) - problem.phi_mean)
         if problem.alpha_mean is not None:
-            eq(mean_of(names.index("alpha")) - problem.alpha_mean)
+            self._eq(self._mean(X, names.index("alpha")) - problem.alpha_mean)
 
-        # ---- quantities of interest
-        Q1 = ca.vertcat(xs[K][iQx], xs[K][iQy])  # Q(0) = 0
+    def _objective(self, w, xs, X, Z, V, par):
+        """The problem's :class:`~swimoc.ocp.objectives.Objective` (plus the rate penalty); sets :attr:`quantities`."""
+        problem, names, K, d = self.problem, self.aug_names, self.K, self.d
+        objective = get_objective(problem.objective)
+        obj_scale, min_thrust = par[0], par[1]
+        i_phi, i_tau = names.index("phi"), self.na - 1
+        Q1 = ca.vertcat(xs[K][names.index("Qx")], xs[K][names.index("Qy")])  # Q(0) = 0
         dphi = xs[K][i_phi] - xs[0][i_phi]
-        i_rate = dae.z_names.index(fam.angle_rate)  # power = torque x rate of the actuated angle
+        i_rate = self.dae.z_names.index(problem.family.angle_rate)  # power = torque x rate of the actuated angle
         energy = 0
         for k in range(K):
             for j in range(d):
-                energy = energy + float(hk[k] * self.wq[j]) * X[k][j][i_tau] * Z[k][j][i_rate]
+                energy = energy + float(self.h[k] * self.wq[j]) * X[k][j][i_tau] * Z[k][j][i_rate]
         axis = tuple(float(a) for a in problem.axis())
         q = CycleValues(Q1[0], Q1[1], dphi, energy, axis, problem.sense)
-        thrust, lateral = q.thrust, q.lateral
         J = objective.value(q)
         if self.n_aux:  # efficiency: the same formula on the auxiliary thrust and energy
             T_aux, E_aux = w[self.o_V + K], w[self.o_V + K + 1]
-            eq(T_aux - thrust)
-            eq(E_aux - energy)
+            self._eq(T_aux - q.thrust)
+            self._eq(E_aux - energy)
             J = objective.value(CycleValues(-T_aux * axis[0], -T_aux * axis[1], dphi, E_aux, axis, problem.sense))
-            g.append(T_aux - min_thrust)
-            lbg.append(np.zeros(1))
-            ubg.append(np.full(1, np.inf))
+            self._g.append(T_aux - min_thrust)
+            self._lbg.append(np.zeros(1))
+            self._ubg.append(np.full(1, np.inf))
         pen = 0
         tr = problem.rate_limit
         if tr.penalty > 0.0:
             rs = tr.rate_scale(problem.tau_max)
             for k in range(K):
-                pen = pen + float(hk[k]) * (V[k] / rs) ** 2
+                pen = pen + float(self.h[k]) * (V[k] / rs) ** 2
             pen = tr.penalty * pen
-        f = -J / obj_scale + pen
-        J_expr = objective.value(q)  # the objective of the states (efficiency: not of the auxiliaries)
-        self.quantities = ca.Function("quantities", [w], [J_expr, Q1, dphi, energy, thrust, lateral],
+        # the objective of the states (efficiency: not of the auxiliaries)
+        self.quantities = ca.Function("quantities", [w], [objective.value(q), Q1, dphi, energy, q.thrust, q.lateral],
                                       ["w"], ["J", "dQ", "dphi", "energy", "thrust", "lateral"])
-        G = ca.vertcat(*g)
-        self.lbg = np.concatenate(lbg)
-        self.ubg = np.concatenate(ubg)
-        self.n_g = G.numel()
-        # ---- bounds
-        lbw = np.full(n_w, -np.inf)
-        ubw = np.full(n_w, np.inf)
+        return -J / obj_scale + pen
 
-        def xidx(i):
-            """Indices of augmented state i at all boundaries and stages."""
-            a = self.o_xs + np.arange(K + 1) * na + i
-            b = self.o_X + np.arange(K * d) * na + i
-            return np.concatenate([a, b])
+    def _state_index(self, i: int) -> np.ndarray:
+        """Indices of augmented state ``i`` at all boundaries and stages."""
+        a = self.o_xs + np.arange(self.K + 1) * self.na + i
+        b = self.o_X + np.arange(self.K * self.d) * self.na + i
+        return np.concatenate([a, b])
 
-        tmax = problem.tau_max
-        ix = xidx(i_tau)
+    def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """``|tau~| <= tau_max``, the rate limit, the translation/time anchors, the angle bound."""
+        problem, names, K = self.problem, self.aug_names, self.K
+        lbw, ubw = np.full(self.n_w, -np.inf), np.full(self.n_w, np.inf)
+        i_tau, tmax = self.na - 1, problem.tau_max
+        ix = self._state_index(i_tau)
         lbw[ix], ubw[ix] = -tmax, tmax
         lbw[self.o_xs + i_tau] = ubw[self.o_xs + i_tau] = 0.0  # tau~(0) = 0
-        rmax = tr.rate_max(tmax)
-        iv = self.o_V + np.arange(K)
+        rmax = problem.rate_limit.rate_max(tmax)
         if rmax is not None:
+            iv = self.o_V + np.arange(K)
             lbw[iv], ubw[iv] = -rmax, rmax
         lbw[self.o_V] = 0.0  # torque increasing through zero at t = 0
-        for i in (iQx, iQy):
-            lbw[self.o_xs + i] = ubw[self.o_xs + i] = 0.0
+        for n in ("Qx", "Qy"):
+            lbw[self.o_xs + names.index(n)] = ubw[self.o_xs + names.index(n)] = 0.0
         if self.phi_anchor == "start":
-            lbw[self.o_xs + i_phi] = ubw[self.o_xs + i_phi] = 0.0
+            lbw[self.o_xs + names.index("phi")] = ubw[self.o_xs + names.index("phi")] = 0.0
         if problem.angle_bound is not None:
-            ix = xidx(names.index(fam.angle))
+            ix = self._state_index(names.index(problem.family.angle))
             lbw[ix], ubw[ix] = -problem.angle_bound, problem.angle_bound
         if self.n_aux:
             lbw[self.o_V + K + 1] = 1e-9  # energy > 0
-        self.lbw, self.ubw = lbw, ubw
-        nlp = {"x": w, "p": par, "f": f, "g": G}
-        opts = method.ipopt.casadi_options()
-        self.solver = ca.nlpsol("gait_ocp", "ipopt", nlp, opts)
-        self.build_s = time.perf_counter() - t_build
+        return lbw, ubw
 
     # ------------------------------------------------------------------ layout
     def unpack(self, w: np.ndarray) -> dict[str, np.ndarray]:

@@ -48,6 +48,7 @@ from scipy.optimize import brentq
 
 from swimoc.gaits import PeriodicSpline
 from swimoc.ocp.baseline import orbit_metrics
+from swimoc.ocp.checks import FirstOrderCheck, Resimulation
 from swimoc.solvers import SolverError, periodic_orbit
 from swimoc.solvers.result import OrbitResult, Trajectory
 from swimoc.theory.external import T0, dQ_first_order
@@ -95,7 +96,16 @@ def _guess_orbit(model, samples: dict, t: np.ndarray) -> OrbitResult:
                        method="ocp", discretisation={}, residual=0.0, convergence={}, model=model.describe())
 
 
-def resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, reference: dict) -> dict:
+def resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, reference: dict) -> Resimulation:
+    """Re-simulate the optimal torque at finer resolution (see module docs); a typed :class:`Resimulation`.
+
+    The checks of :func:`_resimulate` (a dict with the keys below) as a record; failures are
+    ``ok = False`` with the reason in ``status``, never an exception.
+    """
+    return Resimulation.from_mapping(_resimulate(problem, method, tau_gait, samples, t, reference))
+
+
+def _resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, reference: dict) -> dict:
     """Re-simulate the optimal torque at finer resolution (see module docs).
 
     Parameters
@@ -202,7 +212,12 @@ def alpha0_from_torque(theory, tau_gait, alpha_mean: float, n: int = 4096) -> Pe
     return PeriodicSpline(t, alpha_of(a_in), degree=3)
 
 
-def first_order(problem, tau_gait, samples: dict, t: np.ndarray) -> dict:
+def first_order(problem, tau_gait, samples: dict, t: np.ndarray) -> FirstOrderCheck:
+    """First-order prediction of the optimal gait's cycle, a typed :class:`FirstOrderCheck` (see :func:`_first_order`)."""
+    return FirstOrderCheck.from_mapping(_first_order(problem, tau_gait, samples, t))
+
+
+def _first_order(problem, tau_gait, samples: dict, t: np.ndarray) -> dict:
     """First-order prediction of the optimal gait's cycle (see module docs).
 
     Returns a dict with ``dQ``, ``dphi``, ``objective``, ``energy`` and, for
