@@ -107,11 +107,12 @@ def _add_simulate(sub) -> None:
 
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
-    """The ``swimoc`` argument parser with all subcommands (or, with ``only='simulate'``, that one).
+    """The ``swimoc`` argument parser with all subcommands (or, with ``only='simulate'`` or ``'atlas'``, that one).
 
     ``main`` builds the simulate-only parser when the command line starts with
     ``simulate``: the optimize and atlas layers (SciPy's optimizers, xarray,
-    matplotlib) are then not imported, which keeps ``swimoc simulate`` fast.
+    matplotlib) are then not imported, which keeps ``swimoc simulate`` fast;
+    likewise ``swimoc atlas ...`` imports neither the optimize nor the planning layer.
     """
     parser = ArgumentParser(prog="swimoc", description="Optimal control of elastic flagellar microswimmers.")
     from swimoc import __version__
@@ -120,6 +121,13 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     _add_simulate(sub)
     if only == "simulate":
+        return parser
+    if only == "atlas":  # the atlas layer alone: no optimizer (SciPy) or planning import on that path
+        try:
+            from swimoc.atlas.cli import add_atlas_parser
+        except ImportError:  # pragma: no cover - the full parser says what is available
+            return build_parser()
+        add_atlas_parser(sub)
         return parser
     try:
         from swimoc.ocp.cli import add_optimize_parser
@@ -351,7 +359,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     try:
         words = list(sys.argv[1:] if argv is None else argv)
-        args = build_parser("simulate" if words[:1] == ["simulate"] else None).parse_args(words)
+        only = words[0] if words[:1] in (["simulate"], ["atlas"]) else None
+        args = build_parser(only).parse_args(words)
         return int(args.func(args) or 0)
     except SystemExit as exc:  # --help / --version (argparse exits 0); keep other codes
         code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)

@@ -123,12 +123,12 @@ def _fast_first_order(defn: SweepDefinition, indices: list[int]) -> dict[str, li
     if not (defn.evaluators == ("first_order",) and defn.swimmer in SINUSOID_CLOSED_FORMS and defn.drive == "angle"
             and defn.gait.family == "sinusoid"):
         return None
-    from swimoc.validity import Indicators, estimate, flags
+    from swimoc.validity_batch import estimate_flags
 
     v = _point_arrays(defn, indices)
     out = SINUSOID_CLOSED_FORMS[defn.swimmer].chunk(v, make_params)
-    out["validity_flags"] = [float(flags(estimate(Indicators(eps=e, rho=r, swimmer=defn.swimmer))))
-                             for e, r in zip(v["eps"].tolist(), v["rho"].tolist())]
+    # flags(estimate(Indicators(eps, rho, swimmer=...))) per point (model None), vectorised
+    out["validity_flags"] = estimate_flags(v["eps"], v["rho"], swimmer=defn.swimmer, model=None).astype(float).tolist()
     return out
 
 

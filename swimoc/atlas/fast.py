@@ -184,8 +184,9 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
                                          "validity_flags", "wall_s"} | (
             {"dQ_x_fo", "dQ_y_fo", "dphi_fo"} if "first_order" in defn.evaluators else set()):
         return None
-    from swimoc.validity import Indicators, estimate, flags, indicator_grid
     from swimoc.solvers.spectral_batch import spectral_orbits
+    from swimoc.validity import indicator_grid
+    from swimoc.validity_batch import estimate_flags
 
     n = arrays["amplitude"].size
     vals = {k: np.full(n, np.nan) for k in ("dQ_x", "dQ_y", "dphi", "torque_max", "residual", "max_deflection",
@@ -214,18 +215,18 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
         vals["dQ_x"][sel], vals["dQ_y"][sel] = b.dQ[:, 0], b.dQ[:, 1]
         vals["dphi"][sel], vals["torque_max"][sel], vals["residual"][sel] = b.dphi, b.torque_max, b.residual
         vals["max_deflection"][sel] = b.max_deflection
-        for j, i in enumerate(idx):
-            ok = b.status[j] == "success"
-            ind = Indicators(eps=float(eps), rho=float(rho), max_deflection=float(b.max_deflection[j]) if ok else None,
-                             swimmer="external", model="linear")
-            vals["validity_flags"][i] = float(flags(estimate(ind)))  # as the point-by-point evaluator
-            if not ok:
-                orbit_status[i] = "not_converged"
-                msgs[i] = (f"orbit: not converged: error estimate {b.error_estimate[j]:.3g} relative (tolerance "
-                           f"1e-06) at n_time={int(b.n_time[j])}; raise [resolution].n_time")
-                for k in vals:
-                    if k != "validity_flags":
-                        vals[k][i] = np.nan
+        ok_g = b.success
+        # as the point-by-point evaluator: flags(estimate(Indicators(eps, rho, max_deflection, ...))), vectorised
+        vals["validity_flags"][sel] = estimate_flags(eps, rho, np.where(ok_g, b.max_deflection, np.nan),
+                                                     swimmer="external", model="linear")
+        for j in np.flatnonzero(~ok_g).tolist():
+            i = idx[j]
+            orbit_status[i] = "not_converged"
+            msgs[i] = (f"orbit: not converged: error estimate {b.error_estimate[j]:.3g} relative (tolerance "
+                       f"1e-06) at n_time={int(b.n_time[j])}; raise [resolution].n_time")
+            for k in vals:
+                if k != "validity_flags":
+                    vals[k][i] = np.nan
     out = {"values": {k: [None if not math.isfinite(x) else x for x in v.tolist()] for k, v in vals.items()},
            "status": {"orbit": orbit_status}, "message": msgs}  # (None: missing, as the point-by-point chunks)
     if "first_order" in defn.evaluators:

@@ -223,6 +223,22 @@ def _provenance() -> dict[str, Any]:
     return provenance_block()
 
 
+def _to_netcdf4(ds, path: Path, encoding: dict) -> None:
+    """``ds.to_netcdf(path, engine='netcdf4', encoding=encoding)`` through a store with netCDF4's own lock.
+
+    ``to_netcdf`` asks dask which scheduler is active to pick its write lock,
+    which imports ``dask.distributed`` (about 0.4 s) whenever dask is installed;
+    the atlas is in memory, so the plain netCDF4 lock is the one it would use.
+    """
+    from xarray.backends.netCDF4_ import NETCDF4_PYTHON_LOCK, NetCDF4DataStore
+
+    store = NetCDF4DataStore.open(str(path), mode="w", format="NETCDF4", lock=NETCDF4_PYTHON_LOCK)
+    try:
+        ds.dump_to_store(store, encoding=encoding)
+    finally:
+        store.close()
+
+
 def write_atlas(ds, path: str | Path) -> Path:
     """Write the atlas dataset to netCDF (engine netcdf4, zlib) atomically.
 
@@ -239,7 +255,7 @@ def write_atlas(ds, path: str | Path) -> Path:
         elif v.dtype.kind in "iu":
             enc[k] = {"zlib": True, "complevel": 4}
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)
+        _to_netcdf4(ds, tmp, enc)
         fd = os.open(tmp, os.O_RDONLY)
         try:
             os.fsync(fd)

@@ -190,8 +190,8 @@ def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True
     dQ = Fq[..., 0].real / M
     r = {}
     if deflection_x is not None:
-        y = model.basis.modes(np.asarray(deflection_x, dtype=float)).T @ c  # (G, n_x, M)
-        r["max_deflection"] = np.max(np.abs(y), axis=(1, 2)) if y.size else np.zeros(G)
+        phi_x = model.basis.modes(np.asarray(deflection_x, dtype=float)).T  # (n_x, N)
+        r["max_deflection"] = _max_abs_modal(phi_x, c)
     if full:
         r["c"] = c
         Q = _periodic_primitive(Fq, M)
@@ -217,6 +217,18 @@ def _core_batch(model, u: np.ndarray, M: int, phi_mean: float, full: bool = True
               "floor": ROUNDOFF * (qpeak + ppeak), "res": res, "ppeak": ppeak,
               "tail": qtail / np.maximum(2.0 * np.max(aFq, axis=(1, 2)) / M, 1e-300)})
     return r
+
+
+def _max_abs_modal(phi_x: np.ndarray, c: np.ndarray, step: int = 16) -> np.ndarray:
+    """``max |phi_x @ c[g]|`` per gait g (``phi_x`` (n_x, N), ``c`` (G, N, M)), in cache-sized slices of gaits."""
+    G = c.shape[0]
+    out = np.zeros(G)
+    if not (phi_x.size and c.size):
+        return out
+    for s in range(0, G, step):
+        y = np.matmul(phi_x, c[s:s + step])  # (g, n_x, M); max and -min: no |y| temporary
+        out[s:s + step] = np.maximum(np.max(y, axis=(1, 2)), -np.min(y, axis=(1, 2)))
+    return out
 
 
 def _periodic_primitive(F: np.ndarray, M: int) -> np.ndarray:

@@ -1,0 +1,65 @@
+"""The fast paths of issue #11 give the same numbers as the plain ones (performance itself: benchmarks/run.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from swimoc.validity import Indicators, estimate, flags, use_estimator
+from swimoc.validity_batch import estimate_flags, map_errors
+
+
+def _grid():
+    eps = np.geomspace(0.01, 60.0, 29)  # crosses eps 1, 5, 10 and the map's edges
+    defl = np.geomspace(1e-5, 10.0, 41)  # crosses 0.25, 0.5 and the tabulated deflections
+    E, D = np.meshgrid(eps, defl)
+    R = np.where(np.arange(E.size).reshape(E.shape) % 3 == 0, 1.5, 0.15)  # rho > 1 on a third
+    D = D.copy()
+    D[::7] = np.nan  # not computed (a failed orbit)
+    return E, R, D
+
+
+@pytest.mark.parametrize("swimmer", ["external", "internal"])
+def test_vectorised_validity_flags_equal_point_by_point(swimmer):
+    from swimoc.physics.nonlinear.validity import linear_model_error_from_deflection
+
+    E, R, D = _grid()
+    fast = estimate_flags(E, R, D, swimmer=swimmer, model="linear")
+    slow = np.array([flags(estimate(Indicators(eps=e, rho=r, max_deflection=None if math.isnan(d) else d,
+                                               swimmer=swimmer, model="linear")))
+                     for e, r, d in zip(E.ravel(), R.ravel(), D.ravel())]).reshape(E.shape)
+    np.testing.assert_array_equal(fast, slow)
+    assert {1, 2, 4, 8, 16, 32, 512} <= {b for b in (1, 2, 4, 8, 16, 32, 512) if np.any(slow & b)}
+    for e in (0.02, 0.4, 3.0, 70.0):  # below, inside and above the map's eps range
+        d = np.geomspace(1e-6, 20.0, 23)
+        ref = [linear_model_error_from_deflection(swimmer, e, x) for x in d]
+        np.testing.assert_allclose(map_errors(swimmer, e, d), ref, rtol=1e-12)
+    # another model: only rho (and the non-linear-model thresholds) count, as linear_model_estimate says
+    other = estimate_flags(E, R, D, swimmer=swimmer, model="nonlinear")
+    np.testing.assert_array_equal(other, np.where(R > 1, 32, 0))
+
+
+def test_vectorised_flags_follow_a_plugged_in_estimator():
+    prev = use_estimator(lambda ind: ["from elsewhere"] if ind.eps > 1 else [])
+    try:
+        out = estimate_flags([0.5, 2.0], [0.15, 0.15], [0.1, 0.1], swimmer="external")
+    finally:
+        use_estimator(prev)
+    np.testing.assert_array_equal(out, [0, 256])
+
+
+def test_fast_first_order_chunk_flags_equal_point_by_point(monkeypatch):
+    import swimoc.atlas.evaluate as ev
+    from swimoc.atlas.definition import parse_definition
+
+    d = parse_definition({"atlas": {"name": "fo", "swimmer": "external", "evaluators": ["first_order"]},
+                          "physics": {"rho": 0.15}, "gait": {"family": "sinusoid"},
+                          "axes": {"eps": [0.5, 2.0, 7.0, 12.0], "amplitude": [0.5, 3.0]}})
+    task = {"definition": d.to_dict(), "chunk": 0, "indices": list(range(d.n_points))}
+    fast = ev.evaluate_chunk(task)
+    monkeypatch.setattr(ev, "_fast_first_order", lambda *a: None)
+    slow = ev.evaluate_chunk(task)
+    assert fast["values"]["validity_flags"] == slow["values"]["validity_flags"]
+    assert set(fast["values"]["validity_flags"]) == {0.0, 4.0, 8.0, 16.0}
