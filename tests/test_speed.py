@@ -63,3 +63,49 @@ def test_fast_first_order_chunk_flags_equal_point_by_point(monkeypatch):
     slow = ev.evaluate_chunk(task)
     assert fast["values"]["validity_flags"] == slow["values"]["validity_flags"]
     assert set(fast["values"]["validity_flags"]) == {0.0, 4.0, 8.0, 16.0}
+
+
+def _tiny_records():
+    from swimoc.atlas.definition import parse_definition
+    from swimoc.atlas.evaluate import evaluate_chunk
+
+    d = parse_definition({"atlas": {"name": "tiny", "swimmer": "external", "evaluators": ["first_order", "orbit"]},
+                          "physics": {"rho": 0.15}, "gait": {"family": "sinusoid"},
+                          "resolution": {"nodes": 6, "n_time": 64},
+                          "axes": {"eps": [0.3, 2.0], "amplitude": [0.5, 9.0]}})
+    rec = evaluate_chunk({"definition": d.to_dict(), "chunk": 0, "indices": [0, 1, 3]})  # one point pending
+    return d, [rec]
+
+
+def test_plain_netcdf_writer_gives_the_xarray_file(tmp_path):
+    """The run path writes the atlas with netCDF4 directly; loading it gives xarray's own file, bit for bit."""
+    xr = pytest.importorskip("xarray")
+    from swimoc.atlas.ncwrite import write_plain
+    from swimoc.atlas.store import _to_netcdf4, assemble, assemble_plain, write_atlas
+
+    d, recs = _tiny_records()
+    prov = {"swimoc": "test"}
+    ds = assemble(d, recs, provenance=prov)
+    assert "not converged" in " ".join(ds["message"].values.ravel())  # A = 9 at n_time 64: a message string
+    enc = {k: ({"zlib": True, "complevel": 4, "_FillValue": np.nan} if v.dtype.kind == "f" else
+               {"zlib": True, "complevel": 4}) for k, v in ds.data_vars.items() if v.dtype.kind in "fiu"}
+    _to_netcdf4(ds, tmp_path / "xr.nc", enc)
+    write_plain(assemble_plain(d, recs, provenance=prov), tmp_path / "plain.nc")
+    a, b = xr.load_dataset(tmp_path / "xr.nc"), xr.load_dataset(tmp_path / "plain.nc")
+    xr.testing.assert_identical(a, b)
+    xr.testing.assert_identical(a, ds)
+    for k in a.variables:
+        ea, eb = a[k].encoding, b[k].encoding
+        for key in ("dtype", "zlib", "shuffle", "complevel", "_FillValue", "coordinates"):
+            va, vb = ea.get(key), eb.get(key)
+            assert (va is vb) or va == vb or (isinstance(va, float) and math.isnan(va) and math.isnan(vb)), (k, key)
+    # a string axis and a string fixed parameter (object coordinates)
+    from swimoc.atlas.ncwrite import PlainAtlas
+
+    p = PlainAtlas(coords={"model": (("model",), np.array(["linear", "nonlinear"], dtype=object), {"long_name": "m"}),
+                           "family": ((), np.array("sinusoid", dtype=object), {})},
+                   data_vars={"x": (("model",), np.array([1.0, np.nan]), {"units": "L"}),
+                              "status": (("model",), np.array([1, 0], dtype=np.int8), {"flag_values": np.arange(2, dtype=np.int8)})},
+                   attrs={"n": 2, "title": "t"})
+    write_atlas(p, tmp_path / "s.nc")
+    xr.testing.assert_identical(xr.load_dataset(tmp_path / "s.nc"), p.to_dataset())

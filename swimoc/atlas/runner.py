@@ -270,15 +270,21 @@ def _check_output(defn: SweepDefinition, out: Path):
     return ds
 
 
-def assemble_output(defn: SweepDefinition, out: str | Path, journal: Journal | None = None):
-    """Assemble the journal of ``out`` into the netCDF ``out`` (atomically); returns the dataset."""
-    from swimoc.atlas.store import assemble, write_atlas
+def assemble_output(defn: SweepDefinition, out: str | Path, journal: Journal | None = None, *,
+                    dataset: bool = True):
+    """Assemble the journal of ``out`` into the netCDF ``out`` (atomically); returns the dataset.
+
+    With ``dataset=False`` the atlas is assembled and written as plain arrays
+    (:class:`~swimoc.atlas.ncwrite.PlainAtlas`, the same file, no xarray import)
+    and that is returned.
+    """
+    from swimoc.atlas.store import assemble_plain, write_atlas
 
     out = Path(out)
     journal = journal or Journal(out)
-    ds = assemble(defn, journal.records(defn.hash))
-    write_atlas(ds, out)
-    return ds
+    plain = assemble_plain(defn, journal.records(defn.hash))
+    write_atlas(plain, out)
+    return plain.to_dataset() if dataset else plain
 
 
 def _backend_name(options: RunOptions, workers: int) -> str:
@@ -389,7 +395,7 @@ def run_sweep(defn: SweepDefinition, out: str | Path, options: RunOptions | None
                     bar.close()
         ds = None
         if computed or stored is None or had_journal:
-            ds = assemble_output(defn, out, journal)
+            ds = assemble_output(defn, out, journal, dataset=False)  # the counts are attributes
         else:
             ds = stored
         if ds is None:

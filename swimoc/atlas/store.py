@@ -20,10 +20,11 @@ import numpy as np
 
 from swimoc.atlas.definition import SweepDefinition, parse_definition
 from swimoc.atlas.journal import Journal, _fsync_dir
+from swimoc.atlas.ncwrite import PlainAtlas, write_plain
 from swimoc.atlas.point import STATUS, STATUS_CODES, point_variables, status_legend
 from swimoc.registry import swimmer
 
-__all__ = ["VARIABLES", "assemble", "write_atlas", "open_atlas", "definition_of", "status_counts", "seed_journal"]
+__all__ = ["VARIABLES", "assemble", "assemble_plain", "write_atlas", "open_atlas", "definition_of", "status_counts", "seed_journal"]
 
 #: Long names and units of the dataset variables (lengths in tail lengths L).
 VARIABLES: dict[str, tuple[str, str]] = {
@@ -113,8 +114,12 @@ def assemble(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *, pro
     -------
     xarray.Dataset
     """
-    import xarray as xr
+    return assemble_plain(defn, records, provenance=provenance).to_dataset()
 
+
+def assemble_plain(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *,
+                   provenance: Mapping[str, Any] | None = None) -> PlainAtlas:
+    """:func:`assemble` as plain arrays (:class:`~swimoc.atlas.ncwrite.PlainAtlas`; no xarray import)."""
     n = defn.n_points
     fvars, svars = point_variables(defn)
     vals = {k: np.full(n, np.nan) for k in fvars}
@@ -145,9 +150,9 @@ def assemble(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *, pro
     coords: dict[str, Any] = {}
     for a in defn.axes:
         arr = np.array(a.values, dtype=object if a.is_string else float)
-        coords[a.name] = xr.Variable(a.name, arr, attrs=_coord_attrs(a.name))
+        coords[a.name] = ((a.name,), arr, _coord_attrs(a.name))
     for k, v in defn.fixed_parameters().items():
-        coords[k] = xr.Variable((), np.array(v, dtype=object if isinstance(v, str) else float), attrs=_coord_attrs(k))
+        coords[k] = ((), np.array(v, dtype=object if isinstance(v, str) else float), _coord_attrs(k))
     data_vars: dict[str, Any] = {}
     for k in _order(defn, list(vals) + list(strs)):
         arr = vals[k] if k in vals else strs[k]
@@ -155,17 +160,15 @@ def assemble(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *, pro
         attrs = {"long_name": long_name}
         if units:
             attrs["units"] = units
-        data_vars[k] = xr.Variable(dims, arr.reshape(shape), attrs=attrs)
+        data_vars[k] = (dims, arr.reshape(shape), attrs)
     flag_attrs = {"flag_values": np.arange(len(STATUS), dtype=np.int8), "flag_meanings": " ".join(STATUS),
                   "legend": status_legend()}
-    data_vars["status"] = xr.Variable(dims, overall.reshape(shape), attrs={
+    data_vars["status"] = (dims, overall.reshape(shape), {
         "long_name": "point status (first failing evaluator, pending if any evaluator is pending)", **flag_attrs})
     for ev in defn.evaluators:
-        data_vars[f"status_{ev}"] = xr.Variable(dims, stat[ev].reshape(shape),
-                                                attrs={"long_name": f"status of evaluator {ev}", **flag_attrs})
-    ds = xr.Dataset(data_vars, coords=coords)
-    ds.attrs.update(_attrs(defn, overall, provenance))
-    return ds
+        data_vars[f"status_{ev}"] = (dims, stat[ev].reshape(shape),
+                                     {"long_name": f"status of evaluator {ev}", **flag_attrs})
+    return PlainAtlas(coords=coords, data_vars=data_vars, attrs=_attrs(defn, overall, provenance))
 
 
 def _coord_attrs(name: str) -> dict[str, str]:
@@ -242,20 +245,26 @@ def _to_netcdf4(ds, path: Path, encoding: dict) -> None:
 def write_atlas(ds, path: str | Path) -> Path:
     """Write the atlas dataset to netCDF (engine netcdf4, zlib) atomically.
 
-    The file is written to a temporary name in the same directory, fsync'ed and
-    renamed, so readers never see a partial file.
+    ``ds`` is an ``xarray.Dataset`` or a :class:`~swimoc.atlas.ncwrite.PlainAtlas`
+    (written with netCDF4 directly, the same file).  The file is written to a
+    temporary name in the same directory, fsync'ed and renamed, so readers never
+    see a partial file.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    plain = isinstance(ds, PlainAtlas)
     enc = {}
-    for k, v in ds.data_vars.items():
+    for k, v in ({} if plain else ds.data_vars).items():
         if v.dtype.kind == "f":
             enc[k] = {"zlib": True, "complevel": 4, "_FillValue": np.nan}
         elif v.dtype.kind in "iu":
             enc[k] = {"zlib": True, "complevel": 4}
     try:
-        _to_netcdf4(ds, tmp, enc)
+        if plain:
+            write_plain(ds, tmp)
+        else:
+            _to_netcdf4(ds, tmp, enc)
         fd = os.open(tmp, os.O_RDONLY)
         try:
             os.fsync(fd)
@@ -275,13 +284,15 @@ def _write_sidecar(ds, path: Path) -> None:
     from swimoc.products.store import write_sidecar
 
     a = ds.attrs
+    var_attrs = ({k: v[2] for k, v in ds.data_vars.items()} if isinstance(ds, PlainAtlas)
+                 else {k: v.attrs for k, v in ds.data_vars.items()})
     prov = {k[len("provenance_"):]: v for k, v in a.items() if k.startswith("provenance_")}
     meta = {"provenance": prov or _provenance(), "kind": "swimoc atlas", "data": path.name,
             "definition_hash": a.get("definition_hash"),
             "definition": json.loads(a["definition_json"]) if "definition_json" in a else None,
             "points": {k[len("points_"):]: int(v) for k, v in a.items() if k.startswith("points_")},
-            "variables": {k: {"long_name": v.attrs.get("long_name", k), "units": v.attrs.get("units", "")}
-                          for k, v in ds.data_vars.items()}}
+            "variables": {k: {"long_name": v.get("long_name", k), "units": v.get("units", "")}
+                          for k, v in var_attrs.items()}}
     write_sidecar(path, meta)
 
 
