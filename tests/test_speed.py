@@ -105,6 +105,7 @@ def test_plain_netcdf_writer_gives_the_xarray_file(tmp_path):
     p = PlainAtlas(coords={"model": (("model",), np.array(["linear", "nonlinear"], dtype=object), {"long_name": "m"}),
                            "family": ((), np.array("sinusoid", dtype=object), {})},
                    data_vars={"x": (("model",), np.array([1.0, np.nan]), {"units": "L"}),
+                              "message": (("model",), np.array(["", ""], dtype=object), {}),  # not written
                               "status": (("model",), np.array([1, 0], dtype=np.int8), {"flag_values": np.arange(2, dtype=np.int8)})},
                    attrs={"n": 2, "title": "t"})
     write_atlas(p, tmp_path / "s.nc")

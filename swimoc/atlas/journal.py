@@ -199,17 +199,27 @@ class Journal:
                 continue
         return out
 
-    def write(self, record: Mapping[str, Any], defn_hash: str, run_id: str) -> bool:
-        """Journal one finished chunk atomically; returns False if it was already journaled."""
+    @staticmethod
+    def encode(record: Mapping[str, Any], defn_hash: str, run_id: str) -> str:
+        """The text of the chunk file of ``record`` (JSON; done in the worker that computed it, see the runner)."""
         doc = dict(record)
         doc.update({"format": FORMAT, "hash": defn_hash, "run_id": run_id})
         doc.pop("log", None)
-        text = json.dumps(doc, separators=(",", ":"), allow_nan=False)
+        doc.pop("journal_text", None)
+        return json.dumps(doc, separators=(",", ":"), allow_nan=False)
+
+    def write(self, record: Mapping[str, Any], defn_hash: str, run_id: str) -> bool:
+        """Journal one finished chunk atomically; returns False if it was already journaled.
+
+        A ``journal_text`` entry of the record (:meth:`encode` of it, made by the
+        worker) is written as it is.
+        """
+        text = record.get("journal_text") or self.encode(record, defn_hash, run_id)
         return atomic_write_text(self.chunk_file(record["chunk"]), text, exclusive=True)
 
-    def records(self, defn_hash: str) -> Iterator[dict[str, Any]]:
-        """All journaled chunk records (checked against ``defn_hash``), in chunk order."""
-        for chunk in sorted(self.done_chunks()):
+    def records(self, defn_hash: str, chunks=None) -> Iterator[dict[str, Any]]:
+        """All journaled chunk records (or those of ``chunks``), checked against ``defn_hash``, in chunk order."""
+        for chunk in sorted(self.done_chunks() if chunks is None else chunks):
             rec = json.loads(self.chunk_file(chunk).read_text())
             if rec.get("hash") != defn_hash:
                 raise DefinitionMismatch(f"{self.chunk_file(chunk)} belongs to another sweep definition")

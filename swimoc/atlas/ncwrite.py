@@ -63,7 +63,8 @@ def _create(nc, name: str, dims: tuple, arr: np.ndarray, attrs: dict[str, Any], 
     if kind == "O":  # variable-length strings, no fill value (as xarray encodes object str arrays)
         v = nc.createVariable(name, str, dims)
         if arr.ndim:
-            v[...] = np.asarray(arr, dtype=object)
+            if any(arr.ravel().tolist()):  # unwritten elements read back as '': all-empty needs no write
+                v[...] = np.asarray(arr, dtype=object)
         else:
             v[...] = np.array(str(arr[()]), dtype=object)
     elif kind == "f":

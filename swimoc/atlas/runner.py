@@ -33,6 +33,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator, Sequence
 
+import numpy as np
+
 from swimoc.atlas.definition import SweepDefinition
 from swimoc.atlas.evaluate import STATUS_CODES, evaluate_chunk
 from swimoc.atlas.journal import DefinitionMismatch, Journal, log_path
@@ -183,6 +185,16 @@ def _worker_init(log_file: str, coordinator: int) -> None:
         pass
 
 
+def evaluate_for_journal(task: dict) -> dict:
+    """:func:`~swimoc.atlas.evaluate.evaluate_chunk`, plus the chunk file's text when the task has ``journal``
+    (``{"hash", "run_id"}``): the JSON encoding is done by the worker, not by the coordinator."""
+    rec = evaluate_chunk(task)
+    j = task.get("journal")
+    if j:
+        rec["journal_text"] = Journal.encode(rec, j["hash"], j["run_id"])
+    return rec
+
+
 def _local_results(tasks: Sequence[dict], workers: int, log_file: Path, max_in_flight: int) -> Iterator[dict]:
     ctx = multiprocessing.get_context("forkserver")
     try:
@@ -198,7 +210,7 @@ def _local_results(tasks: Sequence[dict], workers: int, log_file: Path, max_in_f
     try:
         while pending or running:
             while pending and len(running) < max_in_flight:
-                running.add(ex.submit(evaluate_chunk, pending.pop()))
+                running.add(ex.submit(evaluate_for_journal, pending.pop()))
             done, running = wait(running, return_when=FIRST_COMPLETED)
             for f in done:
                 yield f.result()
@@ -321,7 +333,7 @@ def run_sweep(defn: SweepDefinition, out: str | Path, options: RunOptions | None
     """
     from tqdm import tqdm
 
-    from swimoc.atlas.store import open_atlas, seed_journal
+    from swimoc.atlas.store import AtlasArrays, open_atlas, seed_journal, write_atlas
 
     options = options or RunOptions()
     t_start = time.perf_counter()
@@ -355,7 +367,9 @@ def run_sweep(defn: SweepDefinition, out: str | Path, options: RunOptions | None
         done_points = sum(len(chunks[c]) for c in done if c < len(chunks))
         d = defn.to_dict()
         tasks = [{"definition": d, "chunk": cid, "indices": list(c), "throttle": options.throttle,
-                  "verbose": options.verbose_log} for cid, c in todo]
+                  "verbose": options.verbose_log, "journal": {"hash": defn.hash, "run_id": run_id}}
+                 for cid, c in todo]
+        arrays = AtlasArrays(defn)  # filled as the chunks arrive
         with open(log_file, "a", buffering=1) as log:
             log.write(f"=== {defn.name} run {run_id} pid {os.getpid()} {backend}: {len(todo)} of {len(chunks)} "
                       f"chunks to compute ({defn.n_points - done_points} of {defn.n_points} points); "
@@ -374,9 +388,11 @@ def run_sweep(defn: SweepDefinition, out: str | Path, options: RunOptions | None
                 try:
                     for rec in results:
                         journal.write(rec, defn.hash, run_id)
+                        arrays.add(rec)
                         computed += 1
-                        n_bad = sum(any(st[i] != STATUS_CODES["ok"] for st in rec["status"].values())
-                                    for i in range(len(rec["indices"])))
+                        sts = np.array([st for st in rec["status"].values()], dtype=np.int64).reshape(
+                            -1, len(rec["indices"]))
+                        n_bad = int(np.count_nonzero(np.any(sts != STATUS_CODES["ok"], axis=0)))
                         failed_here += n_bad
                         log.write(f"chunk {rec['chunk']}: {len(rec['indices'])} points, {n_bad} not ok, "
                                   f"{rec['wall_s']:.3f} s (pid {rec['pid']} on {rec['host']})\n")
@@ -394,8 +410,11 @@ def run_sweep(defn: SweepDefinition, out: str | Path, options: RunOptions | None
                         close()
                     bar.close()
         ds = None
-        if computed or stored is None or had_journal:
-            ds = assemble_output(defn, out, journal, dataset=False)  # the counts are attributes
+        if computed or stored is None or had_journal:  # this run's chunks are in arrays already
+            for rec in journal.records(defn.hash, chunks=sorted(done)):
+                arrays.add(rec)
+            ds = arrays.plain()
+            write_atlas(ds, out)  # (the counts below are attributes)
         else:
             ds = stored
         if ds is None:

@@ -24,7 +24,7 @@ from swimoc.atlas.ncwrite import PlainAtlas, write_plain
 from swimoc.atlas.point import STATUS, STATUS_CODES, point_variables, status_legend
 from swimoc.registry import swimmer
 
-__all__ = ["VARIABLES", "assemble", "assemble_plain", "write_atlas", "open_atlas", "definition_of", "status_counts", "seed_journal"]
+__all__ = ["VARIABLES", "assemble", "assemble_plain", "AtlasArrays", "write_atlas", "open_atlas", "definition_of", "status_counts", "seed_journal"]
 
 #: Long names and units of the dataset variables (lengths in tail lengths L).
 VARIABLES: dict[str, tuple[str, str]] = {
@@ -117,24 +117,62 @@ def assemble(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *, pro
     return assemble_plain(defn, records, provenance=provenance).to_dataset()
 
 
+def _floats(values: list) -> np.ndarray:
+    """A journal list of floats (None: missing) as an array with NaN."""
+    try:
+        return np.array(values, dtype=float)  # no None: one C conversion
+    except TypeError:
+        return np.array([np.nan if x is None else x for x in values], dtype=float)
+
+
+class AtlasArrays:
+    """The atlas's per-point arrays, filled chunk record by chunk record (missing points: pending).
+
+    :func:`assemble_plain` fills one from the journal; the runner fills one as
+    the chunks arrive (no second read of the journal, no list of all records
+    in memory).
+
+    Parameters
+    ----------
+    defn : SweepDefinition
+    """
+
+    def __init__(self, defn: SweepDefinition) -> None:
+        self.defn = defn
+        n = defn.n_points
+        self.fvars, self.svars = point_variables(defn)
+        self.vals = {k: np.full(n, np.nan) for k in self.fvars}
+        self.strs = {k: np.full(n, "", dtype=object) for k in self.svars}
+        self.strs["message"] = np.full(n, "", dtype=object)
+        self.stat = {ev: np.zeros(n, dtype=np.int8) for ev in defn.evaluators}
+
+    def add(self, rec: Mapping[str, Any]) -> None:
+        """Put one chunk record (:func:`swimoc.atlas.evaluate.evaluate_chunk` output) in place."""
+        idx = np.asarray(rec["indices"], dtype=np.int64)
+        for k in self.fvars:
+            self.vals[k][idx] = _floats(rec["values"][k])
+        for k in self.svars:
+            self.strs[k][idx] = np.array(rec["strings"][k], dtype=object)
+        self.strs["message"][idx] = np.array(rec["message"], dtype=object)
+        for ev in self.defn.evaluators:
+            self.stat[ev][idx] = np.asarray(rec["status"][ev], dtype=np.int8)
+
+    def plain(self, provenance: Mapping[str, Any] | None = None) -> PlainAtlas:
+        """The :class:`~swimoc.atlas.ncwrite.PlainAtlas` of what has been added."""
+        return _plain(self.defn, dict(self.vals), self.strs, self.stat, provenance)
+
+
 def assemble_plain(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *,
                    provenance: Mapping[str, Any] | None = None) -> PlainAtlas:
     """:func:`assemble` as plain arrays (:class:`~swimoc.atlas.ncwrite.PlainAtlas`; no xarray import)."""
-    n = defn.n_points
-    fvars, svars = point_variables(defn)
-    vals = {k: np.full(n, np.nan) for k in fvars}
-    strs = {k: np.full(n, "", dtype=object) for k in svars}
-    strs["message"] = np.full(n, "", dtype=object)
-    stat = {ev: np.zeros(n, dtype=np.int8) for ev in defn.evaluators}
+    arrays = AtlasArrays(defn)
     for rec in records:
-        idx = np.asarray(rec["indices"], dtype=np.int64)
-        for k in fvars:
-            vals[k][idx] = np.array([np.nan if x is None else x for x in rec["values"][k]], dtype=float)
-        for k in svars:
-            strs[k][idx] = np.array(rec["strings"][k], dtype=object)
-        strs["message"][idx] = np.array(rec["message"], dtype=object)
-        for ev in defn.evaluators:
-            stat[ev][idx] = np.asarray(rec["status"][ev], dtype=np.int8)
+        arrays.add(rec)
+    return arrays.plain(provenance)
+
+
+def _plain(defn: SweepDefinition, vals: dict, strs: dict, stat: dict, provenance) -> PlainAtlas:
+    n = defn.n_points
     _derived(defn, vals)
     overall = np.full(n, STATUS_CODES["ok"], dtype=np.int8)
     assigned = np.zeros(n, dtype=bool)
