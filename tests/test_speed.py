@@ -110,3 +110,24 @@ def test_plain_netcdf_writer_gives_the_xarray_file(tmp_path):
                    attrs={"n": 2, "title": "t"})
     write_atlas(p, tmp_path / "s.nc")
     xr.testing.assert_identical(xr.load_dataset(tmp_path / "s.nc"), p.to_dataset())
+
+
+def test_condensed_newton_solves_the_same_collocation_equations(monkeypatch):
+    """The per-interval condensed Newton and CasADi's rootfinder on the whole system give the same orbit."""
+    import swimoc.solvers.orbit_collocation as oc
+    from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit
+
+    cases = [(InternalSwimmer(Params.paper(0.2, 0.7), "angle"), Sinusoid(0.8, offset=-0.3)),
+             (InternalSwimmer(Params.paper(0.2, 0.7), "torque"), Sinusoid(0.5))]
+    for model, gait in cases:
+        out = {}
+        for newton in ("casadi", "condensed"):
+            monkeypatch.setattr(oc, "NEWTON", newton)
+            out[newton] = periodic_orbit(model, gait, intervals=16)
+        a, b = out["casadi"], out["condensed"]
+        assert np.allclose(a.dQ, b.dQ, rtol=0, atol=1e-12 * np.linalg.norm(a.dQ))
+        assert abs(a.dphi - b.dphi) <= 1e-12 * max(1.0, abs(a.dphi))
+        assert b.residual <= 1e-10 and b.success == a.success
+        np.testing.assert_allclose(np.abs(b.floquet_multipliers), np.abs(a.floquet_multipliers), rtol=1e-8,
+                                   atol=1e-12)
+        assert b.stable == a.stable and b.error_estimate == pytest.approx(a.error_estimate, rel=1e-3)

@@ -52,21 +52,10 @@ class CollocationScheme:
         if self.scheme not in SCHEMES:
             raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
         d = int(self.degree)
-        tau = np.array([0.0] + list(ca.collocation_points(d, self.scheme)))
-        C = np.zeros((d + 1, d + 1))
-        D = np.zeros(d + 1)
-        B = np.zeros(d + 1)
-        for r in range(d + 1):
-            coeffs = np.poly1d([1.0])
-            for s in range(d + 1):
-                if s != r:
-                    coeffs *= np.poly1d([1.0, -tau[s]]) / (tau[r] - tau[s])
-            D[r] = coeffs(1.0)
-            dp = np.polyder(coeffs)
-            C[r] = dp(tau)
-            B[r] = np.polyint(coeffs)(1.0)
-        for name, val in (("tau", tau), ("C", C), ("D", D), ("B", B)):
-            val.setflags(write=False)
+        key = (d, self.scheme)
+        if key not in _TABLES:  # computed once per (degree, scheme): the arrays are read-only
+            _TABLES[key] = _tables(d, self.scheme)
+        for name, val in zip(("tau", "C", "D", "B"), _TABLES[key]):
             object.__setattr__(self, name, val)
         object.__setattr__(self, "degree", d)
 
@@ -84,6 +73,29 @@ class CollocationScheme:
                 if s != r:
                     L[r] *= (tau - self.tau[s]) / (self.tau[r] - self.tau[s])
         return L
+
+
+_TABLES: dict = {}
+
+
+def _tables(d: int, scheme: str) -> tuple:
+    """``(tau, C, D, B)`` of the degree-``d`` scheme (read-only arrays)."""
+    tau = np.array([0.0] + list(ca.collocation_points(d, scheme)))
+    C = np.zeros((d + 1, d + 1))
+    D = np.zeros(d + 1)
+    B = np.zeros(d + 1)
+    for r in range(d + 1):
+        coeffs = np.poly1d([1.0])
+        for s in range(d + 1):
+            if s != r:
+                coeffs *= np.poly1d([1.0, -tau[s]]) / (tau[r] - tau[s])
+        D[r] = coeffs(1.0)
+        dp = np.polyder(coeffs)
+        C[r] = dp(tau)
+        B[r] = np.polyint(coeffs)(1.0)
+    for val in (tau, C, D, B):
+        val.setflags(write=False)
+    return tau, C, D, B
 
 
 def collocation_residuals(ode, alg, scheme: CollocationScheme, h, x0, X, Z, U):

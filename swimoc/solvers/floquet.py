@@ -33,7 +33,8 @@ import numpy as np
 
 from swimoc.solvers.collocation import CollocationScheme, collocation_residuals, dae_callables
 
-__all__ = ["Floquet", "periodic_state_split", "floquet_linear_core", "floquet_collocation", "STABILITY_MARGIN"]
+__all__ = ["Floquet", "periodic_state_split", "floquet_linear_core", "floquet_collocation", "floquet_from_monodromy",
+           "STABILITY_MARGIN"]
 
 #: ``stable`` means every non-neutral multiplier has modulus below ``1 - STABILITY_MARGIN``.
 STABILITY_MARGIN = 1e-9
@@ -122,6 +123,18 @@ def _jacobian_function(dae, scheme: CollocationScheme, psym=None) -> ca.Function
         Ev[:, j * nx:(j + 1) * nx] = scheme.D[j + 1] * np.eye(nx)
     Phi = scheme.D[0] * ca.DM.eye(nx) - ca.mtimes(ca.DM(Ev), ca.solve(Jv, Jx, "qr"))
     return ca.Function("interval_map", mins, [Phi])
+
+
+def floquet_from_monodromy(dae, monodromy: np.ndarray) -> Floquet:
+    """Multipliers from the collocation scheme's monodromy (product of the interval maps, all states).
+
+    The matrix :func:`floquet_collocation` forms; :mod:`swimoc.solvers.periodic_newton` has it at
+    the solution already.
+    """
+    active, free = periodic_state_split(dae)
+    M = np.asarray(monodromy, dtype=float)
+    mult = np.linalg.eigvals(M[np.ix_(active, active)]) if active else np.zeros(0)
+    return _assemble(dae, mult, free)
 
 
 def floquet_collocation(model, scheme: CollocationScheme, xs: np.ndarray, Xst: np.ndarray, Zst: np.ndarray,

@@ -24,7 +24,7 @@ import numpy as np
 
 from swimoc.solvers.accuracy import DEFAULT_RTOL, ROUNDOFF, check_rtol, needed_by_order, not_converged_message, verdict
 from swimoc.solvers.collocation import CollocationScheme, collocation_residuals, dae_callables  # noqa: F401
-from swimoc.solvers.floquet import floquet_collocation
+from swimoc.solvers.floquet import floquet_collocation, floquet_from_monodromy
 from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
 
 __all__ = ["collocation_orbit", "DEFAULT_INTERVALS", "MAX_INTERVALS"]
@@ -36,6 +36,10 @@ MAX_INTERVALS = 512
 #: Sparse linear solver of the Newton iteration (CasADi's sparse QR: several times faster than
 #: 'csparse' on these banded periodic systems, see benchmarks/run.py internal.orbit_ms_per_gait).
 LINEAR_SOLVER = "qr"
+#: Newton of the periodic equations: 'condensed' (:mod:`swimoc.solvers.periodic_newton`: the stage unknowns
+#: eliminated per interval in numpy, cost linear in K; used with the 'start' anchor) or 'casadi' (CasADi's
+#: rootfinder on the whole sparse system, :data:`LINEAR_SOLVER`).  Both solve the same equations.
+NEWTON = "condensed"
 
 
 #: Compiled collocation systems shared by all parameter values: (class, drive, modes, K, d, anchor) -> entry.
@@ -94,6 +98,8 @@ def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anc
     else:
         cache, key = model.__dict__.setdefault("_colloc_cache", {}), (K, d, tol, max_iter)
         pdae, psym = dae, None
+    if NEWTON == "condensed" and phi_anchor == "start":
+        return _solve_condensed(model, gait, K, scheme, anchor, w0, max_iter, tol, cache, key, pdae, psym)
     if key not in cache:
         w, g, U, anc = _build(pdae, scheme, K, phi_anchor, psym)
         pin = ca.vertcat(ca.vec(U), anc) if psym is None else ca.vertcat(ca.vec(U), anc, psym)
@@ -126,6 +132,43 @@ def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anc
         if "phi" in dae.x_names else 0.0
     return {"K": K, "xs": xs, "Xst": Xst, "Zst": Zst, "u": u, "t_st": t_st, "tk": tk, "dQ": dQ, "dphi": dphi,
             "res": res, "iters": int(stats.get("iter_count", -1))}
+
+
+def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: float, w0, max_iter: int, tol: float,
+                     cache: dict, key: tuple, pdae, psym) -> dict:
+    """:func:`_solve_level` by :class:`~swimoc.solvers.periodic_newton.CondensedNewton` (same equations)."""
+    from swimoc.solvers.periodic_newton import CondensedNewton, NewtonFailure
+
+    dae = model.dae
+    d, nx, nz = scheme.degree, dae.nx, dae.nz
+    ckey = key + ("condensed",)
+    if ckey not in cache:
+        cache[ckey] = CondensedNewton(pdae, psym, scheme, K)
+    solver = cache[ckey]
+    tk = np.arange(K) / K
+    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
+    u = model.inputs(gait, t_st)
+    w0 = np.zeros(K * nx + K * d * (nx + nz)) if w0 is None else np.asarray(w0, dtype=float)
+    xs0 = w0[: K * nx].reshape(K, nx).T
+    X0 = w0[K * nx: K * nx + K * d * nx].reshape(K * d, nx).T
+    Z0 = w0[K * nx + K * d * nx:].reshape(K * d, nz).T
+    targets = np.zeros(nx)
+    if "phi" in dae.x_names:
+        targets[dae.x_names.index("phi")] = anchor
+    try:
+        sol = solver.solve(xs0, X0, Z0, u, None if psym is None else model.param_values(), targets, tol, max_iter)
+    except NewtonFailure as exc:
+        raise SolverError(f"periodic collocation did not converge at intervals={K}: residual {exc.res:.3g} after "
+                          f"{exc.iters} Newton iterations", status=exc.status,
+                          stats={"iter_count": exc.iters, "return_status": exc.status}) from None
+    xs, Xst, Zst = sol["xs"], sol["Xst"], sol["Zst"]
+    x_end = Xst[:, d - 1:: d]
+    iQ = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
+    dQ = x_end[iQ, -1] - xs[iQ, 0]
+    dphi = float(x_end[dae.x_names.index("phi"), -1] - xs[dae.x_names.index("phi"), 0]) \
+        if "phi" in dae.x_names else 0.0
+    return {"K": K, "xs": xs, "Xst": Xst, "Zst": Zst, "u": u, "t_st": t_st, "tk": tk, "dQ": dQ, "dphi": dphi,
+            "res": sol["res"], "iters": sol["iters"], "monodromy": sol["monodromy"]}
 
 
 def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
@@ -252,7 +295,8 @@ def collocation_orbit(model, gait, intervals: int | str = "auto", degree: int = 
     traj = Trajectory(t=t, x=x, z=z, u=uu, outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
                       u_names=dae.u_names)
     torque = outputs["torque"]
-    fl = floquet_collocation(model, scheme, xs, Xst, Zst, u)
+    fl = floquet_from_monodromy(dae, lv["monodromy"]()) if "monodromy" in lv else \
+        floquet_collocation(model, scheme, xs, Xst, Zst, u)
     return OrbitResult(
         dQ=lv["dQ"], dphi=lv["dphi"], trajectory=traj, torque=torque,
         torque_max=float(max(np.max(np.abs(torque)), np.max(np.abs(out_st["torque"])))),
