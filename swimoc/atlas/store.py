@@ -20,10 +20,11 @@ import numpy as np
 
 from swimoc.atlas.definition import SweepDefinition, parse_definition
 from swimoc.atlas.journal import Journal, _fsync_dir
+from swimoc.atlas.ncwrite import PlainAtlas, write_plain
 from swimoc.atlas.point import STATUS, STATUS_CODES, point_variables, status_legend
 from swimoc.registry import swimmer
 
-__all__ = ["VARIABLES", "assemble", "write_atlas", "open_atlas", "definition_of", "status_counts", "seed_journal"]
+__all__ = ["VARIABLES", "assemble", "assemble_plain", "AtlasArrays", "write_atlas", "open_atlas", "definition_of", "status_counts", "seed_journal"]
 
 #: Long names and units of the dataset variables (lengths in tail lengths L).
 VARIABLES: dict[str, tuple[str, str]] = {
@@ -113,23 +114,65 @@ def assemble(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *, pro
     -------
     xarray.Dataset
     """
-    import xarray as xr
+    return assemble_plain(defn, records, provenance=provenance).to_dataset()
 
-    n = defn.n_points
-    fvars, svars = point_variables(defn)
-    vals = {k: np.full(n, np.nan) for k in fvars}
-    strs = {k: np.full(n, "", dtype=object) for k in svars}
-    strs["message"] = np.full(n, "", dtype=object)
-    stat = {ev: np.zeros(n, dtype=np.int8) for ev in defn.evaluators}
-    for rec in records:
+
+def _floats(values: list) -> np.ndarray:
+    """A journal list of floats (None: missing) as an array with NaN."""
+    try:
+        return np.array(values, dtype=float)  # no None: one C conversion
+    except TypeError:
+        return np.array([np.nan if x is None else x for x in values], dtype=float)
+
+
+class AtlasArrays:
+    """The atlas's per-point arrays, filled chunk record by chunk record (missing points: pending).
+
+    :func:`assemble_plain` fills one from the journal; the runner fills one as
+    the chunks arrive (no second read of the journal, no list of all records
+    in memory).
+
+    Parameters
+    ----------
+    defn : SweepDefinition
+    """
+
+    def __init__(self, defn: SweepDefinition) -> None:
+        self.defn = defn
+        n = defn.n_points
+        self.fvars, self.svars = point_variables(defn)
+        self.vals = {k: np.full(n, np.nan) for k in self.fvars}
+        self.strs = {k: np.full(n, "", dtype=object) for k in self.svars}
+        self.strs["message"] = np.full(n, "", dtype=object)
+        self.stat = {ev: np.zeros(n, dtype=np.int8) for ev in defn.evaluators}
+
+    def add(self, rec: Mapping[str, Any]) -> None:
+        """Put one chunk record (:func:`swimoc.atlas.evaluate.evaluate_chunk` output) in place."""
         idx = np.asarray(rec["indices"], dtype=np.int64)
-        for k in fvars:
-            vals[k][idx] = np.array([np.nan if x is None else x for x in rec["values"][k]], dtype=float)
-        for k in svars:
-            strs[k][idx] = np.array(rec["strings"][k], dtype=object)
-        strs["message"][idx] = np.array(rec["message"], dtype=object)
-        for ev in defn.evaluators:
-            stat[ev][idx] = np.asarray(rec["status"][ev], dtype=np.int8)
+        for k in self.fvars:
+            self.vals[k][idx] = _floats(rec["values"][k])
+        for k in self.svars:
+            self.strs[k][idx] = np.array(rec["strings"][k], dtype=object)
+        self.strs["message"][idx] = np.array(rec["message"], dtype=object)
+        for ev in self.defn.evaluators:
+            self.stat[ev][idx] = np.asarray(rec["status"][ev], dtype=np.int8)
+
+    def plain(self, provenance: Mapping[str, Any] | None = None) -> PlainAtlas:
+        """The :class:`~swimoc.atlas.ncwrite.PlainAtlas` of what has been added."""
+        return _plain(self.defn, dict(self.vals), self.strs, self.stat, provenance)
+
+
+def assemble_plain(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *,
+                   provenance: Mapping[str, Any] | None = None) -> PlainAtlas:
+    """:func:`assemble` as plain arrays (:class:`~swimoc.atlas.ncwrite.PlainAtlas`; no xarray import)."""
+    arrays = AtlasArrays(defn)
+    for rec in records:
+        arrays.add(rec)
+    return arrays.plain(provenance)
+
+
+def _plain(defn: SweepDefinition, vals: dict, strs: dict, stat: dict, provenance) -> PlainAtlas:
+    n = defn.n_points
     _derived(defn, vals)
     overall = np.full(n, STATUS_CODES["ok"], dtype=np.int8)
     assigned = np.zeros(n, dtype=bool)
@@ -145,9 +188,9 @@ def assemble(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *, pro
     coords: dict[str, Any] = {}
     for a in defn.axes:
         arr = np.array(a.values, dtype=object if a.is_string else float)
-        coords[a.name] = xr.Variable(a.name, arr, attrs=_coord_attrs(a.name))
+        coords[a.name] = ((a.name,), arr, _coord_attrs(a.name))
     for k, v in defn.fixed_parameters().items():
-        coords[k] = xr.Variable((), np.array(v, dtype=object if isinstance(v, str) else float), attrs=_coord_attrs(k))
+        coords[k] = ((), np.array(v, dtype=object if isinstance(v, str) else float), _coord_attrs(k))
     data_vars: dict[str, Any] = {}
     for k in _order(defn, list(vals) + list(strs)):
         arr = vals[k] if k in vals else strs[k]
@@ -155,17 +198,15 @@ def assemble(defn: SweepDefinition, records: Iterable[Mapping[str, Any]], *, pro
         attrs = {"long_name": long_name}
         if units:
             attrs["units"] = units
-        data_vars[k] = xr.Variable(dims, arr.reshape(shape), attrs=attrs)
+        data_vars[k] = (dims, arr.reshape(shape), attrs)
     flag_attrs = {"flag_values": np.arange(len(STATUS), dtype=np.int8), "flag_meanings": " ".join(STATUS),
                   "legend": status_legend()}
-    data_vars["status"] = xr.Variable(dims, overall.reshape(shape), attrs={
+    data_vars["status"] = (dims, overall.reshape(shape), {
         "long_name": "point status (first failing evaluator, pending if any evaluator is pending)", **flag_attrs})
     for ev in defn.evaluators:
-        data_vars[f"status_{ev}"] = xr.Variable(dims, stat[ev].reshape(shape),
-                                                attrs={"long_name": f"status of evaluator {ev}", **flag_attrs})
-    ds = xr.Dataset(data_vars, coords=coords)
-    ds.attrs.update(_attrs(defn, overall, provenance))
-    return ds
+        data_vars[f"status_{ev}"] = (dims, stat[ev].reshape(shape),
+                                     {"long_name": f"status of evaluator {ev}", **flag_attrs})
+    return PlainAtlas(coords=coords, data_vars=data_vars, attrs=_attrs(defn, overall, provenance))
 
 
 def _coord_attrs(name: str) -> dict[str, str]:
@@ -223,23 +264,45 @@ def _provenance() -> dict[str, Any]:
     return provenance_block()
 
 
+def _to_netcdf4(ds, path: Path, encoding: dict) -> None:
+    """``ds.to_netcdf(path, engine='netcdf4', encoding=encoding)`` through a store with netCDF4's own lock.
+
+    ``to_netcdf`` asks dask which scheduler is active to pick its write lock,
+    which imports ``dask.distributed`` (about 0.4 s) whenever dask is installed;
+    the atlas is in memory, so the plain netCDF4 lock is the one it would use.
+    """
+    from xarray.backends.netCDF4_ import NETCDF4_PYTHON_LOCK, NetCDF4DataStore
+
+    store = NetCDF4DataStore.open(str(path), mode="w", format="NETCDF4", lock=NETCDF4_PYTHON_LOCK)
+    try:
+        ds.dump_to_store(store, encoding=encoding)
+    finally:
+        store.close()
+
+
 def write_atlas(ds, path: str | Path) -> Path:
     """Write the atlas dataset to netCDF (engine netcdf4, zlib) atomically.
 
-    The file is written to a temporary name in the same directory, fsync'ed and
-    renamed, so readers never see a partial file.
+    ``ds`` is an ``xarray.Dataset`` or a :class:`~swimoc.atlas.ncwrite.PlainAtlas`
+    (written with netCDF4 directly, the same file).  The file is written to a
+    temporary name in the same directory, fsync'ed and renamed, so readers never
+    see a partial file.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    plain = isinstance(ds, PlainAtlas)
     enc = {}
-    for k, v in ds.data_vars.items():
+    for k, v in ({} if plain else ds.data_vars).items():
         if v.dtype.kind == "f":
             enc[k] = {"zlib": True, "complevel": 4, "_FillValue": np.nan}
         elif v.dtype.kind in "iu":
             enc[k] = {"zlib": True, "complevel": 4}
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)
+        if plain:
+            write_plain(ds, tmp)
+        else:
+            _to_netcdf4(ds, tmp, enc)
         fd = os.open(tmp, os.O_RDONLY)
         try:
             os.fsync(fd)
@@ -259,13 +322,15 @@ def _write_sidecar(ds, path: Path) -> None:
     from swimoc.products.store import write_sidecar
 
     a = ds.attrs
+    var_attrs = ({k: v[2] for k, v in ds.data_vars.items()} if isinstance(ds, PlainAtlas)
+                 else {k: v.attrs for k, v in ds.data_vars.items()})
     prov = {k[len("provenance_"):]: v for k, v in a.items() if k.startswith("provenance_")}
     meta = {"provenance": prov or _provenance(), "kind": "swimoc atlas", "data": path.name,
             "definition_hash": a.get("definition_hash"),
             "definition": json.loads(a["definition_json"]) if "definition_json" in a else None,
             "points": {k[len("points_"):]: int(v) for k, v in a.items() if k.startswith("points_")},
-            "variables": {k: {"long_name": v.attrs.get("long_name", k), "units": v.attrs.get("units", "")}
-                          for k, v in ds.data_vars.items()}}
+            "variables": {k: {"long_name": v.get("long_name", k), "units": v.get("units", "")}
+                          for k, v in var_attrs.items()}}
     write_sidecar(path, meta)
 
 
