@@ -160,19 +160,42 @@ def bench_internal(quick: bool) -> list[Figure]:
                        intervals=32)
         second.append(time.perf_counter() - t0)
     gaits = [Sinusoid(1.0), Sinusoid(0.8, offset=-0.3), Sinusoid(1.4)]
-    orbit = [np.mean([_times(lambda g=g: periodic_orbit(model, g, intervals=32), 1, 3, warm=False)[0]
-                      for g in gaits]) for _ in range(rep)]
+    try:
+        import swimoc.solvers.orbit_collocation as oc
+        newton = getattr(oc, "NEWTON", None)
+    except ImportError:  # pragma: no cover
+        oc, newton = None, None
+    orbit, whole = [], []
+    for _ in range(rep):  # interleaved with the reference (same machine load)
+        orbit.append(np.mean([_times(lambda g=g: periodic_orbit(model, g, intervals=32), 1, 3, warm=False)[0]
+                              for g in gaits]))
+        if newton is not None:
+            oc.NEWTON = "casadi"
+            try:
+                whole.append(np.mean([_times(lambda g=g: periodic_orbit(model, g, intervals=32), 1, 3)[0]
+                                      for g in gaits]))
+            finally:
+                oc.NEWTON = newton
     auto = [np.mean([_times(lambda g=g: periodic_orbit(model, g), 1, 1, warm=False)[0] for g in gaits])
             for _ in range(rep)]
     steps = 100
     step = _times(lambda: simulate(model, Sinusoid(1.0), periods=2, steps_per_period=steps), 3)
+    f_orbit = _fig("internal.orbit_ms_per_gait", orbit, "ms", "collocation orbit at K=32 after the first build: "
+                   "solves at K=16 (error estimate) and K=32, Floquet multipliers, validity warnings; mean over "
+                   "3 gaits", 1e3)
+    refs = []
+    if whole:
+        f_whole = _fig("internal.orbit_whole_system_newton_ms_per_gait", whole, "ms", "the same orbits with "
+                       "CasADi's rootfinder on the whole sparse collocation system (swimoc.solvers.orbit_collocation"
+                       ".NEWTON = 'casadi', the solver before the condensed Newton), same run", 1e3)
+        refs = [f_whole, _ratio("internal.orbit_ratio_to_whole_system_newton", f_orbit, f_whole,
+                                "condensed Newton / whole-system Newton, same run")]
     return [
         _fig("internal.first_build_s", [first], "s", "first orbit of the session (K=32): CasADi builds of the "
              "collocation systems at K=16 and 32 and of the Floquet interval map"),
         _fig("internal.new_params_first_orbit_s", second, "s", "first orbit (K=32) of a new (rho, eps): model "
              "construction, no collocation rebuild"),
-        _fig("internal.orbit_ms_per_gait", orbit, "ms", "collocation orbit at K=32 after the first build: solves at "
-             "K=16 (error estimate) and K=32, Floquet multipliers; mean over 3 gaits", 1e3),
+        f_orbit, *refs,
         _fig("internal.orbit_auto_ms_per_gait", auto, "ms", "intervals auto (from 32, doubled until the 1e-6 "
              "estimate holds; K=64 for these gaits); mean over 3 gaits", 1e3),
         _fig("internal.timestep_ms_per_period", [t / 2 for t in step], "ms", f"Radau-3 time stepping, {steps} steps "

@@ -28,7 +28,7 @@ _LAZY = {
     "periodic_orbits": "swimoc.solvers.orbit",
     "simulate": "swimoc.solvers.timestep",
     "OrbitResult": "swimoc.solvers.result",
-    "OrbitBatch": "swimoc.solvers.spectral",
+    "OrbitBatch": "swimoc.solvers.spectral_batch",
     "Simulation": "swimoc.solvers.timestep",
     "SolverError": "swimoc.solvers.result",
     "Gait": "swimoc.gaits",

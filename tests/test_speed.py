@@ -131,3 +131,14 @@ def test_condensed_newton_solves_the_same_collocation_equations(monkeypatch):
         np.testing.assert_allclose(np.abs(b.floquet_multipliers), np.abs(a.floquet_multipliers), rtol=1e-8,
                                    atol=1e-12)
         assert b.stable == a.stable and b.error_estimate == pytest.approx(a.error_estimate, rel=1e-3)
+
+
+def test_public_names_resolve_and_orbit_caps_agree():
+    import swimoc
+    import swimoc.solvers
+    from swimoc.solvers import orbit, orbit_collocation
+
+    for mod in (swimoc, swimoc.solvers):
+        for name in mod.__all__:
+            assert getattr(mod, name) is not None, (mod.__name__, name)
+    assert orbit.MAX_INTERVALS == orbit_collocation.MAX_INTERVALS

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import warnings
 
 import casadi as ca
@@ -155,11 +157,11 @@ class SwimmerModel:
     def inputs(self, gait, t: np.ndarray) -> np.ndarray:
         """Drive inputs at times ``t``: ``(angle, angle rate)`` or ``(tau~,)``, shape (nu, nt)."""
         t = np.asarray(t, dtype=float).ravel()
+        u = np.empty((2 if self.drive == "angle" else 1, t.size))
+        u[0] = gait(t)
         if self.drive == "angle":
-            u = np.vstack([gait(t), gait(t, 1)])
-        else:
-            u = np.atleast_2d(gait(t))
-        if not np.all(np.isfinite(u)):
+            u[1] = gait(t, 1)
+        if not math.isfinite(float(np.sum(u))) and not np.all(np.isfinite(u)):  # (the sum: one cheap reduction)
             raise ValueError("gait evaluates to NaN or inf")
         return u
 

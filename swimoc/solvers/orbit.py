@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from swimoc.solvers.accuracy import DEFAULT_RTOL
-from swimoc.solvers.orbit_collocation import MAX_INTERVALS, collocation_orbit
 from swimoc.solvers.result import OrbitResult
 from swimoc.solvers.spectral import MAX_TIME_SAMPLES, spectral_orbit
 from swimoc.solvers.spectral_batch import OrbitBatch, spectral_orbits
+
+#: Default cap of the adaptive collocation intervals (:data:`swimoc.solvers.orbit_collocation.MAX_INTERVALS`;
+#: the collocation solver itself is imported when first used).
+MAX_INTERVALS = 512
 
 __all__ = ["periodic_orbit", "periodic_orbits", "METHODS"]
 
@@ -61,6 +64,8 @@ def periodic_orbit(model, gait, method: str = "auto", *, n_time: int | str = "au
     if method == "spectral":
         result = spectral_orbit(model, gait, n_time=n_time, phi_mean=phi_mean, rtol=rtol, max_n_time=max_n_time)
     else:
+        from swimoc.solvers.orbit_collocation import collocation_orbit
+
         result = collocation_orbit(model, gait, intervals="auto" if intervals is None else intervals, degree=degree,
                                    phi_start=phi_start, phi_mean=phi_mean, guess=guess, rtol=rtol,
                                    max_intervals=max_intervals)

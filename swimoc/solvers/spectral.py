@@ -116,9 +116,10 @@ def _transfer(model, M: int) -> dict:
         lhs = (2j * np.pi * k)[:, None, None] * np.eye(nc)[None] - A[None]
         T = np.linalg.solve(lhs, np.broadcast_to(B.astype(complex), (k.size,) + B.shape))
         T[-1] = 0.0  # the Nyquist harmonic is not representable for a real signal
-        entry = {"T": T, "t": np.arange(M) / M, "B": B}
+        entry = {"T": T, "t": np.arange(M) / M, "B": B, "TT": np.ascontiguousarray(T.transpose(2, 1, 0))}
         if _fast(model):  # transfer matrices of the functionals the outputs need (F c)
             entry["TF"] = np.ascontiguousarray(model.numpy_functionals()[None] @ T)
+            entry["F"] = model.numpy_functionals()
         cache[key] = entry
         if len([kk for kk in cache if isinstance(kk, tuple) and kk[0] == "transfer"]) > 8:
             for kk in [kk for kk in cache if isinstance(kk, tuple) and kk[0] == "transfer" and kk != key][:1]:
@@ -134,11 +135,10 @@ def _peaks(f: np.ndarray, upsample: int = 8) -> np.ndarray:
     """max |f| over the trigonometric interpolant of periodic samples (last axis), batched."""
     M = f.shape[-1]
     F = np.fft.rfft(f, axis=-1)
-    G = np.zeros(f.shape[:-1] + (M * upsample // 2 + 1,), dtype=complex)
-    G[..., : F.shape[-1]] = F
-    G[..., F.shape[-1] - 1] *= 0.5  # split the Nyquist term
-    fine = np.fft.irfft(G, n=M * upsample, axis=-1) * upsample
-    return np.maximum(np.max(np.abs(fine), axis=-1), np.max(np.abs(f), axis=-1))
+    F[..., -1] *= 0.5  # split the Nyquist term
+    fine = np.fft.irfft(F, n=M * upsample, axis=-1)  # (zero-padded to the finer grid) / upsample
+    peak = np.maximum(np.max(fine, axis=-1), -np.min(fine, axis=-1)) * upsample
+    return np.maximum(peak, np.maximum(np.max(f, axis=-1), -np.min(f, axis=-1)))
 
 
 def _tail(F: np.ndarray, M: int) -> np.ndarray:
@@ -231,6 +231,52 @@ def _max_abs_modal(phi_x: np.ndarray, c: np.ndarray, step: int = 16) -> np.ndarr
     return out
 
 
+def _core_single(model, u: np.ndarray, M: int, phi_mean: float) -> dict:
+    """:func:`_core_batch` of one drive ``u (nu, M)`` with ``full=True``: the same arithmetic, without the
+    batch axis (fewer and smaller numpy calls: this is the cost of one :func:`spectral_orbit`)."""
+    dae = model.dae
+    tr = _transfer(model, M)
+    t = tr["t"]
+    U = np.fft.rfft(u, axis=-1)  # (nu, M/2+1)
+    TT = tr["TT"]  # (nu, N, M/2+1): X_k = sum_j T_k[:, j] U_j,k
+    Xc = TT[0] * U[0]
+    for j in range(1, TT.shape[0]):
+        Xc += TT[j] * U[j]
+    c = np.fft.irfft(Xc, n=M, axis=-1)
+    fc = tr["F"] @ c
+    torque_drive = "phi" in dae.x_names
+    if torque_drive:
+        Pd = np.fft.rfft(model.numpy_angle_rate(fc, u), axis=-1)
+        dphi = Pd[0].real / M
+        phi = phi_mean + dphi * (t - t.mean()) + _periodic_primitive(Pd, M)
+    else:
+        Pd = U[dae.u_names.index("phidot")] if "phidot" in dae.u_names else None
+        dphi, phi = 0.0, None
+    z, out = model.numpy_post(fc, u, phi)
+    qdot = out["Qdot"]  # (2, M)
+    Fq = np.fft.rfft(qdot, axis=-1)
+    dQ = Fq[:, 0].real / M
+    Q = _periodic_primitive(Fq, M)
+    Q = Q - Q[:, :1] + dQ[:, None] * t
+    # the error estimate and residual of _core_batch
+    aU = np.abs(U[:, :-1])
+    Umax = np.max(aU, axis=-1)
+    utail = np.max(aU[:, M // 4:], axis=-1)
+    drive_rel = float(np.max(np.where(Umax > 0, utail / np.where(Umax > 0, Umax, 1.0), 0.0)))
+    qpeak = float(np.max(np.hypot(qdot[0], qdot[1])))
+    aFq = np.abs(Fq)
+    qtail = float(np.max(2.0 * np.max(aFq[:, M // 4:], axis=-1) / M))
+    e_dq = qtail + drive_rel * qpeak
+    ppeak = float(np.max(np.abs(out["phidot"])))
+    e_dphi = (float(_tail(Pd, M)) + drive_rel * ppeak) if torque_drive else 0.0
+    BU = np.abs(tr["B"] @ U[:, -1]) / M
+    fmax = float(np.max(np.abs(tr["B"] @ u)))
+    res = float(np.max(BU)) / (fmax if fmax > 0 else 1.0)
+    return {"c": c, "Q": Q, "phi": out["phi"], "z": z, "u": u, "out": out, "dQ": dQ, "dphi": float(dphi),
+            "e_dq": e_dq, "e_dphi": e_dphi, "floor": ROUNDOFF * (qpeak + ppeak), "res": res, "ppeak": ppeak,
+            "tail": qtail / max(2.0 * float(np.max(aFq)) / M, 1e-300)}
+
+
 def _periodic_primitive(F: np.ndarray, M: int) -> np.ndarray:
     """Periodic part of the primitive from rfft coefficients (zero cycle mean dropped; value at t=0 free)."""
     k = np.arange(F.shape[-1])
@@ -291,9 +337,7 @@ def spectral_orbit(model, gait, n_time: int | str = "auto", phi_mean: float = 0.
     history = []
     while True:
         if _fast(model):
-            r = _core_batch(model, _drives(model, gait, M)[None], M, phi_mean)
-            r = {k: (v if k == "out" else v[0]) for k, v in r.items()}
-            r["out"] = {k: v[0] for k, v in r["out"].items()}
+            r = _core_single(model, _drives(model, gait, M), M, phi_mean)
         else:
             r = _generic(model, gait, M, phi_mean)
         ok, rel = verdict(r["e_dq"], r["e_dphi"], r["dQ"], r["dphi"], r["floor"], rtol)
