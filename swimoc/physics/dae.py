@@ -81,7 +81,13 @@ class AlgebraicSolution:
 
     def __call__(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """z at sample columns ``x (nx, nt)``, ``u (nu, nt)``."""
-        return np.array(self.f.map(np.shape(x)[1])(x, u), dtype=float)
+        nt = int(np.shape(x)[1])
+        maps = self.__dict__.setdefault("_maps", {})
+        if nt not in maps:  # one mapped Function per sample count (a few recent sizes)
+            if len(maps) >= 16:
+                maps.pop(next(iter(maps)))
+            maps[nt] = self.f.map(nt)
+        return np.array(maps[nt](x, u), dtype=float)
 
 
 @dataclass(frozen=True)
@@ -163,9 +169,8 @@ class SwimmerDAE:
 
         Returns ``{name: array (dim, nt)}`` (dim 1 outputs squeezed to ``(nt,)``).
         """
-        f = self.functions()["outputs"]
         nt = np.shape(x)[1]
-        res = f.map(nt)(x, z, u)
+        res = self._mapped("outputs", nt)(x, z, u)
         if not isinstance(res, (list, tuple)):
             res = [res]
         out = {}
@@ -173,6 +178,17 @@ class SwimmerDAE:
             a = np.array(v, dtype=float)
             out[k] = a[0] if a.shape[0] == 1 else a
         return out
+
+    def _mapped(self, name: str, nt: int) -> ca.Function:
+        """``functions()[name].map(nt)``, cached per ``nt`` (a few recent sizes)."""
+        cache = self.__dict__.setdefault("_fcache", {})
+        maps = cache.setdefault("maps", {})
+        key = (name, int(nt))
+        if key not in maps:
+            if len(maps) >= 16:
+                maps.pop(next(iter(maps)))
+            maps[key] = self.functions()[name].map(int(nt))
+        return maps[key]
 
     def residual_norm(self, x: np.ndarray, z: np.ndarray, u: np.ndarray) -> float:
         """Max-norm of the algebraic residual ``g(x, z, u)`` over sample columns."""
