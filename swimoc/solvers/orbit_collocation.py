@@ -10,9 +10,13 @@ closed by
   for a cargo angle that drifts (internal swimmer), or the cycle mean of phi
   for the external torque drive (phi periodic but defined up to a constant).
 
-The resulting square sparse system is solved by CasADi's Newton rootfinder;
-for the external swimmer it is linear in the unknowns except for Q and u^x,
-and Newton converges in two iterations.  There is no transient to wait out.
+The resulting square sparse system is solved by Newton's method, condensed
+interval by interval (:mod:`swimoc.solvers.periodic_newton`: cost linear in
+K, the Floquet monodromy comes with it) or, with :data:`NEWTON` = 'casadi'
+(and for the external torque drive's mean anchor), by CasADi's rootfinder on
+the whole system; for the external swimmer it is linear in the unknowns except
+for Q and u^x, and Newton converges in two iterations.  There is no transient
+to wait out.
 """
 
 from __future__ import annotations
