@@ -1,6 +1,7 @@
 """The house: no import circle inside swimoc, no module over ~500 lines, no swimmer-name branches outside the registry."""
 
 import ast
+import functools
 import re
 import sys
 from pathlib import Path
@@ -37,7 +38,12 @@ def _resolve(target: str, modules: dict[str, Path]) -> str | None:
 
 
 def import_graph() -> dict[str, set[str]]:
-    """Explicit imports between swimoc modules (module-level and inside functions alike)."""
+    """Explicit imports between swimoc modules (module-level and inside functions alike); a fresh copy."""
+    return {m: set(deps) for m, deps in _import_graph().items()}
+
+
+@functools.lru_cache(maxsize=1)
+def _import_graph() -> dict[str, set[str]]:
     modules = _modules()
     graph: dict[str, set[str]] = {m: set() for m in modules}
     for name, path in modules.items():

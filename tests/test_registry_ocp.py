@@ -102,3 +102,22 @@ def test_checks_are_typed_records_that_still_read_as_mappings():
 
     with pytest.raises(OCPError, match="solver failed"):
         failed.raise_for_status()
+
+
+def test_phase_records_follow_the_same_failure_convention():
+    from swimoc.ocp.records import Candidate, Validation
+    from swimoc.ocp.result import OCPError
+
+    nan = float("nan")
+    cand = Candidate("square1", "one stroke", "screen", 4, 24, False, "trivial_solution", "Solve_Succeeded", 0.0, 10,
+                     0.1, 0.0, 0)
+    assert cand.status == 2 and not cand.success
+    with pytest.raises(OCPError, match="trivial_solution"):
+        cand.raise_for_status()
+    val = Validation(objective=nan, dQ=(nan, nan), dphi=nan, energy=nan, objective_error=float("inf"),
+                     torque_peak=nan, bound_excess=nan, angle_peak=None, angle_excess=nan, ok=False, stable=False,
+                     floquet_multipliers=(), neutral_multipliers={}, newton_iterations=0, periodicity_residual=nan,
+                     modes=8, method="shooting", wall_s=0.0, status="re-simulation failed: CVODES")
+    assert not val.success
+    with pytest.raises(OCPError, match="CVODES"):
+        val.raise_for_status()

@@ -47,6 +47,19 @@ class Candidate:
         """The ranking value: the exact (shooting) objective of the candidate's control when known."""
         return self.exact_objective if np.isfinite(self.exact_objective) else self.objective
 
+    @property
+    def status(self) -> int:
+        """0 success, 1 failure, 2 trivial point refused (the convention of :attr:`OCPResult.status`)."""
+        return 0 if self.success else (2 if self.return_status == "trivial_solution" else 1)
+
+    def raise_for_status(self) -> "Candidate":
+        """Return self if successful, else raise :class:`~swimoc.ocp.result.OCPError`."""
+        if not self.success:
+            from swimoc.ocp.result import OCPError
+
+            raise OCPError(f"start {self.start} ({self.level}): {self.return_status}", self.return_status)
+        return self
+
     def get(self, key: str, default=None):
         """Mapping-style access to :meth:`to_dict` (compatibility with the old dict candidates)."""
         return self.to_dict().get(key, default)
@@ -111,6 +124,20 @@ class Validation:
                 "neutral_multipliers": dict(self.neutral_multipliers), "newton_iterations": self.newton_iterations,
                 "periodicity_residual": self.periodicity_residual, "modes": self.modes, "method": self.method,
                 "wall_s": self.wall_s, "status": self.status}
+
+    @property
+    def success(self) -> bool:
+        """True if the re-simulation ran and passed every check (``ok``); the reason otherwise in :attr:`status`."""
+        return bool(self.ok)
+
+    def raise_for_status(self) -> "Validation":
+        """Return self if ``ok``, else raise :class:`~swimoc.ocp.result.OCPError` (status ``'resimulation_mismatch'``)."""
+        if not self.ok:
+            from swimoc.ocp.result import OCPError
+
+            raise OCPError(self.status or f"re-simulation check failed (objective error {self.objective_error:.3g}, "
+                           f"bound excess {self.bound_excess:.3g})", "resimulation_mismatch")
+        return self
 
     def get(self, key: str, default=None):
         """Mapping-style access (the orbit under ``'orbit'``)."""

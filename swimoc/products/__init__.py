@@ -4,7 +4,11 @@
   with a JSON side-car carrying one provenance block (never pickle);
 * :mod:`swimoc.products.script` -- the framework of the ``problems/``
   scripts: :class:`Step` (compute -> store, plot from the store) and
-  :class:`ProblemScript` (shared command line, log, exit status).
+  :class:`ProblemScript` (shared command line, log, exit status);
+* :mod:`swimoc.products.ocp_report` (with :mod:`~swimoc.products.ocp_figures`
+  and :mod:`~swimoc.products.ocp_table`) -- storing, drawing and tabulating
+  gait optima, mesh studies, and ``ocp_script`` (the optimisation scripts'
+  :class:`ProblemScript`); :mod:`swimoc.products.ocp_cli` -- ``swimoc optimize``.
 
 Layers: physics and solvers below, ``swimoc.ocp`` and ``swimoc.atlas``
 beside, :mod:`swimoc.plotting` draws what this layer stored.
