@@ -44,42 +44,41 @@ from swimoc.planning import plan
 from swimoc.planning.closed_loop import closed_loop_trials
 from swimoc.planning.execute import Noise
 from swimoc.planning.plot import plot_fan
-from swimoc.products import figure_parser, stderr_logger
+from swimoc.products import ProblemScript, Step, stderr_logger
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = (-2.0, 0.2)
 
 
-def main(argv=None) -> int:
-    """Compute (unless --plot-only), store and draw the closed-loop fan."""
-    ap = figure_parser("Closed loop vs open loop under cargo Brownian noise.", ("closed_loop",),
-                       ROOT / "results" / "planning" / "closed_loop")
-    ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--k", type=int, default=20)
-    ap.add_argument("--steps-per-period", type=int, default=16)
-    args = ap.parse_args(argv)
-    log = stderr_logger("plan_closed_loop")
+log = stderr_logger("plan_closed_loop")
+
+
+def compute(args) -> Path:
+    """Plan, run the closed- and open-loop trials under noise, store ``closed_loop.npz/.json``."""
     out = args.out / "closed_loop.npz"
-    if not args.plot_only:
-        P = Params.paper(0.2, 0.7)
-        noise = Noise.from_cargo(5e-6, 25e-6, 10.0, 298.15)
-        pl = plan("internal", P, TARGET)
-        log(f"plan: {pl.cycles} cycles ({pl.message}); noise {noise}")
-        res = closed_loop_trials(pl, noise, args.k, range(args.seeds), 0.05, args.steps_per_period)
-        log(f"closed loop: success {res['success_rate']:.0%}, median error {res['position_error_median']:.3g} L; "
-            f"open loop: success {res['open_loop']['success_rate']:.0%}, "
-            f"median {res['open_loop']['position_error_median']:.3g} L")
-        closed, opened = res.pop("paths"), res.pop("open_paths")
-        arrays = {"predicted": pl.predicted_path}
-        arrays.update({f"closed_{i}": p for i, p in enumerate(closed)})
-        arrays.update({f"open_{i}": p for i, p in enumerate(opened)})
-        meta = {"target": {"x": TARGET[0], "y": TARGET[1], "phi": None}, "rho": P.rho, "tol": 0.05,
-                "noise": noise.to_dict(), "noise_dimensional": {"a": 5e-6, "L": 25e-6, "frequency": 10.0,
-                                                                "temperature": 298.15, "mu": 0.890e-3},
-                "k": args.k, "steps_per_period": args.steps_per_period, "plan": pl.summary(), "results": res,
-                "title": ""}
-        save_arrays(out, arrays, meta)
-    arrays, meta = load_arrays(out)
+    P = Params.paper(0.2, 0.7)
+    noise = Noise.from_cargo(5e-6, 25e-6, 10.0, 298.15)
+    pl = plan("internal", P, TARGET)
+    log(f"plan: {pl.cycles} cycles ({pl.message}); noise {noise}")
+    res = closed_loop_trials(pl, noise, args.k, range(args.seeds), 0.05, args.steps_per_period)
+    log(f"closed loop: success {res['success_rate']:.0%}, median error {res['position_error_median']:.3g} L; "
+        f"open loop: success {res['open_loop']['success_rate']:.0%}, "
+        f"median {res['open_loop']['position_error_median']:.3g} L")
+    closed, opened = res.pop("paths"), res.pop("open_paths")
+    arrays = {"predicted": pl.predicted_path}
+    arrays.update({f"closed_{i}": p for i, p in enumerate(closed)})
+    arrays.update({f"open_{i}": p for i, p in enumerate(opened)})
+    meta = {"target": {"x": TARGET[0], "y": TARGET[1], "phi": None}, "rho": P.rho, "tol": 0.05,
+            "noise": noise.to_dict(), "noise_dimensional": {"a": 5e-6, "L": 25e-6, "frequency": 10.0,
+                                                            "temperature": 298.15, "mu": 0.890e-3},
+            "k": args.k, "steps_per_period": args.steps_per_period, "plan": pl.summary(), "results": res,
+            "title": ""}
+    return save_arrays(out, arrays, meta)
+
+
+def plot(args) -> Path:
+    """Draw the fan of paths from ``closed_loop.npz``."""
+    arrays, meta = load_arrays(args.out / "closed_loop.npz")
     n = meta["results"]["trials"]
     closed = [arrays[f"closed_{i}"] for i in range(n)]
     opened = [arrays[f"open_{i}"] for i in range(n) if f"open_{i}" in arrays]
@@ -87,9 +86,24 @@ def main(argv=None) -> int:
     meta["title"] = (f"{n} seeds, k = {meta['k']}: closed loop within 0.05 L in {r['success_rate']:.0%} "
                      f"(median {r['position_error_median']:.2g} L), open loop {r['open_loop']['success_rate']:.0%} "
                      f"(median {r['open_loop']['position_error_median']:.2g} L)")
-    png = plot_fan(closed, opened, arrays["predicted"], meta, args.out / "closed_loop.png")
-    log(f"drawn -> {png}")
-    return 0
+    return plot_fan(closed, opened, arrays["predicted"], meta, args.out / "closed_loop.png")
+
+
+def _add_arguments(ap) -> None:
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--k", type=int, default=20)
+    ap.add_argument("--steps-per-period", type=int, default=16)
+
+
+#: The script: the trials (stored), then the fan (from the store).
+SCRIPT = ProblemScript(name="plan_closed_loop", description="Closed loop vs open loop under cargo Brownian noise.",
+                       steps=(Step("closed_loop", compute, plot),),
+                       default_out=ROOT / "results" / "planning" / "closed_loop", add_arguments=_add_arguments)
+
+
+def main(argv=None) -> int:
+    """Compute (unless --plot-only), store and draw the closed-loop fan; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -36,16 +36,16 @@ from pathlib import Path
 from swimoc.io import write_json
 from swimoc.params import Params
 from swimoc.planning import atlas_cycle_map, first_order_cycle_map, orbit_cycle_map
-from swimoc.products import stderr_logger
+from swimoc.products import ProblemScript, Step, stderr_logger
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def main() -> int:
+def compute(args) -> Path:
     """Build the three maps, measure their errors at 8 seeded off-grid points, store."""
     log = stderr_logger("plan_cycle_maps")
     P = Params.paper(0.2, 0.7)
-    out = ROOT / "results" / "planning" / "cyclemaps"
+    out = args.out
     res = {}
     for name, build in (("orbit-grid", lambda: orbit_cycle_map(P, "internal", sizes=(8, 11), check_points=8)),
                         ("atlas", lambda: atlas_cycle_map(ROOT / "results" / "atlases" / "internal_offset_rotation.nc",
@@ -60,8 +60,18 @@ def main() -> int:
             f"({res[name]['wall_s']:.1f} s)")
         if name == "orbit-grid":
             m.save(out / "internal_rho0.2_eps0.7")
-    write_json(out / "errors.json", res)
-    return 0
+    return write_json(out / "errors.json", res)
+
+
+#: The script: one product (the maps and their measured errors; no figure).
+SCRIPT = ProblemScript(name="plan_cycle_maps", description=__doc__.split("\n")[0],
+                       steps=(Step("cyclemaps", compute, None),),
+                       default_out=ROOT / "results" / "planning" / "cyclemaps")
+
+
+def main(argv=None) -> int:
+    """Build and store the maps; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

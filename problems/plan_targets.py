@@ -44,11 +44,11 @@ from pathlib import Path
 
 import numpy as np
 
-from swimoc.io import load_arrays, save_arrays, write_json
+from swimoc.io import load_arrays, read_json, save_arrays, write_json
 from swimoc.params import Params
 from swimoc.planning import plan
 from swimoc.planning.plot import plot_plan
-from swimoc.products import figure_parser, stderr_logger
+from swimoc.products import ProblemScript, Step, StepFailed, stderr_logger
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGETS = {
@@ -82,36 +82,61 @@ def compute(name: str, out: Path, log) -> Path:
                        meta)
 
 
-def main(argv=None) -> int:
-    """Plan + simulate + store every target (unless --plot-only), then draw the figures."""
-    ap = figure_parser("Issue #13 acceptance: planned schedules to targets, validated by the full model.",
-                       tuple(TARGETS), ROOT / "results" / "planning" / "targets")
-    args = ap.parse_args(argv)
-    log = stderr_logger("plan_targets")
-    names = [n for n in args.only.split(",") if n]
+LOG = stderr_logger("plan_targets")
+
+
+def compute_timing(args) -> Path:
+    """Plan the ~1000-cycle timing target; its wall time goes into ``summary.json``."""
+    t0 = time.perf_counter()
+    timing = plan("internal", Params.paper(0.2, 0.7), TIMING_TARGET)
+    LOG(f"timing: {timing.cycles}-cycle target planned in {timing.wall_s:.2f} s")
+    return write_json(args.out / "timing.json", {"target": list(TIMING_TARGET), "cycles": timing.cycles,
+                                                  "wall_s": timing.wall_s, "total_s": time.perf_counter() - t0,
+                                                  "success": timing.success})
+
+
+def _target_step(name: str) -> Step:
+    def plot(args) -> Path:
+        arrays, meta = load_arrays(args.out / f"{name}.npz")
+        return plot_plan(arrays, meta, args.out / f"{name}.png")
+
+    return Step(name, lambda args: compute(name, args.out, LOG), plot)
+
+
+def write_summary(args) -> Path:
+    """``summary.json`` from the stored targets (and the timing); a target not reached fails the run."""
     summary = {}
-    if not args.plot_only:
-        P = Params.paper(0.2, 0.7)
-        t0 = time.perf_counter()
-        timing = plan("internal", P, TIMING_TARGET)
-        summary["timing"] = {"target": list(TIMING_TARGET), "cycles": timing.cycles, "wall_s": timing.wall_s,
-                             "total_s": time.perf_counter() - t0, "success": timing.success}
-        log(f"timing: {timing.cycles}-cycle target planned in {timing.wall_s:.2f} s")
-    for n in names:
-        if not args.plot_only:
-            compute(n, args.out, log)
+    if (args.out / "timing.json").exists():
+        summary["timing"] = {k: v for k, v in read_json(args.out / "timing.json").items() if k != "provenance"}
+    for n in TARGETS:
+        if not (args.out / f"{n}.npz").exists():
+            continue
         arrays, meta = load_arrays(args.out / f"{n}.npz")
-        png = plot_plan(arrays, meta, args.out / f"{n}.png")
-        log(f"{n}: drawn -> {png}")
         summary[n] = {"cycles": int(len(arrays["gait"])), "path_length": meta["path_length"],
                       "pose_error": meta["pose_error"], "reached": meta["reached"],
                       "min_obstacle_clearance": meta["execution"]["min_obstacle_clearance"],
                       "max_deviation": meta["execution"]["max_deviation"],
                       "reproduction": meta["execution"]["reproduction"],
                       "plan_wall_s": meta["plan"]["wall_s"]}
-    if not args.plot_only:
-        write_json(args.out / "summary.json", summary)
-    return 0 if all(v.get("reached", True) for k, v in summary.items() if k != "timing") else 1
+    path = write_json(args.out / "summary.json", summary)
+    missed = [k for k, v in summary.items() if k != "timing" and not v.get("reached", True)]
+    if missed:
+        raise StepFailed(f"targets not reached: {', '.join(missed)}")
+    return path
+
+
+#: The script: the timing target, one step per target (plan + simulate -> store, figure from the store), then
+#: ``summary.json`` (exit status 1 if a target is not reached).
+SCRIPT = ProblemScript(
+    name="plan_targets", description="Issue #13 acceptance: planned schedules to targets, validated by the full model.",
+    steps=(Step("timing", compute_timing, None), *(_target_step(n) for n in TARGETS),
+           Step("summary", write_summary, None)),
+    default_out=ROOT / "results" / "planning" / "targets")
+
+
+def main(argv=None) -> int:
+    """Plan + simulate + store every target (unless --plot-only), then draw the figures; the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":
