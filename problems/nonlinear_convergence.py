@@ -29,13 +29,15 @@ import numpy as np
 
 from swimoc.gaits import parse_gait_spec
 from swimoc.gaits.sinusoid import Sinusoid
-from swimoc.io import save_arrays, write_json
+from swimoc.io import load_arrays, save_arrays, write_json
 from swimoc.params import Params
 from swimoc.physics.external import ExternalSwimmer
 from swimoc.physics.nonlinear import NonlinearExternalSwimmer, NonlinearInternalSwimmer
 from swimoc.physics.nonlinear.energy import energy_balance
 from swimoc.physics.nonlinear.limits import longitudinal_defect
 from swimoc.physics.nonlinear.orbit import mapped_collocation_orbit
+from swimoc.plotting import new_figure, savefig
+from swimoc.products import ProblemScript, Step
 from swimoc.solvers import periodic_orbit
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "nonlinear" / "convergence"
@@ -59,8 +61,9 @@ def orbit(eps, gait, modes, K, n_quad=None, rho=0.15):
                                     gait, intervals=K)
 
 
-def main() -> int:
-    """Run every study, store arrays + a markdown summary, draw the figure."""
+def compute(args) -> Path:
+    """Run every study, store arrays + a markdown summary (``<out>/convergence.npz/.json/.md``)."""
+    stem = args.out / OUT.name
     arrays, summary, lines = {}, {}, ["# Nonlinear tail: convergence and small-deflection limits (measured)", ""]
     g1 = Sinusoid(1.0)
     # (1a) modes N at eps = 10 and 100
@@ -155,21 +158,17 @@ def main() -> int:
               f"{slope(epss2, np.array(lat) / np.array(size)):.2f}); time reversal |dQ(gait) - dQ(reversed gait)| "
               f"slope {slope(epss2, rev):.2f} (last pair {last_slope(epss2, rev):.2f}; dQ itself ~ eps: "
               "invariant at first order only).", ""]
-    save_arrays(OUT, arrays, {"summary": summary})
-    OUT.with_suffix(".md").write_text("\n".join(lines))
-    write_json(OUT.parent / "convergence_summary.json", summary)
-    _plot(arrays)
-    print("\n".join(lines))
-    return 0
+    path = save_arrays(stem, arrays, {"summary": summary})
+    stem.with_suffix(".md").write_text("\n".join(lines))
+    write_json(stem.parent / "convergence_summary.json", summary)
+    return path
 
 
-def _plot(a: dict) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
+def plot(args) -> Path:
+    """The figure, from ``convergence.npz`` (an Agg figure, no pyplot)."""
+    a, _ = load_arrays(args.out / OUT.name)
+    fig = new_figure(13.0, 3.8)
+    ax = fig.subplots(1, 3)
     for key, lab in (("eps10", "eps = 10"), ("eps100", "eps = 100")):
         ax[0].semilogy(a[f"modes_{key}"], a[f"err_modes_{key}"], "o-", label=lab)
     ax[0].set_xlabel("modes N")
@@ -190,9 +189,22 @@ def _plot(a: dict) -> None:
     ax[2].set_xlabel("eps  or  A")
     ax[2].set_title("small-deflection limits")
     ax[2].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(OUT.with_suffix(".png"), dpi=120)
-    plt.close(fig)
+    return savefig(fig, (args.out / OUT.name).with_suffix(".png"))
+
+
+def _report(args) -> str:
+    md = (args.out / OUT.name).with_suffix(".md")
+    return md.read_text() if md.exists() else ""
+
+
+#: The script: the studies (stored), then the figure (from the store), the summary on stdout.
+SCRIPT = ProblemScript(name="nonlinear_convergence", description=__doc__.splitlines()[0],
+                       steps=(Step("convergence", compute, plot),), default_out=OUT.parent, report=_report)
+
+
+def main(argv=None) -> int:
+    """Run every study, store arrays + a markdown summary, draw the figure; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -30,6 +30,7 @@ import numpy as np
 from swimoc.gaits.spec import gait_from_dict
 from swimoc.gaits.spline import PeriodicSpline
 from swimoc.io import write_json
+from swimoc.products import ProblemScript, Step
 from swimoc.params import Params
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
 from swimoc.registry import make_model
@@ -94,10 +95,11 @@ def case(name: str) -> dict:
     return out
 
 
-def main() -> int:
+def compute(args) -> Path:
     """Re-simulate every case; write JSON and a markdown table."""
+    stem = args.out / OUT.name  # <out>/linear_optima.json, .md
     rows = {name: case(name) for name in CASES}
-    write_json(OUT.with_suffix(".json"), {"cases": rows, "note": "linear optima re-simulated on the nonlinear "
+    write_json(stem.with_suffix(".json"), {"cases": rows, "note": "linear optima re-simulated on the nonlinear "
                                           "tail; NOT optima of the nonlinear model"})
     lines = ["# Linear-model optima re-simulated on the nonlinear tail", "",
              "Objective per period (thrust, lateral: tail lengths; turn: rad) of the torque gait optimised on the "
@@ -110,9 +112,23 @@ def main() -> int:
         lines.append(f"| {name} | {r['eps']:g} | {r['tau_max']:.4g} | {r['optimum']['linear']:.5g} | "
                      f"{r['optimum']['nonlinear']:.5g} | {r['sine']['linear']:.5g} | {r['sine']['nonlinear']:.5g} | "
                      f"{r['sine']['torque_max_nonlinear']:.4g} | {r['ratio_linear']:.3f} | {r['ratio_nonlinear']:.3f} |")
-    OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
-    return 0
+    stem.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    return stem.with_suffix(".md")
+
+
+def _report(args) -> str:
+    md = (args.out / OUT.name).with_suffix(".md")
+    return md.read_text() if md.exists() else ""
+
+
+#: The script: one product (JSON + markdown table, no figure), the table on stdout.
+SCRIPT = ProblemScript(name="nonlinear_linear_optima", description=__doc__.split("\n")[0],
+                       steps=(Step("linear_optima", compute, None),), default_out=OUT.parent, report=_report)
+
+
+def main(argv=None) -> int:
+    """Re-simulate every case; write JSON and a markdown table. Returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -34,6 +34,7 @@ from swimoc.gaits.expression import Expression
 from swimoc.gaits.sinusoid import Sinusoid
 from swimoc.gaits.spec import gait_from_dict
 from swimoc.io import write_json
+from swimoc.products import ProblemScript, Step
 from swimoc.params import Params
 from swimoc.physics.nonlinear import NonlinearExternalSwimmer
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
@@ -143,10 +144,11 @@ def case(objective: str, eps: float) -> dict:
     }
 
 
-def main() -> int:
+def compute(args) -> Path:
     """All cases; JSON + markdown."""
+    stem = args.out / OUT.name  # <out>/restricted_optima.json, .md
     rows = [case(o, e) for o, e in CASES]
-    write_json(OUT.with_suffix(".json"), {"cases": rows, "problem": "restricted 3-parameter torque family, "
+    write_json(stem.with_suffix(".json"), {"cases": rows, "problem": "restricted 3-parameter torque family, "
                                           "Nelder-Mead local optimum; see the script's docstring"})
     lines = ["# Torque gaits optimised on the nonlinear tail (restricted family, local optima)", "",
              "tau~ = tau_max g / max|g|, g = tanh(k (sin 2 pi t + b sin(4 pi t + c))); Nelder-Mead over (log k, b, c). "
@@ -158,9 +160,23 @@ def main() -> int:
         lines.append(f"| {r['objective']} | {r['eps']:g} | {r['tau_max']:.4g} | {o['objective']:.5g} | "
                      f"{o['k']:.3g}, {o['b']:.3g}, {o['c']:.3g} | {s['objective']:.5g} (A = {s['amplitude']:.3g}) | "
                      f"{lo['objective_on_linear']:.5g} | {lo['objective_on_nonlinear']:.5g} |")
-    OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
-    return 0
+    stem.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    return stem.with_suffix(".md")
+
+
+def _report(args) -> str:
+    md = (args.out / OUT.name).with_suffix(".md")
+    return md.read_text() if md.exists() else ""
+
+
+#: The script: one product (JSON + markdown table, no figure), the table on stdout.
+SCRIPT = ProblemScript(name="nonlinear_restricted_optima", description=__doc__.split("\n")[0],
+                       steps=(Step("restricted_optima", compute, None),), default_out=OUT.parent, report=_report)
+
+
+def main(argv=None) -> int:
+    """All cases; JSON + markdown. Returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -27,7 +27,6 @@ What to expect
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -40,6 +39,8 @@ from swimoc.physics.external import ExternalSwimmer
 from swimoc.physics.nonlinear.external import NonlinearExternalSwimmer
 from swimoc.physics.nonlinear.limits import longitudinal_defect
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
+from swimoc.plotting import new_figure, savefig
+from swimoc.products import ProblemScript, Step
 from swimoc.solvers import periodic_orbit
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "nonlinear" / "sperm_number"
@@ -103,14 +104,11 @@ def compute() -> tuple[dict, dict]:
 
 
 def plot(arrays: dict, meta: dict, path: Path) -> Path:
-    """Thrust against Sp: nonlinear (with the maximum) and linear, both amplitudes (Agg backend)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """Thrust against Sp: nonlinear (with the maximum) and linear, both amplitudes (an Agg figure, no pyplot)."""
     import matplotlib.ticker
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    fig = new_figure(10.0, 4.0)
+    axes = fig.subplots(1, 2)
     sp = arrays["Sp"]
     for ax, amp in zip(axes, AMPLITUDES):
         key = f"A{amp:g}".replace(".", "p")
@@ -129,28 +127,32 @@ def plot(arrays: dict, meta: dict, path: Path) -> Path:
         ax.set_ylabel("thrust per period  -dQ_x / L")
         ax.set_title(f"external swimmer, phi = {amp:g} sin 2 pi t, rho = {RHO}")
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    out = path.with_suffix(".png")
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return savefig(fig, path.with_suffix(".png"))
+
+
+def _stem(args) -> Path:
+    return args.out / OUT.name
+
+
+def _report(args) -> str:
+    if not _stem(args).with_suffix(".npz").exists():
+        return ""
+    m = load_arrays(_stem(args))[1]
+    mx = m["maximum"]
+    return (f"maximum thrust {mx['thrust']:.5g} L per period at Sp = {mx['Sp']:.3f} (eps = {mx['eps']:.3g}); "
+            f"linear model has the wrong sign from eps = {m['linear_wrong_sign_from_eps']}")
+
+
+#: The script: the Sp sweep (stored), then its figure (from the store), the maximum on stdout.
+SCRIPT = ProblemScript(name="nonlinear_sperm_number", description=__doc__.splitlines()[0],
+                       steps=(Step("sperm_number", lambda a: save_arrays(_stem(a), *compute()),
+                                   lambda a: plot(*load_arrays(_stem(a)), _stem(a))),),
+                       default_out=OUT.parent, report=_report)
 
 
 def main(argv=None) -> int:
-    """Compute (unless --plot-only), store, plot."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--plot-only", action="store_true", help="redraw the figure from the stored result")
-    args = ap.parse_args(argv)
-    if args.plot_only:
-        arrays, meta = load_arrays(OUT)
-    else:
-        arrays, meta = compute()
-        save_arrays(OUT, arrays, meta)
-    print(plot(arrays, meta, OUT))
-    m = meta["maximum"]
-    print(f"maximum thrust {m['thrust']:.5g} L per period at Sp = {m['Sp']:.3f} (eps = {m['eps']:.3g}); "
-          f"linear model has the wrong sign from eps = {meta['linear_wrong_sign_from_eps']}")
-    return 0
+    """Compute (unless --plot-only), store, plot; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -26,11 +26,12 @@ What to expect
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 import numpy as np
+
+from swimoc.products import ProblemScript, Step
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "results" / "nonlinear"
@@ -39,21 +40,21 @@ TABLE = ROOT / "swimoc" / "physics" / "nonlinear" / "validity_table.py"
 CASES = ("external", "internal")
 
 
-def run(case: str, workers: int):
-    """Run (or resume) the atlas of ``case``; returns the netCDF path."""
+def run(case: str, workers: int, out_dir: Path = OUT):
+    """Run (or resume) the atlas of ``case`` into ``out_dir``; returns the netCDF path."""
     from swimoc.atlas import RunOptions, load_definition, run_sweep
 
     defn = load_definition(DEFS / f"validity_{case}.toml")
-    out = OUT / f"validity_{case}.nc"
+    out = out_dir / f"validity_{case}.nc"
     run_sweep(defn, out, RunOptions(workers=workers, progress=False))
     return out
 
 
-def derive(case: str):
+def derive(case: str, out_dir: Path = OUT):
     """Relative differences |lin - nl| / |nl| of dQ (and dphi for the internal swimmer) as a Dataset."""
     import xarray as xr
 
-    ds = xr.open_dataset(OUT / f"validity_{case}.nc")
+    ds = xr.open_dataset(out_dir / f"validity_{case}.nc")
     lin, nl = ds.sel(model="linear"), ds.sel(model="nonlinear")
     dq_l = np.hypot(lin["dQ_x"] - nl["dQ_x"], lin["dQ_y"] - nl["dQ_y"])
     rel = {"rel_dQ": dq_l / np.hypot(nl["dQ_x"], nl["dQ_y"])}
@@ -71,7 +72,7 @@ def derive(case: str):
     out.attrs.update({"source": f"validity_{case}.nc", "description": ds.attrs.get("description", ""),
                       "swimoc_provenance": ds.attrs.get("provenance", "")})
     ds.close()
-    path = OUT / f"validity_{case}_map.nc"
+    path = out_dir / f"validity_{case}_map.nc"
     out.to_netcdf(path)
     return out
 
@@ -97,16 +98,15 @@ def _linear_deflection(case: str, eps_grid, amp_grid) -> np.ndarray:
     return out
 
 
-def plot(case: str, m) -> Path:
-    """Maps of the relative differences with the 1 % and 10 % contours (Agg)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def plot(case: str, m, out_dir: Path = OUT) -> Path:
+    """Maps of the relative differences with the 1 % and 10 % contours (an Agg figure, no pyplot)."""
     from matplotlib.colors import LogNorm
 
+    from swimoc.plotting import new_figure, savefig
+
     names = ["rel_dQ"] + (["rel_dphi"] if "rel_dphi" in m else [])
-    fig, axes = plt.subplots(1, len(names), figsize=(5.5 * len(names), 4.2), squeeze=False)
+    fig = new_figure(5.5 * len(names), 4.2)
+    axes = fig.subplots(1, len(names), squeeze=False)
     gait = "phi = A sin 2 pi t, rho = 0.15" if case == "external" else "alpha = 0.3 + A sin 2 pi t, rho = 0.2"
     for ax, name in zip(axes[0], names):
         z = np.clip(m[name].transpose("amplitude", "eps").values, 1e-6, 10.0)
@@ -120,11 +120,7 @@ def plot(case: str, m) -> Path:
         ax.set_ylabel("amplitude A [rad]")
         ax.set_title(f"{case}: {name.replace('rel_', 'relative error of linear ')}\n{gait}", fontsize=9)
         fig.colorbar(pc, ax=ax)
-    fig.tight_layout()
-    path = OUT / f"validity_{case}.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return savefig(fig, out_dir / f"validity_{case}.png")
 
 
 def write_table(maps: dict) -> Path:
@@ -155,26 +151,55 @@ def write_table(maps: dict) -> Path:
     return TABLE
 
 
-def main(argv=None) -> int:
-    """Run both atlases, derive the maps, plot, write the table."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--workers", type=int, default=1)
-    ap.add_argument("--plot-only", action="store_true")
-    args = ap.parse_args(argv)
-    maps = {}
+_MAPS: dict = {}
+
+
+def _derived(case: str, out_dir: Path):
+    """:func:`derive` once per atlas and run (it rewrites ``validity_<case>_map.nc``)."""
+    key = (case, str(out_dir))
+    if key not in _MAPS:
+        _MAPS[key] = derive(case, out_dir)
+    return _MAPS[key]
+
+
+def _compute(case: str, args) -> Path:
+    _MAPS.pop((case, str(args.out)), None)
+    return run(case, args.workers, args.out)
+
+
+def _case_step(case: str) -> Step:
+    return Step(case, lambda args: _compute(case, args), lambda args: plot(case, _derived(case, args.out), args.out))
+
+
+def _table(args) -> Path:
+    """The literal table of swimoc/physics/nonlinear/validity_table.py, from the stored atlases."""
+    return write_table({case: _derived(case, args.out) for case in CASES})
+
+
+def _report(args) -> str:
+    lines = []
     for case in CASES:
-        if not args.plot_only:
-            print(f"atlas {case} ...", file=sys.stderr, flush=True)
-            run(case, args.workers)
-        maps[case] = derive(case)
-        print(plot(case, maps[case]))
+        if not (args.out / f"validity_{case}.nc").exists():
+            continue
+        m = _derived(case, args.out)
         for name in ("rel_dQ", "rel_dphi"):
-            if name in maps[case]:
-                z = maps[case][name]
-                print(f"{case} {name}: min {float(z.min()):.3g}, max {float(z.max()):.3g}; "
-                      f"max nonlinear error estimate {float(maps[case]['error_estimate'].max()):.2g}")
-    print(write_table(maps))
-    return 0
+            if name in m:
+                z = m[name]
+                lines.append(f"{case} {name}: min {float(z.min()):.3g}, max {float(z.max()):.3g}; "
+                             f"max nonlinear error estimate {float(m['error_estimate'].max()):.2g}")
+    return "\n".join(lines)
+
+
+#: The script: one atlas per swimmer (stored; its maps drawn from the store), then the validity table.
+SCRIPT = ProblemScript(name="nonlinear_validity", description=__doc__.splitlines()[0],
+                       steps=(*(_case_step(c) for c in CASES), Step("table", None, _table)), default_out=OUT,
+                       add_arguments=lambda ap: ap.add_argument("--workers", type=int, default=1),
+                       report=_report)
+
+
+def main(argv=None) -> int:
+    """Run both atlases, derive the maps, plot, write the table; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -197,3 +197,20 @@ def test_names_moved_to_break_circles_stay_importable_where_they_were():
     plan_module = sys.modules["swimoc.planning.plan"]  # the attribute swimoc.planning.plan is the function plan()
     for n in ("Plan", "Run", "problem_statement"):
         assert getattr(plan_module, n) is getattr(swimoc.planning.result, n)
+
+
+#: Scripts in problems/ that are not products: the runner that calls every other script.
+RUNNERS = {"regenerate_all.py"}
+
+
+@pytest.mark.parametrize("path", sorted((ROOT.parent / "problems").glob("*.py")), ids=lambda p: p.name)
+def test_every_problem_script_runs_on_the_one_framework(path):
+    """Each script opens with a docstring and defines ``SCRIPT``, a ProblemScript (or ocp_script), at module level."""
+    tree = ast.parse(path.read_text())
+    assert ast.get_docstring(tree), f"{path.name} opens without a docstring"
+    if path.name in RUNNERS:
+        return
+    calls = {node.value.func.id if isinstance(node.value.func, ast.Name) else node.value.func.attr
+             for node in tree.body if isinstance(node, ast.Assign) and isinstance(node.value, ast.Call)
+             and any(isinstance(t, ast.Name) and t.id == "SCRIPT" for t in node.targets)}
+    assert calls & {"ProblemScript", "ocp_script"}, f"{path.name}: no module-level SCRIPT = ProblemScript(...)"
