@@ -28,7 +28,9 @@ def problem_statement(problem, method, nlp=None) -> str:
     if pr.objective == "efficiency":
         cons.append("thrust >= the thrust floor")
     drive = ("open-loop torque, piecewise constant" if method.formulation == "torque"
-             else "joint angle driven through its rate (piecewise constant), joint torque computed and bounded")
+             else "joint angle driven through its rate (piecewise constant), joint torque computed and bounded "
+                  "at every collocation point (a restricted control space: alpha(t) is piecewise linear with at most "
+                  "one piece per phase where the controls are per phase)")
     modes = pr.nodes
     return (f"{pr.swimmer} swimmer, rho={pr.params.rho:g}, eps={pr.params.eps:g}: maximise the {what} subject to "
             f"{', '.join(cons)} and periodicity; no torque-rate limit and no regularisation. Transcription: "
@@ -52,8 +54,10 @@ def realisation(problem, method, val) -> str:
                                      "joint angle alpha(t) (the angle formulation).")
         return s
     return (f"drive the joint angle alpha(t) of `gait` with a servo (position control); the joint torque it then "
-            f"needs stays within the bound. The tail and cargo are {'stable' if val.stable else 'UNSTABLE'} under "
-            f"it (largest Floquet multiplier |mu| = {lead:.4g}).")
+            f"needs stays within the bound. With an ideal servo (alpha prescribed exactly) the tail and cargo are "
+            f"{'stable' if val.stable else 'UNSTABLE'} (largest Floquet multiplier of the tail modes |mu| = {lead:.4g}; "
+            f"alpha itself is prescribed, multiplier 1 by construction). A finite-gain servo's loop is not analysed "
+            f"here; under the open-loop joint torque the same orbit need not be stable.")
 
 
 def _first_order(problem, gait, samples, t):

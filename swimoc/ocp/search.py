@@ -47,6 +47,13 @@ TRIVIAL_FRACTION = 1e-2
 RESIM_TOL = 5e-3
 #: A bound exceeded by more than this (relative) on the re-simulated orbit is a failure.
 BOUND_RTOL = 1e-3
+#: Angle formulation: a torque excess up to this (relative) between the collocation points is refined away.
+REFINABLE_EXCESS = 0.05
+
+
+def nlp_kind(cand) -> str:
+    """The formulation of a candidate's NLP."""
+    return cand.nlp.form.kind
 
 
 def _log(verbose: bool, msg: str) -> None:
@@ -388,8 +395,11 @@ def solve_phases(problem, method, verbose: bool = False):
     _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), stable {val.stable}")
     m_cur = best.nlp.layout.per_phase
     for _ in range(method.max_refinements):
-        # the re-simulation disagrees: refine the mesh (warm-started) until it agrees
-        if val.ok or not np.isfinite(val.objective) or val.bound_excess > BOUND_RTOL:
+        # the re-simulation disagrees: refine the mesh (warm-started) until it agrees.  The angle
+        # formulation bounds the joint torque (a path constraint) at the collocation points only: a small
+        # excess between them also asks for a finer mesh
+        refinable = val.bound_excess <= (REFINABLE_EXCESS if nlp_kind(best) == "angle" else BOUND_RTOL)
+        if val.ok or not np.isfinite(val.objective) or not refinable:
             break
         m_cur *= 2
         nlp_r = levels.nlp(problem.nodes, m_cur, best.nlp.layout.phases)
