@@ -38,6 +38,8 @@ __all__ = ["Scales", "PhaseNLP", "MIN_PHASE"]
 #: Shortest phase (fraction of the period): a family with 2n phases has n strokes; fewer strokes are
 #: the smaller families' business (a vanishing phase would leave its control undetermined).
 MIN_PHASE = 1e-3
+#: Wall-clock limit of one IPOPT run (seconds): a run that exceeds it fails with IPOPT's status.
+MAX_WALL_S = 240.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,7 +96,9 @@ class PhaseNLP:
         G = ca.vertcat(*self._g)
         self.lbg, self.ubg = np.concatenate(self._lbg), np.concatenate(self._ubg)
         self.n_w, self.n_g = L.n, int(G.numel())
-        self.solver = ca.nlpsol("phase_ocp", "ipopt", {"x": w, "p": par, "f": f, "g": G}, ipopt.casadi_options())
+        opts = ipopt.casadi_options()
+        opts["ipopt"].setdefault("max_wall_time", MAX_WALL_S)  # a stuck solve is reported, never a hang
+        self.solver = ca.nlpsol("phase_ocp", "ipopt", {"x": w, "p": par, "f": f, "g": G}, opts)
         self.build_s = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ pieces
