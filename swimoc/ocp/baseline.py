@@ -126,7 +126,7 @@ class _Evaluator:
 
     def __init__(self, problem, method) -> None:
         self.problem = problem
-        self.model = problem.model("angle", problem.nodes)
+        self.model = problem.make_model("angle", problem.nodes)
         if problem.swimmer == "external":
             self.kw = {"n_time": EXTERNAL_TIME_SAMPLES}
         else:
@@ -216,7 +216,7 @@ def _external_sine(problem, ev, min_thrust) -> Baseline:
     # reference: sinusoidal torque at the bound
     extra = {}
     try:
-        tm = problem.model("torque", problem.nodes)
+        tm = problem.make_model("torque", problem.nodes)
         o_t = periodic_orbit(tm, Sinusoid(problem.tau_max, 0.0), n_time=EXTERNAL_TIME_SAMPLES, phi_mean=pm)
         mt = orbit_metrics(problem, o_t)
         extra["torque_sine"] = {"gait": Sinusoid(problem.tau_max).to_dict(), "dQ": [float(v) for v in mt["dQ"]],

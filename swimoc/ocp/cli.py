@@ -90,6 +90,9 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                    help="tail modes in the optimisation (default 4; --nodes is the old name)")
     p.add_argument("--start", default="auto", help="with --ramp: auto | sine | square1 | square2 | square3 | "
                                                     "modulated | continuation | ... (default auto)")
+    p.add_argument("--model", choices=("linear", "nonlinear"), default="linear",
+                   help="swimmer model: linear (the paper's small-deflection tail, default) or nonlinear "
+                        "(geometrically nonlinear tail); optimisation and re-simulation both use it")
     p.add_argument("--print-level", type=int, default=0, help="IPOPT print level, to stderr (default 0)")
     p.add_argument("--max-iter", type=int, default=None, help="IPOPT iteration limit (default 300 / 400 with --ramp)")
     p.add_argument("--out", type=Path, default=None, help="write optimal_gait.npz/.json, summary.json, figures")
@@ -166,7 +169,7 @@ def _build(args):
                       alpha_max=args.alpha_max, phi_mean=args.phi_mean if args.swimmer == "external" else 0.0,
                       nodes=args.nodes,
                       torque_rate=None if args.ramp is None else TorqueRate(ramp=args.ramp, penalty=args.rate_penalty),
-                      sense=args.sense, min_thrust=args.min_thrust)
+                      sense=args.sense, min_thrust=args.min_thrust, model=getattr(args, "model", "linear"))
     if args.swimmer == "internal" and args.phi_mean != 0.0:
         raise _BadInput("--phi-mean applies to the external swimmer only")
     if args.ramp is None:

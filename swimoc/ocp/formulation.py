@@ -80,7 +80,7 @@ class Formulation:
         if kind == "angle" and problem.swimmer != "internal":
             raise ValueError("the angle formulation is offered for the internal swimmer (joint torque bounded); "
                              "the external swimmer's torque formulation already is the physical problem")
-        model = problem.model("torque" if kind == "torque" else "angle", modes)
+        model = problem.make_model("torque" if kind == "torque" else "angle", modes)
         dae = model.dae
         x, z, u = dae.x, dae.z, dae.u
         xn, zn = list(dae.x_names), list(dae.z_names)

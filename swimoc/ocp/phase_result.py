@@ -7,7 +7,7 @@ import time
 import numpy as np
 
 from swimoc.gaits import PeriodicSpline, PiecewiseConstant
-from swimoc.ocp.result import OCPResult
+from swimoc.ocp.result import OCPResult, model_phrase
 from swimoc.ocp.shooting import merge_pieces
 
 __all__ = ["assemble", "failure", "problem_statement", "realisation"]
@@ -31,7 +31,8 @@ def problem_statement(problem, method, nlp=None) -> str:
     drive = ("open-loop torque, piecewise constant" if method.formulation == "torque"
              else "joint angle driven through its rate (piecewise constant), joint torque computed and bounded")
     modes = pr.nodes
-    return (f"{pr.swimmer} swimmer, rho={pr.params.rho:g}, eps={pr.params.eps:g}: maximise the {what} subject to "
+    return (f"{pr.swimmer} swimmer{model_phrase(pr)}, rho={pr.params.rho:g}, eps={pr.params.eps:g}: maximise the "
+            f"{what} subject to "
             f"{', '.join(cons)} and periodicity; no torque-rate limit and no regularisation. Transcription: "
             f"{drive} on {method.phases} phases of free duration (switches anywhere) x graded Radau intervals "
             f"(degree {method.degree}), {modes} tail modes; global search over {method.strokes} stroke families "

@@ -9,7 +9,7 @@ transition phase (a pause) after every switch.  The states are read off the
 physical periodic orbit of the start:
 
 * external swimmer: the torque pattern itself (spectral orbit, exact per
-  harmonic);
+  harmonic; collocation on a fixed mesh for a model without the linear core);
 * internal swimmer: a triangle wave of ``alpha`` with the same switch times
   (angle drive, well conditioned), scaled so that its joint torque reaches
   the bound; its torque is averaged over each interval.
@@ -89,13 +89,19 @@ def orbit_of_pattern(problem, start: PhaseStart, modes: int, kind: str):
     tb = problem.tau_max
     e, s = _edges_values(start)
     if problem.swimmer == "external":
-        model = problem.model("torque", modes)
-        orbit = periodic_orbit(model, PiecewiseConstant(e, tb * s), n_time=2048, phi_mean=problem.phi_mean)
+        model = problem.make_model("torque", modes)
+        if model.dae.core is not None:
+            orbit = periodic_orbit(model, PiecewiseConstant(e, tb * s), n_time=2048, phi_mean=problem.phi_mean)
+        else:
+            # no linear core (the nonlinear tail): collocation on a fixed mesh, a guess only (the jumps cost
+            # accuracy, the NLP and its shooting re-simulation resolve them)
+            orbit = periodic_orbit(model, PiecewiseConstant(e, tb * s), method="collocation",
+                                   intervals=max(64, 16 * len(e)), phi_mean=problem.phi_mean)
         names = list(model.dae.x_names) + list(model.dae.z_names) + ["tau"]
         t, smp = orbit_samples(orbit, names)
         return orbit, t, smp
     # internal: triangle alpha through the switch times, angle drive
-    amodel = problem.model("angle", modes)
+    amodel = problem.make_model("angle", modes)
     off = 0.0 if problem.alpha_mean is None else problem.alpha_mean
     corners_t = e[:-1]
     rising = s > 0

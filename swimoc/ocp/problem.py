@@ -119,6 +119,12 @@ class GaitOCP:
     min_thrust : float, optional
         ``efficiency`` only: thrust floor (default: the best sinusoid's thrust
         at the same torque bound).
+    model : str
+        The swimmer model the problem is posed on, a model registered for the
+        family in :mod:`swimoc.registry` (``'linear'``: the paper's
+        small-deflection model, default; ``'nonlinear'``: the geometrically
+        nonlinear tail of :mod:`swimoc.physics.nonlinear`).  Optimisation,
+        baseline and re-simulation all use this model.
     """
 
     swimmer: str
@@ -133,6 +139,7 @@ class GaitOCP:
     torque_rate: TorqueRate | None = None
     sense: int = 1
     min_thrust: float | None = None
+    model: str = "linear"
 
     def __post_init__(self) -> None:
         if self.swimmer not in SWIMMERS:
@@ -187,6 +194,9 @@ class GaitOCP:
             if mt <= 0:
                 raise ValueError(f"min_thrust must be > 0, got {self.min_thrust!r}")
             object.__setattr__(self, "min_thrust", mt)
+        from swimoc.registry import swimmer as _family
+
+        object.__setattr__(self, "model", _family(self.swimmer).models.check(self.model, "model"))
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -230,13 +240,20 @@ class GaitOCP:
         """The objective of a cycle with displacement ``dQ``, rotation ``dphi`` and energy ``energy``."""
         return objective_value(self.objective, self.sense, self.axis(), dQ, dphi, energy)
 
-    def model(self, drive: str = "torque", nodes: int | None = None):
-        """The swimmer model (torque drive by default) at ``nodes`` (default: ``self.nodes``)."""
-        from swimoc.physics.external import ExternalSwimmer
-        from swimoc.physics.internal import InternalSwimmer
+    def make_model(self, drive: str = "torque", nodes: int | None = None):
+        """The swimmer model :attr:`model` (torque drive by default) at ``nodes`` (default: ``self.nodes``).
 
-        cls = ExternalSwimmer if self.swimmer == "external" else InternalSwimmer
+        Built through :func:`swimoc.registry.make_model` (cached per parameters, drive and modes).
+        """
+        from swimoc.registry import swimmer as _family
+
+        cls = _family(self.swimmer).model_class(self.model)
         return _cached_model(cls, self.params, drive, self.nodes if nodes is None else int(nodes))
+
+    @property
+    def linear_core(self) -> bool:
+        """True when the model has the paper's linear tail core (spectral orbits, exact Floquet matrix)."""
+        return self.make_model("torque", 2).dae.core is not None
 
     def with_eps(self, eps: float) -> "GaitOCP":
         """The same problem at another Machin number (for continuation)."""
@@ -251,7 +268,7 @@ class GaitOCP:
                 "torque_rate": None if self.torque_rate is None else self.torque_rate.to_dict(),
                 "rate_max": self.rate_limit.rate_max(self.tau_max), "sense": self.sense,
                 "tau_bound": self.tau_max, "modes": self.nodes,
-                "min_thrust": self.min_thrust}
+                "min_thrust": self.min_thrust, "model": self.model}
 
     def solve(self, method=None, start: str = "auto", verbose: bool = False,
               refine: bool = True, warm=None):

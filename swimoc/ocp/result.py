@@ -45,12 +45,22 @@ def _clean(d: Any) -> Any:
     return d
 
 
+def model_phrase(problem) -> str:
+    """``''`` for the paper's linear model, else the model named (for the one-sentence problem statements)."""
+    if getattr(problem, "model", "linear") == "linear":
+        return ""
+    if problem.model == "nonlinear":
+        return " (geometrically nonlinear tail, no small-deflection approximation)"
+    return f" ({problem.model} model)"
+
+
 def _rate_limited_statement(problem, method) -> str:
     tr = problem.rate_limit
     lim = ("no torque-rate limit (chattering, mesh-dependent)" if tr.ramp is None and not tr.penalty else
            f"the actuator torque-rate limit: a full swing takes >= {tr.ramp} of the period"
            + (f", rate penalty {tr.penalty:g}" if tr.penalty else ""))
-    return (f"{problem.swimmer} swimmer, rho={problem.params.rho:g}, eps={problem.params.eps:g}: maximise "
+    return (f"{problem.swimmer} swimmer{model_phrase(problem)}, rho={problem.params.rho:g}, "
+            f"eps={problem.params.eps:g}: maximise "
             f"{problem.objective} subject to |tau~(t)| <= {problem.tau_max:.6g}, {lim}, and periodicity; "
             f"torque-rate collocation (K={getattr(method, 'intervals', '?')}, degree {getattr(method, 'degree', '?')}),"
             f" {problem.nodes} tail modes; a local optimum of the discretised problem, not the physical optimum."

@@ -13,8 +13,9 @@
    level runs with the tie-break weight 0 (the polish): it solves exactly
    ``|tau~| <= tau_bound``.
 4. **Validation.** The optimum is re-simulated with 4 more modes (external
-   swimmer: the spectral orbit of the piecewise-constant torque; internal:
-   periodic shooting, :mod:`swimoc.ocp.shooting`); its bounds are checked on
+   swimmer on the linear model: the spectral orbit of the piecewise-constant
+   torque; internal swimmer, or a model without the linear core such as
+   ``'nonlinear'``: periodic shooting, :mod:`swimoc.ocp.shooting`); its bounds are checked on
    the re-simulated orbit, and its Floquet multipliers give ``stable``.  If
    the objective disagrees by more than :data:`RESIM_TOL`, the mesh is
    refined ``max_refinements`` times (warm-started) and checked again.
@@ -157,7 +158,7 @@ def _warm(nlp_to, cand: Candidate, shooters: dict) -> np.ndarray:
 
 def _shoot(nlp_to, cand: Candidate, shooters: dict):
     key = (nlp_to.form.kind, int(nlp_to.form.model.nodes))
-    if nlp_to.problem.swimmer == "external" and key[0] == "torque":
+    if _spectral(nlp_to.problem) and key[0] == "torque":
         u = cand.nlp.unscaled(cand.w)
         try:
             return spectral_check(nlp_to.problem, u["edges"], u["controls"], key[1], n_time=RANK_SAMPLES,
@@ -182,7 +183,7 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
     xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
     t0 = time.perf_counter()
     try:
-        if problem.swimmer == "external":
+        if _spectral(problem):
             orb = spectral_check(problem, u["edges"], u["controls"], modes)
         else:
             sh = Shooting(problem, nlp.form.kind, modes, xscale, nlp.scales.c)
@@ -207,8 +208,9 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
     err = abs(reference - orb.objective) / max(abs(orb.objective), 1e-300)
     converged = orb.periodicity_residual < 1e-8
     method_text = (f"spectral periodic orbit (exact per harmonic, {SPECTRAL_SAMPLES} samples), {modes} modes"
-                   if problem.swimmer == "external" else
-                   f"periodic shooting, CVODES (rtol 1e-10) across the switches, {modes} modes")
+                   if _spectral(problem) else
+                   f"periodic shooting, CVODES (rtol 1e-10) across the switches, {modes} modes, "
+                   f"{problem.model} model")
     ok = bool(err <= RESIM_TOL and excess <= BOUND_RTOL and ang_excess <= BOUND_RTOL and converged)
     status = "" if converged else f"shooting Newton did not converge (residual {orb.periodicity_residual:.2g})"
     return Validation(objective=orb.objective, dQ=(float(orb.dQ[0]), float(orb.dQ[1])), dphi=orb.dphi,
@@ -224,7 +226,7 @@ def _exact(problem, nlp, w, shooters: dict) -> float:
     """The exact objective of a candidate's control with the NLP's own modes (nan on failure): the
     spectral orbit (external swimmer) or periodic shooting."""
     key = (nlp.form.kind, int(nlp.form.model.nodes))
-    if problem.swimmer == "external" and nlp.form.kind == "torque":
+    if _spectral(problem) and nlp.form.kind == "torque":
         u = nlp.unscaled(w)
         try:
             return float(spectral_check(problem, u["edges"], u["controls"], key[1], n_time=RANK_SAMPLES).objective)
@@ -240,6 +242,12 @@ def _exact(problem, nlp, w, shooters: dict) -> float:
     except Exception:  # noqa: BLE001 - an unverifiable candidate simply ranks by its NLP objective
         return float("nan")
     return float(orb.objective) if orb.periodicity_residual < 1e-6 else float("nan")
+
+
+def _spectral(problem) -> bool:
+    """External swimmer on a model with the linear tail core: re-simulate by the spectral orbit; else
+    (internal swimmer, or a model without a linear core such as 'nonlinear') by periodic shooting."""
+    return problem.swimmer == "external" and problem.linear_core
 
 
 #: Time samples of the external swimmer's spectral check (the jumps' sampling error is ~1/SPECTRAL_SAMPLES).
@@ -258,7 +266,7 @@ def spectral_check(problem, edges, controls, modes: int, n_time: int = SPECTRAL_
     t0 = time.perf_counter()
     e, v = merge_pieces(edges, controls)
     gait = PiecewiseConstant(e, v)
-    model = problem.model("torque", modes)
+    model = problem.make_model("torque", modes)
     orbit = periodic_orbit(model, gait, n_time=n_time, phi_mean=problem.phi_mean)
     tau, rate = np.asarray(orbit.torque), np.asarray(orbit.sample("phidot"))
     energy = float(np.mean(tau * rate))

@@ -204,7 +204,7 @@ def aligned_angle_orbit(problem, gait: Gait, nodes: int, method_kw: dict):
 
     Returns ``(orbit, shifted_gait)``.
     """
-    model = problem.model("angle", nodes)
+    model = problem.make_model("angle", nodes)
     kw = dict(method_kw)
     orbit = periodic_orbit(model, gait, **kw)
     t, s = orbit_samples(orbit, ["tau"])
@@ -215,7 +215,7 @@ def aligned_angle_orbit(problem, gait: Gait, nodes: int, method_kw: dict):
 
 def torque_orbit(problem, gait: Gait, nodes: int, n_time: int = 1024):
     """External swimmer: spectral orbit of a torque gait (mean removed) at ``phi_mean``."""
-    model = problem.model("torque", nodes)
+    model = problem.make_model("torque", nodes)
     g = gait.plus(-gait.mean())
     return periodic_orbit(model, g, n_time=n_time, phi_mean=problem.phi_mean)
 

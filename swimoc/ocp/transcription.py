@@ -112,7 +112,7 @@ class CollocationNLP:
         t_build = time.perf_counter()
         self.problem = problem
         self.method = method
-        model = problem.model()
+        model = problem.make_model()
         self.model = model
         dae = model.dae
         self.dae = dae

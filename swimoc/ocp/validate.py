@@ -118,7 +118,7 @@ def resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, referenc
     """
     if problem.swimmer == "external":
         nodes_f = min(problem.nodes + 8, 40)
-        model = problem.model("torque", nodes_f)
+        model = problem.make_model("torque", nodes_f)
         g0 = tau_gait.plus(-tau_gait.mean())
         try:
             orbit = periodic_orbit(model, g0, n_time=RESIM_TIME_SAMPLES, phi_mean=problem.phi_mean)
@@ -132,7 +132,7 @@ def resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, referenc
     d_f = min(method.degree + 1, 9)
     phi_start = float(samples["phi"][0])
     out: dict = {}
-    model = problem.model("torque", nodes_f)
+    model = problem.make_model("torque", nodes_f)
     try:
         guess = _guess_orbit(model, samples, t)
         orbit = periodic_orbit(model, tau_gait, method="collocation", intervals=K_f, degree=d_f,
@@ -146,7 +146,7 @@ def resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, referenc
     try:
         agait = PeriodicSpline(t[:-1] if t[-1] >= 1.0 else t, samples["alpha"][:-1] if t[-1] >= 1.0
                                else samples["alpha"], degree=3)
-        amodel = problem.model("angle", nodes_f)
+        amodel = problem.make_model("angle", nodes_f)
         ao = periodic_orbit(amodel, agait, method="collocation", intervals=K_f, degree=d_f, phi_start=phi_start)
         a_sum = _summary(problem, ao, reference)
         a_sum["orbit"] = ao
