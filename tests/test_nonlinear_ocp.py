@@ -32,7 +32,7 @@ def test_cli_optimize_has_a_model_option():
 
     args = build_parser().parse_args(["optimize", "external", "--model", "nonlinear"])
     assert args.model == "nonlinear"
-    from swimoc.ocp.cli import _build
+    from swimoc.products.ocp_cli import _build
 
     problem, _ = _build(args)
     assert problem.model == "nonlinear"
