@@ -150,11 +150,14 @@ def test_registered_for_both_swimmers_and_cli_reports_an_error_estimate(capsys):
     assert abs(out["dQ"][0] - ref[0]) <= out["error_estimate"] * abs(ref[0])
 
 
-def test_external_torque_with_nonzero_mean_is_rejected():
+def test_external_torque_with_nonzero_mean_turns_the_cargo_at_the_rigid_rate():
+    """A torque mean m turns the cargo by dphi = m / T0 per cycle as eps -> 0 (T0: the swimmer's rotational
+    resistance, swimoc.theory.external.T0); the orbit is not rejected (the nonlinear tail's zero-rotation
+    torques have nonzero means in general)."""
     from swimoc.gaits import parse_gait_spec
+    from swimoc.theory.external import T0
 
-    m = NonlinearExternalSwimmer(P, "torque", modes=3)
-    with pytest.raises(ValueError, match="nonzero cycle mean"):
-        mapped_collocation_orbit(m, parse_gait_spec("expr:0.3 + sin(2*pi*t)"), intervals=8)
-    with pytest.raises(ValueError, match="nonzero cycle mean"):
-        periodic_orbit(m, parse_gait_spec("expr:0.3 + sin(2*pi*t)"), intervals=8)
+    p = Params.paper(0.15, 0.05)
+    m = NonlinearExternalSwimmer(p, "torque", modes=3)
+    o = mapped_collocation_orbit(m, parse_gait_spec("expr:0.3 + 0.5*sin(2*pi*t)"), intervals=16)
+    assert o.dphi == pytest.approx(0.3 / T0(p), rel=1e-4)

@@ -36,3 +36,22 @@ def test_cli_optimize_has_a_model_option():
 
     problem, _ = _build(args)
     assert problem.model == "nonlinear"
+
+
+def test_nonlinear_thrust_ocp_converges_resimulates_and_beats_the_best_sinusoid():
+    """A small physical thrust OCP on the nonlinear tail (3 modes, 2 stroke families, 4 intervals per phase):
+    IPOPT converges, the optimum re-simulated independently (7 modes, switch-aligned collocation) agrees
+    within RESIM_TOL and is stable, and it beats the best sinusoid of the same model and torque bound."""
+    from swimoc.ocp.options import PhaseCollocation
+    from swimoc.ocp.search import RESIM_TOL
+
+    pr = GaitOCP("external", Params.paper(0.15, 0.4), "thrust", tau_max=2.0, nodes=3, model="nonlinear")
+    res = pr.solve(PhaseCollocation(strokes=2, per_phase=4, keep=1, screen_modes=3, transitions=False))
+    assert res.success, (res.return_status, res.message)
+    d = res.to_dict()
+    assert d["problem"]["model"] == "nonlinear" and "nonlinear" in d["problem_solved"]
+    rs = d["resimulated"]
+    assert rs["ok"] and rs["objective_error"] < RESIM_TOL and rs["modes"] == 7 and rs["stable"]
+    assert "switch-aligned" in rs["method"]
+    assert res.baseline.orbit.model["model"] == "nonlinear"  # the sinusoid is evaluated on the same model
+    assert res.objective_value > 1.5 * res.baseline.objective > 0

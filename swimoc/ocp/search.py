@@ -14,8 +14,9 @@
    ``|tau~| <= tau_bound``.
 4. **Validation.** The optimum is re-simulated with 4 more modes (external
    swimmer on the linear model: the spectral orbit of the piecewise-constant
-   torque; internal swimmer, or a model without the linear core such as
-   ``'nonlinear'``: periodic shooting, :mod:`swimoc.ocp.shooting`); its bounds are checked on
+   torque; a model without the linear core such as ``'nonlinear'``:
+   switch-aligned collocation, :mod:`swimoc.ocp.switched_check`; internal
+   swimmer: periodic shooting, :mod:`swimoc.ocp.shooting`); its bounds are checked on
    the re-simulated orbit, and its Floquet multipliers give ``stable``.  If
    the objective disagrees by more than :data:`RESIM_TOL`, the mesh is
    refined ``max_refinements`` times (warm-started) and checked again.
@@ -37,6 +38,8 @@ from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples,
                                      start_names, stroke_pattern, with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
 from swimoc.ocp.shooting import Shooting, ShootingOrbit, merge_pieces, orbit_stability
+from swimoc.ocp.switched_check import switched_check, uses_switched_check
+from swimoc.solvers.result import SolverError
 
 __all__ = ["solve_phases", "SAME_RTOL", "TRIVIAL_FRACTION", "RESIM_TOL", "BOUND_RTOL"]
 
@@ -165,6 +168,14 @@ def _shoot(nlp_to, cand: Candidate, shooters: dict):
                                   samples_for=nlp_to.form)
         except (ValueError, RuntimeError):
             return None
+    if uses_switched_check(nlp_to.problem, key[0]):
+        u = cand.nlp.unscaled(cand.w)
+        try:
+            orb = switched_check(nlp_to.problem, u["edges"], u["controls"], key[1], samples_for=nlp_to.form,
+                                 estimate_error=False)
+        except (ValueError, SolverError):
+            return None
+        return orb
     try:
         if key not in shooters:
             xscale = {n: float(s) for n, s in zip(nlp_to.form.names, nlp_to.scales.x)}
@@ -185,6 +196,8 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
     try:
         if _spectral(problem):
             orb = spectral_check(problem, u["edges"], u["controls"], modes)
+        elif uses_switched_check(problem, nlp.form.kind):
+            orb = switched_check(problem, u["edges"], u["controls"], modes)
         else:
             sh = Shooting(problem, nlp.form.kind, modes, xscale, nlp.scales.c)
             x0 = {n: float(v[0]) for n, v in u["samples"].items()}
@@ -207,10 +220,16 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
         ang_excess = max(ang_peak / problem.phi_max - 1.0, 0.0)
     err = abs(reference - orb.objective) / max(abs(orb.objective), 1e-300)
     converged = orb.periodicity_residual < 1e-8
-    method_text = (f"spectral periodic orbit (exact per harmonic, {SPECTRAL_SAMPLES} samples), {modes} modes"
-                   if _spectral(problem) else
-                   f"periodic shooting, CVODES (rtol 1e-10) across the switches, {modes} modes, "
-                   f"{problem.model} model")
+    if _spectral(problem):
+        method_text = f"spectral periodic orbit (exact per harmonic, {SPECTRAL_SAMPLES} samples), {modes} modes"
+    elif uses_switched_check(problem, nlp.form.kind):
+        est = orb.result.convergence.get("error_estimate")
+        method_text = (f"periodic switch-aligned graded Radau collocation (16 intervals per piece, degree 3), "
+                       f"{modes} modes, {problem.model} model; its own error estimate {est:.2g} (relative, "
+                       f"against {modes - 2} modes on every second edge)")
+    else:
+        method_text = (f"periodic shooting, CVODES (rtol 1e-10) across the switches, {modes} modes, "
+                       f"{problem.model} model")
     ok = bool(err <= RESIM_TOL and excess <= BOUND_RTOL and ang_excess <= BOUND_RTOL and converged)
     status = "" if converged else f"shooting Newton did not converge (residual {orb.periodicity_residual:.2g})"
     return Validation(objective=orb.objective, dQ=(float(orb.dQ[0]), float(orb.dQ[1])), dphi=orb.dphi,
@@ -231,6 +250,12 @@ def _exact(problem, nlp, w, shooters: dict) -> float:
         try:
             return float(spectral_check(problem, u["edges"], u["controls"], key[1], n_time=RANK_SAMPLES).objective)
         except (ValueError, RuntimeError):
+            return float("nan")
+    if uses_switched_check(problem, nlp.form.kind):
+        u = nlp.unscaled(w)
+        try:
+            return float(switched_check(problem, u["edges"], u["controls"], key[1], estimate_error=False).objective)
+        except (ValueError, SolverError):
             return float("nan")
     try:
         if key not in shooters:

@@ -125,7 +125,7 @@ def _jacobian_function(dae, scheme: CollocationScheme, psym=None) -> ca.Function
 
 
 def floquet_collocation(model, scheme: CollocationScheme, xs: np.ndarray, Xst: np.ndarray, Zst: np.ndarray,
-                        U: np.ndarray) -> Floquet:
+                        U: np.ndarray, *, h: np.ndarray | None = None) -> Floquet:
     """Multipliers of the periodic collocation scheme around a computed orbit.
 
     Parameters
@@ -135,6 +135,8 @@ def floquet_collocation(model, scheme: CollocationScheme, xs: np.ndarray, Xst: n
     xs : (nx, K) interval-start states
     Xst, Zst : (nx, K d), (nz, K d) stage states and algebraics (column ``k d + j``)
     U : (nu, K d) stage inputs
+    h : (K,) array, optional
+        Interval lengths of a non-uniform mesh (default: ``K`` uniform intervals of ``1/K``).
     """
     dae = model.dae
     d, K = scheme.degree, xs.shape[1]
@@ -158,7 +160,8 @@ def floquet_collocation(model, scheme: CollocationScheme, xs: np.ndarray, Xst: n
     Zk = Zst.reshape(nz, K, d).transpose(1, 2, 0).reshape(K, d * nz)
     V = np.hstack([Xk, Zk]).T
     extra = [] if psym is None else [model.param_values()]
-    Phi = np.asarray(jac(xs, V, U, 1.0 / K, *extra).full(), dtype=float)  # (nx, K nx)
+    hk = 1.0 / K if h is None else np.asarray(h, dtype=float).reshape(1, K)
+    Phi = np.asarray(jac(xs, V, U, hk, *extra).full(), dtype=float)  # (nx, K nx)
     Phi = Phi.reshape(nx, K, nx).transpose(1, 0, 2)
     M = np.eye(nx)
     for k in range(K):

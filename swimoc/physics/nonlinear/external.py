@@ -31,17 +31,15 @@ class NonlinearExternalSwimmer(NonlinearSwimmer):
         return self._assemble(internal=False)
 
     def check_gait(self, gait) -> None:
-        """Torque drive: reject torques with a nonzero cycle mean (the cargo would spin: no periodic orbit).
+        """Accept any torque: a nonzero cycle mean turns the cargo by ``dphi`` per cycle (reported).
 
-        The orbit solvers fix the cycle mean of phi instead of its periodicity (phi is
-        defined up to a constant), so such a torque would otherwise come back as a
-        "periodic" orbit whose phi drifts every cycle.
+        The linear model's orientation obeys ``T0 phidot = tau~`` at leading order, so
+        there a periodic orbit needs a zero-mean torque.  The nonlinear tail's
+        rotational resistance depends on its shape: a zero-mean torque without
+        time symmetry turns the swimmer (``tests/test_nonlinear_switching.py``) and
+        zero net rotation needs a torque with a (small) nonzero mean.  The orbit
+        solvers fix the cycle mean of phi and return the rotation per cycle
+        ``dphi``, which is then nonzero; a steady torque mean ``m`` gives
+        ``dphi -> m / T0`` as eps -> 0 (``tests/test_nonlinear_model.py``).
         """
-        if self.drive != "torque":
-            return
-        t = np.arange(8192) / 8192.0
-        tau = np.asarray(gait(t), dtype=float)
-        mean = float(np.mean(tau))
-        if abs(mean) > 1e-6 * max(float(np.max(np.abs(tau))), 1e-300):
-            raise ValueError(f"tau: the torque has a nonzero cycle mean ({mean:.3g}): the cargo would spin and "
-                             "there is no periodic orbit; give a zero-mean torque")
+        return None

@@ -48,6 +48,12 @@ class ScaledGait:
         """Values (or derivatives) at ``t``."""
         return self.scale * np.asarray(self.gait(t, derivative), dtype=float)
 
+    def mean(self) -> float:
+        """Cycle mean (``scale`` times the gait's own, closed form where it has one)."""
+        if hasattr(self.gait, "mean"):
+            return self.scale * float(self.gait.mean())
+        return float(np.mean(self(np.arange(8192) / 8192.0)))
+
     def spec(self) -> str:
         """Spec string of the scaled gait (for records)."""
         inner = self.gait.spec() if hasattr(self.gait, "spec") else repr(self.gait)
@@ -158,7 +164,7 @@ def check_mesh(mesh) -> np.ndarray:
 
 def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: int = 3, phi_start: float = 0.0,
                              phi_mean: float = 0.0, guess: OrbitResult | np.ndarray | None = None,
-                             max_iter: int = 40, tol: float = 1e-10, mesh=None) -> OrbitResult:
+                             max_iter: int = 40, tol: float = 1e-10, mesh=None, floquet: bool = False) -> OrbitResult:
     """Periodic orbit by periodic Radau collocation + Newton, with the equations mapped over intervals.
 
     Same problem, arguments and result as
@@ -172,6 +178,10 @@ def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: 
     inside each interval (the last Radau stage, at the interval's right end,
     takes the left limit), so a piecewise-constant torque whose jumps lie on
     mesh edges is collocated exactly (full order, no smeared switch).
+    ``floquet``: also the Floquet multipliers of the collocation map
+    (:func:`swimoc.solvers.floquet.floquet_collocation`) and ``stable``.
+    ``convergence['work']`` is the Radau quadrature of the drive's power
+    over the cycle (the actuation work ``int tau~ * rate dt``).
 
     Raises
     ------
@@ -234,14 +244,24 @@ def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: 
     dphi = float(x[dae.x_names.index("phi"), -1] - x[dae.x_names.index("phi"), 0]) if "phi" in dae.x_names else 0.0
     torque = outputs["torque"]
     stage_out = dae.evaluate_outputs(Xst, Zst, u)
+    conv = {"newton_iterations": int(stats.get("iter_count", -1))}
+    if "power" in stage_out:
+        wst = (hk[:, None] * np.asarray(scheme.B, dtype=float)[None, 1:]).ravel()
+        conv["work"] = float(np.dot(wst, np.asarray(stage_out["power"], dtype=float).ravel()))
+    fl = {}
+    if floquet:
+        from swimoc.solvers.floquet import floquet_collocation
+
+        mult, neutral, stable = floquet_collocation(model, scheme, xs, Xst, Zst, u, h=hk)
+        fl = {"floquet_multipliers": mult, "neutral": neutral, "stable": stable}
     result = OrbitResult(
         dQ=dQ, dphi=dphi, trajectory=traj, torque=torque,
         torque_max=float(max(np.max(np.abs(torque)), np.max(np.abs(stage_out["torque"])))),
         method="collocation", discretisation={"modes": model.modes, "nodes": model.modes, "n_quad": model.basis.n_quad, "intervals": K,
                                               "degree": d, "scheme": "radau",
                                               **({} if edges is None else {"mesh": "given edges"})},
-        residual=res, convergence={"newton_iterations": int(stats.get("iter_count", -1))},
-        model=model.describe(), basis=model.basis, wall_s=time.perf_counter() - t_start,
+        residual=res, convergence=conv,
+        model=model.describe(), basis=model.basis, wall_s=time.perf_counter() - t_start, **fl,
     )
     model.check_orbit(result)
     return result
@@ -281,7 +301,7 @@ def coarse_companion(model, modes: int | None = None):
 
 def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, *, phi_start: float = 0.0,
                     phi_mean: float = 0.0, estimate_error: bool = True, continuation_steps: int = 4,
-                    guess: OrbitResult | None = None, mesh=None) -> OrbitResult:
+                    guess: OrbitResult | None = None, mesh=None, floquet: bool = False) -> OrbitResult:
     """Periodic orbit of a nonlinear swimmer with continuation and an a-posteriori error estimate.
 
     Parameters
@@ -308,6 +328,8 @@ def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, 
         Interval edges (see :func:`mapped_collocation_orbit`); the coarse
         solve of the error estimate keeps every second edge and the last one
         (put jumps of the input on even-numbered edges to keep them on both).
+    floquet : bool
+        Floquet multipliers of the returned (fine) orbit.
 
     Raises
     ------
@@ -316,7 +338,7 @@ def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, 
     """
     kw = {"phi_start": phi_start, "phi_mean": phi_mean}
     t0 = time.perf_counter()
-    fine = _continued(model, gait, intervals, degree, kw, continuation_steps, guess, mesh)
+    fine = _continued(model, gait, intervals, degree, {**kw, "floquet": floquet}, continuation_steps, guess, mesh)
     if not estimate_error:
         return fine
     K = fine.discretisation["intervals"]
