@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from swimoc.gaits import PeriodicSpline, PiecewiseConstant
+from swimoc.ocp.checks import FirstOrderCheck
 from swimoc.ocp.result import OCPResult, model_phrase
 from swimoc.ocp.shooting import merge_pieces
 
@@ -18,14 +19,12 @@ def problem_statement(problem, method, nlp=None) -> str:
     pr = problem
     what = {"thrust": "head-first displacement per cycle", "lateral": "lateral displacement per cycle",
             "turn": "net cargo rotation per cycle", "efficiency": "thrust per unit actuation work"}[pr.objective]
-    tq = "external torque" if pr.swimmer == "external" else "joint torque"
-    cons = [f"|tau~(t)| <= {pr.tau_max:.6g} ({tq})"]
-    if pr.swimmer == "internal":
-        cons.append(f"|alpha| <= {pr.alpha_limit:.4g}")
-        if pr.alpha_mean is not None:
-            cons.append(f"mean alpha = {pr.alpha_mean:.4g}")
-    if pr.phi_max is not None:
-        cons.append(f"|phi| <= {pr.phi_max:.4g}")
+    fam = pr.family
+    cons = [f"|tau~(t)| <= {pr.tau_max:.6g} ({fam.torque_name})"]
+    if pr.angle_bound is not None:
+        cons.append(f"|{fam.angle}| <= {pr.angle_bound:.4g}")
+    if pr.alpha_mean is not None:
+        cons.append(f"mean alpha = {pr.alpha_mean:.4g}")
     if pr.objective == "efficiency":
         cons.append("thrust >= the thrust floor")
     drive = ("open-loop torque, piecewise constant" if method.formulation == "torque"
@@ -78,7 +77,7 @@ def _first_order(problem, gait, samples, t):
             gait = _cell_averaged(gait)
         return first_order(problem, gait, samples, t)
     except (ValueError, RuntimeError) as exc:
-        return {"status": f"first-order theory not applicable: {exc}"}
+        return FirstOrderCheck(status=f"first-order theory not applicable: {exc}")
 
 
 def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -> OCPResult:
@@ -95,7 +94,7 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -
         tg = u["edges"]
         ag = np.interp(tg, t, smp["alpha"])
         gait = PeriodicSpline(tg[:-1], ag[:-1], degree=1)
-        fo = {"status": "angle formulation: see the torque formulation's first-order check"}
+        fo = FirstOrderCheck(status="angle formulation: see the torque formulation's first-order check")
     warns, status, success = [], best.return_status, True
     if val.status:
         warns.append(val.status)
@@ -117,12 +116,9 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -
     if warns:
         msg += "; " + "; ".join(warns)
     bound = None
-    if problem.swimmer == "external" and problem.objective in ("thrust", "lateral"):
-        from swimoc.theory import external as text
-
-        bound = text.torque_bound_thrust(problem.params, problem.tau_max)
-    if isinstance(fo, dict) and fo.get("objective") is not None and val.objective:
-        fo["ratio_to_resimulated"] = float(fo["objective"] / val.objective)
+    if problem.objective in ("thrust", "lateral"):  # a displacement: the first-order bound where one is known
+        bound = problem.family.theory(problem.params).thrust_bound(problem.tau_max)
+    fo = fo.compared_with(val.objective)
     res = OCPResult(
         problem=problem, method=method, success=success, return_status=status, message=msg,
         iterations=int(sum(x.iterations for x in cands)), wall_s=time.perf_counter() - t_all, objective_value=J,

@@ -64,8 +64,7 @@ def _rate_limited_statement(problem, method) -> str:
             f"{problem.objective} subject to |tau~(t)| <= {problem.tau_max:.6g}, {lim}, and periodicity; "
             f"torque-rate collocation (K={getattr(method, 'intervals', '?')}, degree {getattr(method, 'degree', '?')}),"
             f" {problem.nodes} tail modes; a local optimum of the discretised problem, not the physical optimum."
-            + (LATERAL_ILL_POSED if problem.objective == "lateral" and problem.swimmer == "external"
-               and tr.ramp is not None else ""))
+            + (LATERAL_ILL_POSED if problem.objective == "lateral" and tr.ramp is not None else ""))
 
 
 #: Said by every external lateral result: the torque-bound-only problem has no optimum.
@@ -104,8 +103,9 @@ class OCPResult:
         The best sinusoid under the same constraints (:mod:`swimoc.ocp.baseline`).
     ratio_vs_baseline : float
         ``objective_value / baseline.objective``.
-    resimulated, first_order : dict
-        Validation (:mod:`swimoc.ocp.validate`).
+    resimulated, first_order : Resimulation or Validation, FirstOrderCheck
+        Validation (:mod:`swimoc.ocp.validate`, :mod:`swimoc.ocp.checks`): typed records that
+        also read as mappings (``res.resimulated["objective"]``).
     leading_order_bound : float or None
         External thrust / lateral: ``eps |C| (tau_max / T0)^2``.
     start_used : str

@@ -212,12 +212,9 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
     tb = problem.tau_max
     excess = max(orb.torque_peak / tb - 1.0, 0.0)
     ang_peak, ang_excess = None, 0.0
-    if problem.swimmer == "internal":
-        ang_peak = float(np.max(np.abs(orb.samples["alpha"])))
-        ang_excess = max(ang_peak / problem.alpha_limit - 1.0, 0.0)
-    elif problem.phi_max is not None:
-        ang_peak = float(np.max(np.abs(orb.samples["phi"])))
-        ang_excess = max(ang_peak / problem.phi_max - 1.0, 0.0)
+    if problem.angle_bound is not None:
+        ang_peak = float(np.max(np.abs(orb.samples[problem.family.angle])))
+        ang_excess = max(ang_peak / problem.angle_bound - 1.0, 0.0)
     err = abs(reference - orb.objective) / max(abs(orb.objective), 1e-300)
     converged = orb.periodicity_residual < 1e-8
     if _spectral(problem):
@@ -272,7 +269,7 @@ def _exact(problem, nlp, w, shooters: dict) -> float:
 def _spectral(problem) -> bool:
     """External swimmer on a model with the linear tail core: re-simulate by the spectral orbit; else
     (internal swimmer, or a model without a linear core such as 'nonlinear') by periodic shooting."""
-    return problem.swimmer == "external" and problem.linear_core
+    return problem.family.orbit_method == "spectral" and problem.linear_core
 
 
 #: Time samples of the external swimmer's spectral check (the jumps' sampling error is ~1/SPECTRAL_SAMPLES).

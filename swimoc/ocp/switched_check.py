@@ -67,7 +67,7 @@ def switched_check(problem, edges, controls, modes: int, per_piece: int = 16, sa
     t0 = time.perf_counter()
     e, v = merge_pieces(edges, controls)
     model = problem.make_model("torque", modes)
-    internal = problem.swimmer == "internal"
+    internal = problem.family.hinged  # the hinged (internal) swimmer: phi drifts, frame phi(0) = 0
     kw = {"phi_start": 0.0} if internal else {"phi_mean": problem.phi_mean}
     orbit = piecewise_torque_orbit(model, e, v, per_piece, estimate_error=estimate_error, **kw)
     tr = orbit.trajectory
