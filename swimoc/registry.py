@@ -182,7 +182,8 @@ class SwimmerFamily:
     paper_params : (float, float)
         The paper's ``(rho, eps)`` for this swimmer (CLI defaults).
     ocp_modes : int
-        Default tail modes inside the optimal-control transcription.
+        Default tail modes inside the optimal-control transcription (``GaitOCP(nodes=None)``; the
+        re-simulation adds modes).
     angle_limit : float or None
         Bound on ``|angle|`` beyond which the model is invalid (None: none).
     turns : bool
@@ -434,7 +435,7 @@ register_swimmer(SwimmerFamily(
     ocp_starts={"thrust": ("square2", "square3", "square1", "sine"),
                 "lateral": ("modulated", "skewed1", "skewed2"),
                 "efficiency": ("sine", "square2", "square3")},
-    objectives=("thrust", "lateral", "efficiency"), paper_params=(0.15, 0.4), ocp_modes=8,
+    objectives=("thrust", "lateral", "efficiency"), paper_params=(0.15, 0.4), ocp_modes=4,
     angle_limit=None, turns=False, hinged=False, first_order_drives=DRIVES, orbit_method="spectral",
     atlas_chunk_points=64, ocp_formulations=("torque",), physical_objectives=("thrust",),
     rotation_objectives=(), ocp_angle_max=None, torque_name="external torque",
@@ -449,7 +450,7 @@ register_swimmer(SwimmerFamily(
     ocp_starts={"turn": ("sine", "modulated", "square1"),
                 "thrust": ("sine", "square1", "square2"),
                 "efficiency": ("sine", "square1")},
-    objectives=("turn", "thrust", "efficiency"), paper_params=(0.2, 0.7), ocp_modes=8,
+    objectives=("turn", "thrust", "efficiency"), paper_params=(0.2, 0.7), ocp_modes=4,
     angle_limit=0.5 * math.pi, turns=True, hinged=True, first_order_drives=("angle",),
     orbit_method="collocation", atlas_chunk_points=8, ocp_formulations=("torque", "angle"), physical_objectives=(),
     rotation_objectives=("turn",), ocp_angle_max=1.2, torque_name="joint torque",

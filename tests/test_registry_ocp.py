@@ -55,6 +55,17 @@ def test_unknown_families_and_objectives_are_refused_by_the_registry(twin):
         GaitOCP("external_twin", P, "turn")
     with pytest.raises(ValueError, match="alpha_max applies to the internal swimmer only"):
         GaitOCP("external_twin", P, alpha_max=1.0)
+    # defaults come from the family: tail modes, angle bound, anchor
+    wide = dataclasses.replace(twin, name="wide_twin", ocp_modes=6, ocp_angle_max=0.9, rotation_objectives=(),
+                               models=dict(twin.models))
+    registry.register_swimmer(wide)
+    try:
+        pr = GaitOCP("wide_twin", P)
+        assert (pr.nodes, pr.angle_bound, pr.phi_anchor) == (6, 0.9, "mean")
+        assert GaitOCP("wide_twin", P, phi_max=0.5).angle_bound == 0.5
+    finally:
+        registry.swimmers.unregister("wide_twin")
+    assert GaitOCP("internal", P, "turn").phi_anchor == "start" and GaitOCP("internal", P).alpha_limit == 1.2
 
 
 def test_start_candidates_are_typed_with_one_failure_convention():

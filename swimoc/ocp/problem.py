@@ -65,8 +65,9 @@ SWIMMERS = swimmer_names()
 OBJECTIVES = {name: _family(name).objectives for name in SWIMMERS}
 #: Default bound on |alpha| for the internal swimmer (must stay < pi/2).
 DEFAULT_ALPHA_MAX = 1.2
-#: Default number of tail modes in the optimisation (re-simulation uses 4 more; at the default problems
-#: 4 modes change the optimum by ~1e-6 relative against 8, see results/ocp_table.md).
+#: Default number of tail modes in the optimisation of the paper's families (their registry value
+#: ``SwimmerFamily.ocp_modes``; re-simulation uses 4 more; at the default problems 4 modes change the
+#: optimum by ~1e-6 relative against 8, see results/ocp_table.md).
 DEFAULT_NODES = 4
 
 
@@ -113,8 +114,8 @@ class GaitOCP:
         External swimmer: the cycle mean of ``phi`` (the mean beat axis).
     alpha_mean : float, optional
         Internal swimmer: fix the cycle mean of ``alpha`` (default free).
-    nodes : int
-        Tail modes used in the optimisation.
+    nodes : int, optional
+        Tail modes used in the optimisation (default: the family's ``ocp_modes``, 4 for the paper's).
     torque_rate : TorqueRate or float, optional
         A torque-rate limit *of the actuator* (e.g. its bandwidth), stated as
         part of the problem; a float is taken as ``TorqueRate(ramp=value)``.
@@ -136,7 +137,7 @@ class GaitOCP:
     alpha_max: float | None = None
     phi_mean: float = 0.0
     alpha_mean: float | None = None
-    nodes: int = DEFAULT_NODES
+    nodes: int | None = None
     torque_rate: TorqueRate | None = None
     sense: int = 1
     min_thrust: float | None = None
@@ -179,6 +180,8 @@ class GaitOCP:
             if abs(a) >= self.alpha_limit:
                 raise ValueError(f"|alpha_mean| must be < alpha_max = {self.alpha_limit}, got {a}")
             object.__setattr__(self, "alpha_mean", a)
+        if self.nodes is None:
+            object.__setattr__(self, "nodes", fam.ocp_modes)
         if isinstance(self.nodes, bool) or int(self.nodes) != self.nodes or not 2 <= int(self.nodes) <= 60:
             raise ValueError(f"nodes must be an integer in [2, 60], got {self.nodes!r}")
         object.__setattr__(self, "nodes", int(self.nodes))
@@ -218,7 +221,9 @@ class GaitOCP:
     @property
     def alpha_limit(self) -> float:
         """The bound on |alpha| in force (internal swimmer)."""
-        return DEFAULT_ALPHA_MAX if self.alpha_max is None else self.alpha_max
+        if self.alpha_max is not None:
+            return self.alpha_max
+        return self.family.ocp_angle_max if self.family.ocp_angle_max is not None else DEFAULT_ALPHA_MAX
 
     @property
     def rate_limit(self) -> TorqueRate:
