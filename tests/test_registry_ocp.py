@@ -132,3 +132,22 @@ def test_phase_records_follow_the_same_failure_convention():
     assert not val.success
     with pytest.raises(OCPError, match="CVODES"):
         val.raise_for_status()
+
+
+def test_first_order_check_of_a_sinusoidal_torque_is_the_papers_closed_form():
+    """Unit test of validate.first_order, no IPOPT: tau~ = T sin 2 pi t drives phi0 = -(T / 2 pi T0) cos 2 pi t at
+    leading order, so dQ . e1 = eps C (2 pi)^2 A J1(A) with A = T / (2 pi T0) (paper, eq. Horiz), and the
+    actuation work is mean(tau~^2) / T0 = T^2 / (2 T0)."""
+    from scipy.special import j1
+
+    from swimoc import Sinusoid
+    from swimoc.ocp.validate import first_order
+    from swimoc.theory.external import C, T0
+
+    T = 2.0
+    fo = first_order(GaitOCP("external", P, "thrust", tau_max=T), Sinusoid(T), {}, np.zeros(1))
+    A = T / (2 * np.pi * T0(P))
+    assert fo.success and fo.dQ[0] == pytest.approx(P.eps * C(P) * (2 * np.pi) ** 2 * A * j1(A), rel=1e-9)
+    assert abs(fo.dQ[1]) < 1e-12 and fo.objective == pytest.approx(-fo.dQ[0], rel=1e-12)
+    assert fo.energy == pytest.approx(T**2 / (2 * T0(P)), rel=1e-9)
+    assert fo.bound == pytest.approx(P.eps * abs(C(P)) * (T / T0(P)) ** 2, rel=1e-12) and fo.objective < fo.bound
