@@ -29,7 +29,7 @@ def steps(plot_only: bool) -> list[tuple[str, list[str], tuple[Path, ...]]]:
     """(group, argv, files to delete first) of every step."""
     py = sys.executable
     po = ["--plot-only"] if plot_only else []
-    out = [("demo", [py, str(PROBLEMS / "demo.py")], ()),
+    out = [("demo", [py, str(PROBLEMS / "demo.py"), *po], ()),
            ("paper", [py, str(PROBLEMS / "paper_figures_external.py"), *po], ()),
            ("paper", [py, str(PROBLEMS / "paper_figures_internal.py"), *po], ()),
            ("convergence", [py, str(PROBLEMS / "convergence_study.py"), *po], ()),
