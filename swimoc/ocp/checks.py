@@ -23,17 +23,19 @@ class _Record(Mapping):
     _extras: tuple[str, ...] = ()
 
     def to_dict(self) -> dict:
-        """JSON-ready dict: the set fields (None left out), nested records as dicts."""
+        """JSON-ready dict: the set fields (None left out), nested records as dicts, then :attr:`extra`."""
         out = {}
         for f in fields(self):
             v = getattr(self, f.name)
-            if f.name in self._extras or v is None:
+            if f.name in self._extras or f.name == "extra" or v is None:
                 continue
             out[f.name] = v.to_dict() if isinstance(v, _Record) else (list(v) if isinstance(v, tuple) else v)
+        out.update({k: v for k, v in self.extra.items() if k != "orbit"})
         return out
 
     def _view(self) -> dict:
         d = self.to_dict()
+        d.update({k: v for k, v in self.extra.items() if k == "orbit"})
         for n in self._extras:
             if getattr(self, n) is not None:
                 d[n] = getattr(self, n)
@@ -53,13 +55,10 @@ class _Record(Mapping):
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]):
-        """The record of a dict with its keys (unknown keys refused: ValueError naming them)."""
-        names = {f.name for f in fields(cls)}
-        bad = sorted(set(data) - names)
-        if bad:
-            raise ValueError(f"{cls.__name__}: unknown keys {bad}")
-        kw = {k: (tuple(v) if k == "dQ" and v is not None else v) for k, v in data.items()}
-        return cls(**kw)
+        """The record of a dict with its keys; keys without a field are kept in :attr:`extra` (and in the JSON)."""
+        names = {f.name for f in fields(cls)} - {"extra"}
+        kw = {k: (tuple(v) if k == "dQ" and v is not None else v) for k, v in data.items() if k in names}
+        return cls(**kw, extra={k: v for k, v in data.items() if k not in names})
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,6 +79,8 @@ class Resimulation(_Record):
     angle : Resimulation, optional
         The hinge's cross-check: the realised angle re-simulated with the angle drive.
     alpha_mean_shift, torque_excess : float, optional
+    extra : dict
+        Entries without a field of their own (kept in :meth:`to_dict`).
     """
 
     ok: bool = False
@@ -101,6 +102,7 @@ class Resimulation(_Record):
     torque_excess: float | None = None
     angle: "Resimulation | None" = None
     orbit: Any = field(repr=False, default=None)
+    extra: dict = field(repr=False, default_factory=dict)
 
     _extras = ("orbit",)
 
@@ -145,6 +147,8 @@ class FirstOrderCheck(_Record):
         Prediction over the re-simulated objective.
     realised : FirstOrderCheck, optional
         The hinge's second prediction, on the realised angle.
+    extra : dict
+        Entries without a field of their own (kept in :meth:`to_dict`).
     """
 
     dQ: tuple | None = None
@@ -157,6 +161,7 @@ class FirstOrderCheck(_Record):
     quadrature_note: str | None = None
     ratio_to_resimulated: float | None = None
     realised: "FirstOrderCheck | None" = None
+    extra: dict = field(repr=False, default_factory=dict)
 
     @property
     def success(self) -> bool:
