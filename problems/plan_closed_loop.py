@@ -2,37 +2,51 @@
 
 Physics
 -------
-Internal swimmer, rho = 0.2, eps = 0.7, gaits and planner as in
-``problems/plan_targets.py``.  The cargo (a = 5 um, so L = 25 um) diffuses in
-water at 298.15 K (mu = 0.890 mPa s): D_r = kT/(8 pi mu a^3) = 1.47e-3 rad^2/s,
+Internal swimmer, rho = 0.2, eps = 0.7, joint-torque bound = peak torque of
+alpha = 0.8 sin 2 pi t.  The cargo (a = 5 um, so L = 25 um) diffuses in water
+at 298.15 K (mu = 0.890 mPa s): D_r = kT/(8 pi mu a^3) = 1.47e-3 rad^2/s,
 D_t = kT/(6 pi mu a) = 4.9e-14 m^2/s, i.e. 1.47e-4 rad^2 and 7.9e-6 L^2 per
 period at 10 Hz; Euler-Maruyama on the pose of the full-model simulation.
-The swimmer's steering authority under the torque bound is small: at most
-~5e-4 rad per period (turning radius ~2.7 L) against a heading diffusion of
-sqrt(2 D_r n) -- noise wins over control for n < ~1200 periods.
+The target (-2, 0.2) lies AHEAD of the swimmer (it swims towards -x: dQ_x < 0)
+and is reached without a loop; targets behind it need a turn of radius
+|dQ| / |dphi| ~ 2.6 L (a loop of ~16 L, ~10^4 cycles) and are not studied here.
 
 Question
 --------
-The open-loop plan to a target ~2 L away drifts off; does a receding-horizon
-controller re-planning every k = 20 cycles from the measured pose (warm
-started; closest-approach re-plans when the target can no longer be reached
-without a loop) end within 0.05 L of the target in >= 90 % of 20 seeds?
+Does a closed loop end within 0.05 L of the target in >= 90 % of 20 seeds,
+where the open-loop plan misses?  Controller: the pursuit law of
+``swimoc.planning.feedback`` (turn-then-cruise candidates on the cycle maps of
+the planning family's extreme gaits at the torque bound, decisions every k = 5
+cycles and every cycle within 0.3 L, actuation off near the target while no
+candidate comes within 0.03 L, stop on arrival, give up after twice the
+nominal cycles).  Beside it, the budget that limits any controller (measured):
+turn rate vs rotational diffusion, the direction cone (and the ~16 deg
+artefact of a joint-angle jump), translational spread on the final approach,
+and the pursuit law's success rates on a cheap cycle-map plant with each noise
+alone (``--surrogate-only``, ``--surrogate-seeds`` seeds, stored in
+``surrogate.json`` and merged into the main JSON when present).
 
-Run (from the project root; ~10 minutes on 2 cores)::
+Run (from the project root; ~30-40 minutes on 2 shared cores)::
 
-    python problems/plan_closed_loop.py [--seeds 20] [--k 20]
+    nice python problems/plan_closed_loop.py --surrogate-only [--surrogate-seeds 40]   # first, or beside
+    nice python problems/plan_closed_loop.py [--seeds 20] [--k 5]
     python problems/plan_closed_loop.py --plot-only
 
-Writes ``results/planning/closed_loop/closed_loop.{npz,json,png}``.
+Writes ``results/planning/closed_loop/closed_loop.{npz,json,png}``.  The
+previous study's receding-horizon (NLP re-plan every 20 cycles) numbers are
+carried over into ``replan_previous`` when the old JSON is present.
 
-Expect (measured, 20 seeds, k = 20, 16 steps per period): the open loop misses
-by 0.18-1.07 L (median 0.43 L, none within 0.05 L); the closed loop ends closer
-(median 0.19 L) but, with this little steering authority against this noise,
-only 1 of 20 seeds within 0.05 L -- issue #13's ">= 90 %" is NOT met.
+Expect (measured; see the JSON): the open loop never ends within 0.05 L; the
+pursuit law does better than the re-planning loop of the previous study but
+stays far below 90 %: the heading is uncontrollable for ~1200 cycles
+(2 D_r / u^2) against a ~1300-cycle trip, and the translational spread over
+the last 0.3 L alone is ~0.05 L.
 """
 
 from __future__ import annotations
 
+import json
+import math
 import sys
 from pathlib import Path
 
@@ -41,52 +55,98 @@ import numpy as np
 from swimoc.io import load_arrays, save_arrays
 from swimoc.params import Params
 from swimoc.planning import plan
+from swimoc.planning.budget import alpha_jump_artefact, noise_budget, surrogate_rates
 from swimoc.planning.closed_loop import closed_loop_trials
 from swimoc.planning.execute import Noise
+from swimoc.planning.feedback import PursuitOptions
+from swimoc.planning.library import sine_library
 from swimoc.planning.plot import plot_fan
+from swimoc.planning.problem import Target
 from swimoc.products import figure_parser, stderr_logger
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = (-2.0, 0.2)
 
 
+def _previous_replan(path: Path):
+    """The receding-horizon summary of the previous study (if its JSON holds one)."""
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    res = old.get("results", {})
+    if res.get("controller", "replan") != "replan" and "replan_previous" in old:
+        return old["replan_previous"]
+    if "success_rate" not in res:
+        return None
+    return {"success_rate": res["success_rate"], "trials": res["trials"], "k": old.get("k"),
+            "position_error_median": res.get("position_error_median"),
+            "position_error_max": res.get("position_error_max"),
+            "provenance": old.get("provenance", {}).get("git_commit"),
+            "note": "receding horizon (NLP re-plan every k cycles), previous run of this script"}
+
+
 def main(argv=None) -> int:
-    """Compute (unless --plot-only), store and draw the closed-loop fan."""
+    """Compute (unless --plot-only), store and draw the closed-loop fan and the budget."""
     ap = figure_parser("Closed loop vs open loop under cargo Brownian noise.", ("closed_loop",),
                        ROOT / "results" / "planning" / "closed_loop")
     ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--k", type=int, default=20)
+    ap.add_argument("--k", type=int, default=5)
     ap.add_argument("--steps-per-period", type=int, default=16)
+    ap.add_argument("--surrogate-seeds", type=int, default=40)
+    ap.add_argument("--surrogate-only", action="store_true",
+                    help="only the cycle-map-plant rates -> surrogate.json (run beside the full study)")
     args = ap.parse_args(argv)
     log = stderr_logger("plan_closed_loop")
     out = args.out / "closed_loop.npz"
+    side = args.out / "surrogate.json"
+    if args.surrogate_only:
+        P = Params.paper(0.2, 0.7)
+        noise = Noise.from_cargo(5e-6, 25e-6, 10.0, 298.15)
+        rates = surrogate_rates(sine_library(P), P, Target(*TARGET), noise, range(args.surrogate_seeds), 0.05,
+                                PursuitOptions(k=args.k))
+        args.out.mkdir(parents=True, exist_ok=True)
+        side.write_text(json.dumps(rates, indent=1))
+        log(f"surrogate: {rates} -> {side}")
+        return 0
     if not args.plot_only:
+        previous = _previous_replan(args.out / "closed_loop.json")
         P = Params.paper(0.2, 0.7)
         noise = Noise.from_cargo(5e-6, 25e-6, 10.0, 298.15)
         pl = plan("internal", P, TARGET)
         log(f"plan: {pl.cycles} cycles ({pl.message}); noise {noise}")
-        res = closed_loop_trials(pl, noise, args.k, range(args.seeds), 0.05, args.steps_per_period)
+        lib = sine_library(P)
+        opts = PursuitOptions(k=args.k)
+        dist = math.hypot(*TARGET)
+        budget = {"analytic": noise_budget(lib, noise, dist, 0.05, opts.r_near),
+                  "alpha_jump": alpha_jump_artefact(P)}
+        log(f"budget: {budget}")
+        res = closed_loop_trials(pl, noise, args.k, range(args.seeds), 0.05, args.steps_per_period,
+                                 controller="pursuit", library=lib, pursuit_options=opts)
         log(f"closed loop: success {res['success_rate']:.0%}, median error {res['position_error_median']:.3g} L; "
             f"open loop: success {res['open_loop']['success_rate']:.0%}, "
             f"median {res['open_loop']['position_error_median']:.3g} L")
+        if side.exists():  # written by --surrogate-only (same target, noise and options)
+            budget["surrogate"] = json.loads(side.read_text())
         closed, opened = res.pop("paths"), res.pop("open_paths")
         arrays = {"predicted": pl.predicted_path}
         arrays.update({f"closed_{i}": p for i, p in enumerate(closed)})
         arrays.update({f"open_{i}": p for i, p in enumerate(opened)})
-        meta = {"target": {"x": TARGET[0], "y": TARGET[1], "phi": None}, "rho": P.rho, "tol": 0.05,
+        meta = {"target": {"x": TARGET[0], "y": TARGET[1], "phi": None}, "target_side": "ahead (dQ_x < 0)",
+                "rho": P.rho, "tol": 0.05,
                 "noise": noise.to_dict(), "noise_dimensional": {"a": 5e-6, "L": 25e-6, "frequency": 10.0,
                                                                 "temperature": 298.15, "mu": 0.890e-3},
                 "k": args.k, "steps_per_period": args.steps_per_period, "plan": pl.summary(), "results": res,
-                "title": ""}
+                "budget": budget, "replan_previous": previous, "title": ""}
         save_arrays(out, arrays, meta)
     arrays, meta = load_arrays(out)
     n = meta["results"]["trials"]
     closed = [arrays[f"closed_{i}"] for i in range(n)]
     opened = [arrays[f"open_{i}"] for i in range(n) if f"open_{i}" in arrays]
     r = meta["results"]
-    meta["title"] = (f"{n} seeds, k = {meta['k']}: closed loop within 0.05 L in {r['success_rate']:.0%} "
-                     f"(median {r['position_error_median']:.2g} L), open loop {r['open_loop']['success_rate']:.0%} "
-                     f"(median {r['open_loop']['position_error_median']:.2g} L)")
+    meta["title"] = (f"{n} seeds, {r.get('controller', 'replan')} k = {meta['k']}: closed loop within 0.05 L in "
+                     f"{r['success_rate']:.0%} (median {r['position_error_median']:.2g} L), open loop "
+                     f"{r['open_loop']['success_rate']:.0%} (median {r['open_loop']['position_error_median']:.2g} L)")
     png = plot_fan(closed, opened, arrays["predicted"], meta, args.out / "closed_loop.png")
     log(f"drawn -> {png}")
     return 0

@@ -128,3 +128,10 @@ def test_cycle_map_plant_diffuses_at_the_stated_rates():
     out = cycle_map_plant(lib, Noise())("l", 7, st)
     np.testing.assert_allclose(out["cycle_poses"][-1], repeat_pose_np([0.1, -0.2, 0.3], lib.dQ[1], lib.dphi[1], [7])[0],
                                atol=1e-14)
+
+
+def test_closed_loop_trials_rejects_an_unknown_controller():
+    from swimoc.planning.closed_loop import closed_loop_trials
+
+    with pytest.raises(ValueError, match="controller"):
+        closed_loop_trials(None, Noise(D_r=1e-4), controller="magic")

@@ -12,6 +12,10 @@ when the target can no longer be reached without a loop (no plan, or one
 longer than 1.3 x the remaining cycles + 3k) it aims for the closest approach
 within 1.1 x the remaining cycles + k (``soft_replans``, ``terminal='soft'``).
 The open-loop reference plays the initial plan under the same noise seed.
+
+:func:`closed_loop_trials` also runs the cheaper pursuit feedback law of
+:mod:`swimoc.planning.feedback` (``controller='pursuit'``: a choice among a few
+gaits on their cycle maps every k cycles, stopping on arrival) over the same seeds.
 """
 
 from __future__ import annotations

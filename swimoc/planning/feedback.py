@@ -7,11 +7,13 @@ using only the per-cycle rigid motions of a :class:`~swimoc.planning.library.Gai
 * candidates are "entry g for j cycles, then the cruise entry" for every
   entry and ``j`` in ``k * turn_steps`` (and cruise alone), composed in closed
   form (:func:`swimoc.planning.motion.repeat_pose_np`);
-* each candidate's cost is the cycle at which its predicted path first comes
+* each candidate's cost is the cycle at which its predicted path (sampled
+  every ``aim / (2 |dQ|max)`` cycles, the entry interpolated) first comes
   within ``aim`` of the target, or, if it never does, a large constant plus its
   closest approach; the first ``k`` cycles of the cheapest are executed;
 * within ``r_near`` of the target, when no candidate comes within ``wait_miss``,
-  the actuation is switched off for ``k_near`` cycles (:data:`~swimoc.planning.library.REST_SPEC`):
+  and anywhere outside ``aim`` when no candidate comes closer by ``aim / 2``, the
+  actuation is switched off for the next piece (:data:`~swimoc.planning.library.REST_SPEC`):
   the cargo's rotational diffusion turns it for free while the turning gaits'
   radius (|dQ| / |dphi| ~ 2-3 L) is far larger than the remaining distance;
 * with ``stop`` the actuation stops (the trial ends) at the first decision at
@@ -92,6 +94,16 @@ class PursuitOptions:
                 "turn_steps": list(self.turn_steps), "stop": self.stop, "max_factor": self.max_factor}
 
 
+def _positions(starts, dQ, dphi, n) -> np.ndarray:
+    """Positions after ``n`` (array) repeated cycles from each pose of ``starts`` (m, 3): shape (m, len(n), 2)."""
+    n = np.asarray(n, dtype=float)[None, :]
+    S = n * np.sinc(n * dphi / (2.0 * np.pi)) / np.sinc(dphi / (2.0 * np.pi))
+    ang = starts[:, 2:3] + (n - 1.0) * dphi / 2.0
+    c, s = np.cos(ang), np.sin(ang)
+    return np.stack([starts[:, 0:1] + S * (c * dQ[0] - s * dQ[1]), starts[:, 1:2] + S * (s * dQ[0] + c * dQ[1])],
+                    axis=-1)
+
+
 def choose(lib: GaitLibrary, pose, target_xy, k: int, options: PursuitOptions) -> tuple[int, float]:
     """The library entry to play for the next ``k`` cycles and its candidate's predicted closest approach.
 
@@ -112,23 +124,44 @@ def choose(lib: GaitLibrary, pose, target_xy, k: int, options: PursuitOptions) -
         predicted approach of the chosen candidate.
     """
     pose = np.asarray(pose, dtype=float)
-    tx, ty = float(target_xy[0]), float(target_xy[1])
+    tgt = np.array([float(target_xy[0]), float(target_xy[1])])
     c = lib.cruise
-    dist = math.hypot(pose[0] - tx, pose[1] - ty)
+    dist = float(np.hypot(*(pose[:2] - tgt)))
+    # predicted paths are sampled every `stride` cycles: the closest approach is then
+    # found to within half a stride's travel, a quarter of `aim`
+    vmax = float(np.max(lib.speed))
+    stride = max(1, int(options.aim / (2.0 * vmax)))
     horizon = int(1.5 * dist / lib.speed[c]) + 2 * int(k) + 20
-    ns = np.arange(1, horizon + 1)
+    ns = np.arange(stride, horizon + stride, stride, dtype=float)
+    js = np.array([int(k) * m for m in options.turn_steps], dtype=float)
     best = (math.inf, c, math.inf)
     for g in range(len(lib)):
-        for j in ([0] if g == c else [int(k) * m for m in options.turn_steps]):
-            first = repeat_pose_np(pose, lib.dQ[g], lib.dphi[g], np.arange(1, j + 1)) if j else np.empty((0, 3))
-            end = first[-1] if j else pose
-            path = np.vstack([pose[None], first, repeat_pose_np(end, lib.dQ[c], lib.dphi[c], ns)])
-            d = np.hypot(path[:, 0] - tx, path[:, 1] - ty)
-            hit = np.flatnonzero(d <= options.aim)
-            miss = float(d.min())
-            cost = float(hit[0]) if hit.size else _MISS + miss
-            if cost < best[0]:
-                best = (cost, g, miss)
+        if g == c:
+            cand_j, starts = np.zeros(1), pose[None]
+            turn_d = np.full((1, 1), math.inf)
+            turn_t = np.zeros((1, 1))
+        else:
+            cand_j = js
+            grid = np.unique(np.concatenate([np.arange(stride, js.max(), stride), js]))
+            tp = _positions(pose[None], lib.dQ[g], lib.dphi[g], grid)[0]          # (G, 2)
+            ends = repeat_pose_np(pose, lib.dQ[g], lib.dphi[g], js)                # (J, 3)
+            starts = ends
+            valid = grid[None, :] <= js[:, None]                                   # (J, G)
+            turn_d = np.where(valid, np.hypot(*(tp - tgt).T)[None, :], math.inf)
+            turn_t = np.broadcast_to(grid[None, :], turn_d.shape)
+        cp = _positions(starts, lib.dQ[c], lib.dphi[c], ns)                        # (J, N, 2)
+        cruise_d = np.hypot(cp[..., 0] - tgt[0], cp[..., 1] - tgt[1])
+        d = np.concatenate([np.full((len(cand_j), 1), dist), turn_d, cruise_d], axis=1)
+        t = np.concatenate([np.zeros((len(cand_j), 1)), turn_t, cand_j[:, None] + ns[None, :]], axis=1)
+        inside = d <= options.aim
+        first = np.argmax(inside, axis=1)
+        rows = np.arange(len(cand_j))
+        # entry time into the aim disc, interpolated between samples (sampling does not alias)
+        cost = np.where(inside[rows, first], t[rows, first] - (options.aim - d[rows, first]) / vmax,
+                        _MISS + d.min(axis=1))
+        i = int(np.argmin(cost))
+        if cost[i] < best[0]:
+            best = (float(cost[i]), g, float(d[i].min()))
     return best[1], best[2]
 
 
@@ -239,7 +272,9 @@ def pursuit(lib: GaitLibrary, params, target, noise: Noise, seed: int = 0, tol: 
         k = min(options.k_near if near else options.k, limit - done)
         g, miss = choose(lib, state.pose, txy, k, options)
         decisions += 1
-        wait = near and miss > options.wait_miss
+        # wait when near and nothing comes within wait_miss, or anywhere outside the aim disc
+        # when no candidate gets closer by aim / 2 (the sampled miss is good to aim / 4)
+        wait = (near and miss > options.wait_miss) or (r > options.aim and miss > r - 0.5 * options.aim)
         spec = REST_SPEC if wait else lib.specs[g]
         out = plant(spec, k, state)
         samples.extend(out["samples"][1:])

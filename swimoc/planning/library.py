@@ -27,7 +27,7 @@ import numpy as np
 
 from swimoc.params import Params
 
-__all__ = ["GaitLibrary", "library_from_gaits", "sine_library", "REST_SPEC"]
+__all__ = ["GaitLibrary", "library_from_gaits", "sine_library", "zero_start_gait", "REST_SPEC"]
 
 #: The actuation switched off (joint angle held at 0): the swimmer only diffuses.
 REST_SPEC = "fourier:a0=0.0"
@@ -88,17 +88,17 @@ class GaitLibrary:
                             for n, s, q, d, t in zip(self.names, self.specs, self.dQ, self.dphi, self.torque)]}
 
 
-def _orbit(model, gait):
+def _orbit(model, gait, rtol=None):
     from swimoc.solvers import periodic_orbit
 
-    orb = periodic_orbit(model, gait)
+    orb = periodic_orbit(model, gait, **({} if rtol is None else {"rtol": rtol}))
     if not getattr(orb, "success", True):
         raise RuntimeError(f"periodic orbit failed for {gait.spec()}: {orb.message}")
     return orb
 
 
 def library_from_gaits(swimmer: str, params: Params, gaits: dict, cruise: str, torque_max: float | None = None,
-                       scale: bool = True) -> GaitLibrary:
+                       scale: bool = True, rtol: float | None = None) -> GaitLibrary:
     """A :class:`GaitLibrary` of ``gaits`` (name -> Gait), each scaled onto ``torque_max``.
 
     Parameters
@@ -113,8 +113,11 @@ def library_from_gaits(swimmer: str, params: Params, gaits: dict, cruise: str, t
     torque_max : float, optional
         Joint-torque bound (default :func:`swimoc.planning.plan.default_torque_bound`).
     scale : bool
-        Scale every gait so that its peak torque equals the bound (two secant
-        steps, then shrunk until the orbit's peak is within it); otherwise only check.
+        Scale every gait so that its peak torque lies in ``[(1 - 1e-4) torque_max, torque_max]``
+        (secant iteration on the scale factor, each step an orbit solve); otherwise only check.
+    rtol : float, optional
+        Relative tolerance of the periodic orbits' error estimate (default the
+        solver's 1e-6; gaits with kinks, e.g. bang-bang torque optima, need ~1e-4).
     """
     from swimoc.planning.cyclemap import make_model
     from swimoc.planning.plan import default_torque_bound
@@ -129,16 +132,20 @@ def library_from_gaits(swimmer: str, params: Params, gaits: dict, cruise: str, t
     for name, g in gaits.items():
         if abs(float(g(0.0))) > 1e-9:
             raise ValueError(f"gait {name!r} must start its cycle at alpha(0) = 0, got {float(g(0.0)):.3g}")
-        orb = _orbit(model, g)
-        if scale:
-            for _ in range(4):
-                if tb * (1 - 1e-6) <= orb.torque_max <= tb:
+        orb = _orbit(model, g, rtol)
+        if scale:  # secant iteration on the scale factor (torque ~ linear in it, not exactly)
+            g0, pts = g, [(1.0, orb.torque_max)]
+            sc = tb / orb.torque_max * (1 - 5e-5)
+            for _ in range(8):
+                g = g0.scaled(sc)
+                orb = _orbit(model, g, rtol)
+                pts.append((sc, orb.torque_max))
+                if tb * (1 - 1e-4) <= orb.torque_max <= tb:
                     break
-                g = g.scaled(tb / orb.torque_max * (1 - 1e-7))
-                orb = _orbit(model, g)
+                (s1, t1), (s2, t2) = pts[-2], pts[-1]
+                sc = s2 + (tb * (1 - 5e-5) - t2) * (s2 - s1) / (t2 - t1)
             else:
-                if orb.torque_max > tb:
-                    raise RuntimeError(f"gait {name!r} could not be scaled onto the torque bound {tb:.6g}")
+                raise RuntimeError(f"gait {name!r} could not be scaled onto the torque bound {tb:.6g}")
         elif orb.torque_max > tb * (1 + 1e-9):
             raise ValueError(f"gait {name!r} exceeds the torque bound: {orb.torque_max:.6g} > {tb:.6g}")
         names.append(name)
@@ -166,3 +173,39 @@ def sine_library(params: Params, skew: float = 0.9, torque_max: float | None = N
         raise ValueError(f"skew must lie in (0, 1), got {skew!r}")
     gaits = {"straight": fam.gait((0.5, 0.0)), "ccw": fam.gait((0.5, -s)), "cw": fam.gait((0.5, s))}
     return library_from_gaits("internal", params, gaits, "straight", torque_max)
+
+
+def zero_start_gait(t, alpha, n: int = 80, mirror: bool = False):
+    """A periodic-spline gait through samples ``(t, alpha)`` of one period, time-shifted to ``alpha(0) = 0``.
+
+    The samples (``t`` in [0, 1], the last sample may repeat the first at
+    t = 1) are interpolated by a periodic cubic spline; the cycle is restarted
+    at an upward zero crossing (found by Newton's method) and resampled at
+    ``n`` uniform times into a :class:`~swimoc.gaits.spline.PeriodicSpline`.
+    With ``mirror`` the gait is ``-alpha`` (the mirror image: turns the other way).
+    A time shift changes neither the periodic orbit's dQ magnitude nor its dphi,
+    only the cycle-start frame.
+    """
+    from scipy.interpolate import CubicSpline
+
+    from swimoc.gaits.spline import PeriodicSpline
+
+    t = np.asarray(t, dtype=float)
+    a = -np.asarray(alpha, dtype=float) if mirror else np.asarray(alpha, dtype=float)
+    if t.ndim != 1 or t.shape != a.shape or t.size < 4:
+        raise ValueError("zero_start_gait: t and alpha must be 1-D arrays of the same length >= 4")
+    if t[-1] >= 1.0 - 1e-12:
+        t, a = t[:-1], a[:-1]
+    cs = CubicSpline(np.append(t, 1.0 + t[0]), np.append(a, a[0]), bc_type="periodic")
+    grid = t[0] + np.linspace(0.0, 1.0, 2049)
+    f = cs(grid)
+    up = np.flatnonzero((f[:-1] <= 0.0) & (f[1:] > 0.0))
+    if not up.size:
+        raise ValueError("zero_start_gait: the samples never cross alpha = 0 upwards")
+    t0 = float(grid[up[0]])
+    for _ in range(30):
+        t0 -= float(cs(t0)) / float(cs(t0, 1))
+    tj = np.arange(int(n)) / int(n)
+    values = cs(t0 + tj - np.floor(t0 + tj - t[0]))
+    values[0] = 0.0
+    return PeriodicSpline(t=tj, values=values)
