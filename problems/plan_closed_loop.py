@@ -23,13 +23,14 @@ nominal cycles).  Beside it, the budget that limits any controller (measured):
 turn rate vs rotational diffusion, the direction cone (and the ~16 deg
 artefact of a joint-angle jump), translational spread on the final approach,
 and the pursuit law's success rates on a cheap cycle-map plant with each noise
-alone (``--surrogate-only``, ``--surrogate-seeds`` seeds, stored in
+alone (step ``surrogate``, ``--surrogate-seeds`` seeds, stored in
 ``surrogate.json`` and merged into the main JSON when present).
 
 Run (from the project root; ~30-40 minutes on 2 shared cores)::
 
-    nice python problems/plan_closed_loop.py --surrogate-only [--surrogate-seeds 40]   # first, or beside
-    nice python problems/plan_closed_loop.py [--seeds 20] [--k 5]
+    nice python problems/plan_closed_loop.py [--seeds 20] [--k 5] [--surrogate-seeds 40]
+    nice python problems/plan_closed_loop.py --only surrogate      # the two steps may run side by side
+    nice python problems/plan_closed_loop.py --only closed_loop
     python problems/plan_closed_loop.py --plot-only
 
 Writes ``results/planning/closed_loop/closed_loop.{npz,json,png}``.  The
@@ -50,8 +51,6 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from swimoc.io import load_arrays, save_arrays
 from swimoc.params import Params
 from swimoc.planning import plan
@@ -62,10 +61,18 @@ from swimoc.planning.feedback import PursuitOptions
 from swimoc.planning.library import sine_library
 from swimoc.planning.plot import plot_fan
 from swimoc.planning.problem import Target
-from swimoc.products import figure_parser, stderr_logger
+from swimoc.products import ProblemScript, Step, stderr_logger
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET = (-2.0, 0.2)
+
+log = stderr_logger("plan_closed_loop")
+
+
+def _setup():
+    """Swimmer parameters, the cargo noise and the gait library of the study."""
+    P = Params.paper(0.2, 0.7)
+    return P, Noise.from_cargo(5e-6, 25e-6, 10.0, 298.15), sine_library(P)
 
 
 def _previous_replan(path: Path):
@@ -75,8 +82,8 @@ def _previous_replan(path: Path):
     except (OSError, ValueError):
         return None
     res = old.get("results", {})
-    if res.get("controller", "replan") != "replan" and "replan_previous" in old:
-        return old["replan_previous"]
+    if res.get("controller", "replan") != "replan":
+        return old.get("replan_previous")
     if "success_rate" not in res:
         return None
     return {"success_rate": res["success_rate"], "trials": res["trials"], "k": old.get("k"),
@@ -86,60 +93,53 @@ def _previous_replan(path: Path):
             "note": "receding horizon (NLP re-plan every k cycles), previous run of this script"}
 
 
-def main(argv=None) -> int:
-    """Compute (unless --plot-only), store and draw the closed-loop fan and the budget."""
-    ap = figure_parser("Closed loop vs open loop under cargo Brownian noise.", ("closed_loop",),
-                       ROOT / "results" / "planning" / "closed_loop")
-    ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--k", type=int, default=5)
-    ap.add_argument("--steps-per-period", type=int, default=16)
-    ap.add_argument("--surrogate-seeds", type=int, default=40)
-    ap.add_argument("--surrogate-only", action="store_true",
-                    help="only the cycle-map-plant rates -> surrogate.json (run beside the full study)")
-    args = ap.parse_args(argv)
-    log = stderr_logger("plan_closed_loop")
-    out = args.out / "closed_loop.npz"
+def compute_surrogate(args) -> Path:
+    """The pursuit law on the cycle-map plant: success rates with both noises and each alone."""
+    P, noise, lib = _setup()
+    rates = surrogate_rates(lib, P, Target(*TARGET), noise, range(args.surrogate_seeds), 0.05,
+                            PursuitOptions(k=args.k))
+    args.out.mkdir(parents=True, exist_ok=True)
     side = args.out / "surrogate.json"
-    if args.surrogate_only:
-        P = Params.paper(0.2, 0.7)
-        noise = Noise.from_cargo(5e-6, 25e-6, 10.0, 298.15)
-        rates = surrogate_rates(sine_library(P), P, Target(*TARGET), noise, range(args.surrogate_seeds), 0.05,
-                                PursuitOptions(k=args.k))
-        args.out.mkdir(parents=True, exist_ok=True)
-        side.write_text(json.dumps(rates, indent=1))
-        log(f"surrogate: {rates} -> {side}")
-        return 0
-    if not args.plot_only:
-        previous = _previous_replan(args.out / "closed_loop.json")
-        P = Params.paper(0.2, 0.7)
-        noise = Noise.from_cargo(5e-6, 25e-6, 10.0, 298.15)
-        pl = plan("internal", P, TARGET)
-        log(f"plan: {pl.cycles} cycles ({pl.message}); noise {noise}")
-        lib = sine_library(P)
-        opts = PursuitOptions(k=args.k)
-        dist = math.hypot(*TARGET)
-        budget = {"analytic": noise_budget(lib, noise, dist, 0.05, opts.r_near),
-                  "alpha_jump": alpha_jump_artefact(P)}
-        log(f"budget: {budget}")
-        res = closed_loop_trials(pl, noise, args.k, range(args.seeds), 0.05, args.steps_per_period,
-                                 controller="pursuit", library=lib, pursuit_options=opts)
-        log(f"closed loop: success {res['success_rate']:.0%}, median error {res['position_error_median']:.3g} L; "
-            f"open loop: success {res['open_loop']['success_rate']:.0%}, "
-            f"median {res['open_loop']['position_error_median']:.3g} L")
-        if side.exists():  # written by --surrogate-only (same target, noise and options)
-            budget["surrogate"] = json.loads(side.read_text())
-        closed, opened = res.pop("paths"), res.pop("open_paths")
-        arrays = {"predicted": pl.predicted_path}
-        arrays.update({f"closed_{i}": p for i, p in enumerate(closed)})
-        arrays.update({f"open_{i}": p for i, p in enumerate(opened)})
-        meta = {"target": {"x": TARGET[0], "y": TARGET[1], "phi": None}, "target_side": "ahead (dQ_x < 0)",
-                "rho": P.rho, "tol": 0.05,
-                "noise": noise.to_dict(), "noise_dimensional": {"a": 5e-6, "L": 25e-6, "frequency": 10.0,
-                                                                "temperature": 298.15, "mu": 0.890e-3},
-                "k": args.k, "steps_per_period": args.steps_per_period, "plan": pl.summary(), "results": res,
-                "budget": budget, "replan_previous": previous, "title": ""}
-        save_arrays(out, arrays, meta)
-    arrays, meta = load_arrays(out)
+    side.write_text(json.dumps(rates, indent=1))
+    log(f"surrogate: {rates} -> {side}")
+    return side
+
+
+def compute(args) -> Path:
+    """Plan, measure the budget, run the pursuit and open-loop trials under noise, store ``closed_loop.*``."""
+    out = args.out / "closed_loop.npz"
+    previous = _previous_replan(args.out / "closed_loop.json")
+    P, noise, lib = _setup()
+    pl = plan("internal", P, TARGET)
+    log(f"plan: {pl.cycles} cycles ({pl.message}); noise {noise}")
+    opts = PursuitOptions(k=args.k)
+    budget = {"analytic": noise_budget(lib, noise, math.hypot(*TARGET), 0.05, opts.r_near),
+              "alpha_jump": alpha_jump_artefact(P)}
+    log(f"budget: {budget}")
+    res = closed_loop_trials(pl, noise, args.k, range(args.seeds), 0.05, args.steps_per_period,
+                             controller="pursuit", library=lib, pursuit_options=opts)
+    log(f"closed loop: success {res['success_rate']:.0%}, median error {res['position_error_median']:.3g} L; "
+        f"open loop: success {res['open_loop']['success_rate']:.0%}, "
+        f"median {res['open_loop']['position_error_median']:.3g} L")
+    side = args.out / "surrogate.json"
+    if side.exists():  # written by the surrogate step (same target, noise and options)
+        budget["surrogate"] = json.loads(side.read_text())
+    closed, opened = res.pop("paths"), res.pop("open_paths")
+    arrays = {"predicted": pl.predicted_path}
+    arrays.update({f"closed_{i}": p for i, p in enumerate(closed)})
+    arrays.update({f"open_{i}": p for i, p in enumerate(opened)})
+    meta = {"target": {"x": TARGET[0], "y": TARGET[1], "phi": None}, "target_side": "ahead (dQ_x < 0)",
+            "rho": P.rho, "tol": 0.05,
+            "noise": noise.to_dict(), "noise_dimensional": {"a": 5e-6, "L": 25e-6, "frequency": 10.0,
+                                                            "temperature": 298.15, "mu": 0.890e-3},
+            "k": args.k, "steps_per_period": args.steps_per_period, "plan": pl.summary(), "results": res,
+            "budget": budget, "replan_previous": previous, "title": ""}
+    return save_arrays(out, arrays, meta)
+
+
+def plot(args) -> Path:
+    """Draw the fan of paths from ``closed_loop.npz``."""
+    arrays, meta = load_arrays(args.out / "closed_loop.npz")
     n = meta["results"]["trials"]
     closed = [arrays[f"closed_{i}"] for i in range(n)]
     opened = [arrays[f"open_{i}"] for i in range(n) if f"open_{i}" in arrays]
@@ -147,9 +147,25 @@ def main(argv=None) -> int:
     meta["title"] = (f"{n} seeds, {r.get('controller', 'replan')} k = {meta['k']}: closed loop within 0.05 L in "
                      f"{r['success_rate']:.0%} (median {r['position_error_median']:.2g} L), open loop "
                      f"{r['open_loop']['success_rate']:.0%} (median {r['open_loop']['position_error_median']:.2g} L)")
-    png = plot_fan(closed, opened, arrays["predicted"], meta, args.out / "closed_loop.png")
-    log(f"drawn -> {png}")
-    return 0
+    return plot_fan(closed, opened, arrays["predicted"], meta, args.out / "closed_loop.png")
+
+
+def _add_arguments(ap) -> None:
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--k", type=int, default=5)
+    ap.add_argument("--steps-per-period", type=int, default=16)
+    ap.add_argument("--surrogate-seeds", type=int, default=40)
+
+
+#: The script: the cheap-plant rates (stored), then the trials (stored) and the fan (from the store).
+SCRIPT = ProblemScript(name="plan_closed_loop", description="Closed loop vs open loop under cargo Brownian noise.",
+                       steps=(Step("surrogate", compute_surrogate, None), Step("closed_loop", compute, plot)),
+                       default_out=ROOT / "results" / "planning" / "closed_loop", add_arguments=_add_arguments)
+
+
+def main(argv=None) -> int:
+    """Compute (unless --plot-only), store and draw the closed-loop fan; returns the exit status."""
+    return SCRIPT.main(argv)
 
 
 if __name__ == "__main__":

@@ -55,6 +55,17 @@ def test_unknown_families_and_objectives_are_refused_by_the_registry(twin):
         GaitOCP("external_twin", P, "turn")
     with pytest.raises(ValueError, match="alpha_max applies to the internal swimmer only"):
         GaitOCP("external_twin", P, alpha_max=1.0)
+    # defaults come from the family: tail modes, angle bound, anchor
+    wide = dataclasses.replace(twin, name="wide_twin", ocp_modes=6, ocp_angle_max=0.9, rotation_objectives=(),
+                               models=dict(twin.models))
+    registry.register_swimmer(wide)
+    try:
+        pr = GaitOCP("wide_twin", P)
+        assert (pr.nodes, pr.angle_bound, pr.phi_anchor) == (6, 0.9, "mean")
+        assert GaitOCP("wide_twin", P, phi_max=0.5).angle_bound == 0.5
+    finally:
+        registry.swimmers.unregister("wide_twin")
+    assert GaitOCP("internal", P, "turn").phi_anchor == "start" and GaitOCP("internal", P).alpha_limit == 1.2
 
 
 def test_start_candidates_are_typed_with_one_failure_convention():
@@ -102,3 +113,41 @@ def test_checks_are_typed_records_that_still_read_as_mappings():
 
     with pytest.raises(OCPError, match="solver failed"):
         failed.raise_for_status()
+
+
+def test_phase_records_follow_the_same_failure_convention():
+    from swimoc.ocp.records import Candidate, Validation
+    from swimoc.ocp.result import OCPError
+
+    nan = float("nan")
+    cand = Candidate("square1", "one stroke", "screen", 4, 24, False, "trivial_solution", "Solve_Succeeded", 0.0, 10,
+                     0.1, 0.0, 0)
+    assert cand.status == 2 and not cand.success
+    with pytest.raises(OCPError, match="trivial_solution"):
+        cand.raise_for_status()
+    val = Validation(objective=nan, dQ=(nan, nan), dphi=nan, energy=nan, objective_error=float("inf"),
+                     torque_peak=nan, bound_excess=nan, angle_peak=None, angle_excess=nan, ok=False, stable=False,
+                     floquet_multipliers=(), neutral_multipliers={}, newton_iterations=0, periodicity_residual=nan,
+                     modes=8, method="shooting", wall_s=0.0, status="re-simulation failed: CVODES")
+    assert not val.success
+    with pytest.raises(OCPError, match="CVODES"):
+        val.raise_for_status()
+
+
+def test_first_order_check_of_a_sinusoidal_torque_is_the_papers_closed_form():
+    """Unit test of validate.first_order, no IPOPT: tau~ = T sin 2 pi t drives phi0 = -(T / 2 pi T0) cos 2 pi t at
+    leading order, so dQ . e1 = eps C (2 pi)^2 A J1(A) with A = T / (2 pi T0) (paper, eq. Horiz), and the
+    actuation work is mean(tau~^2) / T0 = T^2 / (2 T0)."""
+    from scipy.special import j1
+
+    from swimoc import Sinusoid
+    from swimoc.ocp.validate import first_order
+    from swimoc.theory.external import C, T0
+
+    T = 2.0
+    fo = first_order(GaitOCP("external", P, "thrust", tau_max=T), Sinusoid(T), {}, np.zeros(1))
+    A = T / (2 * np.pi * T0(P))
+    assert fo.success and fo.dQ[0] == pytest.approx(P.eps * C(P) * (2 * np.pi) ** 2 * A * j1(A), rel=1e-9)
+    assert abs(fo.dQ[1]) < 1e-12 and fo.objective == pytest.approx(-fo.dQ[0], rel=1e-12)
+    assert fo.energy == pytest.approx(T**2 / (2 * T0(P)), rel=1e-9)
+    assert fo.bound == pytest.approx(P.eps * abs(C(P)) * (T / T0(P)) ** 2, rel=1e-12) and fo.objective < fo.bound
