@@ -112,9 +112,9 @@ def bench_external(quick: bool) -> list[Figure]:
         orbit.append(np.mean([_times(lambda g=g: periodic_orbit(model, g), 1, number, warm=False)[0]
                               for g in gaits]))
         refs.append(np.mean([_times(lambda g=g: ref.dQ(g), 1, number, warm=False)[0] for g in gaits]))
-    f_orbit = _fig("external.orbit_ms_per_gait", orbit, "ms", "one spectral orbit after set-up (model built, "
+    f_orbit = _fig("external.orbit_ms_per_gait", orbit, "ms", "one periodic_orbit after set-up (model built, "
                    "transfer matrices cached): n_time auto (256 here), error estimate, Floquet multipliers, "
-                   "OrbitResult with trajectory; mean over 6 gaits", 1e3)
+                   "OrbitResult with trajectory, model-validity warnings; mean over 6 gaits", 1e3)
     f_ref = _fig("external.reference_orbit_ms_per_gait", refs, "ms", "benchmarks/reference_external.py: plain "
                  "numpy per-harmonic solve of the same orbits (dQ only, nothing cached), same run", 1e3)
     torque_model = ExternalSwimmer(p, "torque")
