@@ -142,3 +142,37 @@ def test_public_names_resolve_and_orbit_caps_agree():
         for name in mod.__all__:
             assert getattr(mod, name) is not None, (mod.__name__, name)
     assert orbit.MAX_INTERVALS == orbit_collocation.MAX_INTERVALS
+
+
+def test_sinusoid_orbits_in_closed_form_equal_the_fft_batch():
+    """The atlas's one-harmonic tail gives the generic batched spectral orbits' numbers to round-off."""
+    from swimoc import ExternalSwimmer, Params
+    from swimoc.solvers.spectral_batch import spectral_orbits
+    from swimoc.solvers.spectral_sine import sinusoid_orbits
+    from swimoc.validity import indicator_grid
+
+    n = 24
+    a = np.linspace(0.05, 10.5, n)
+    o = np.where(np.arange(n) % 3 == 0, 0.3, 0.0)
+    p = np.where(np.arange(n) % 4 == 0, 0.7, 0.0)
+
+    def inputs(idx, t):
+        arg = 2.0 * math.pi * t[None, :] + p[idx, None]
+        return np.stack([o[idx, None] + a[idx, None] * np.sin(arg), 2.0 * math.pi * a[idx, None] * np.cos(arg)],
+                        axis=1)
+
+    seen = set()
+    for eps, M, modes in ((0.05, 256, 10), (3.0, 64, 6)):
+        m = ExternalSwimmer(Params.paper(0.15, eps), "angle", modes)
+        ref = spectral_orbits(m, [None] * n, n_time=M, inputs=inputs, deflection_x=indicator_grid())
+        out = sinusoid_orbits(m, a, o, p, n_time=M, deflection_x=indicator_grid())
+        assert out.status == ref.status
+        seen.update(ref.status)
+        scale = np.linalg.norm(ref.dQ, axis=1)[:, None]
+        assert np.all(np.abs(out.dQ - ref.dQ) <= 1e-11 * scale)
+        np.testing.assert_allclose(out.torque_max, ref.torque_max, rtol=1e-12)
+        np.testing.assert_allclose(out.max_deflection, ref.max_deflection, rtol=1e-12)
+        assert np.all(ref.residual < 1e-15) and np.all(out.residual == 0.0) and np.all(out.dphi == 0.0)
+    assert seen == {"success", "not_converged"}  # large amplitudes at n_time = 64 miss the tolerance
+    with pytest.raises(ValueError, match="angle-driven"):
+        sinusoid_orbits(ExternalSwimmer(Params.paper(0.15, 0.4), "torque"), a)

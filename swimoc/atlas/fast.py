@@ -154,9 +154,9 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     For definitions with swimmer 'external', drive 'angle', gait family
     'sinusoid' and evaluators among {'first_order', 'orbit'}: the points are
     grouped by their parameters and each group goes through
-    :func:`swimoc.solvers.spectral_batch.spectral_orbits` with the sinusoids' inputs
-    evaluated at once (one numpy batch, the same numbers
-    as one :func:`~swimoc.solvers.periodic_orbit` per point).  Returns None
+    :func:`swimoc.solvers.spectral_sine.sinusoid_orbits` (one numpy batch, the tail
+    in closed form; the same numbers to round-off as one
+    :func:`~swimoc.solvers.periodic_orbit` per point).  Returns None
     for other definitions.
 
     Parameters
@@ -184,7 +184,7 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
                                          "validity_flags", "wall_s"} | (
             {"dQ_x_fo", "dQ_y_fo", "dphi_fo"} if "first_order" in defn.evaluators else set()):
         return None
-    from swimoc.solvers.spectral_batch import spectral_orbits
+    from swimoc.solvers.spectral_sine import sinusoid_orbits
     from swimoc.validity import indicator_grid
     from swimoc.validity_batch import estimate_flags
 
@@ -202,15 +202,8 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     for (rho, eps, rf), idx in groups.items():
         model = model_of({"rho": rho, "eps": eps, "rf_over_L": rf})
         a_g, o_g, p_g = (np.asarray(v, dtype=float)[idx] for v in (arrays["amplitude"], offset, phase))
-
-        def sine_inputs(sub, t, a_g=a_g, o_g=o_g, p_g=p_g):  # (phi, phidot) of the sinusoids, vectorised
-            arg = 2.0 * math.pi * t[None, :] + p_g[sub, None]
-            return np.stack([o_g[sub, None] + a_g[sub, None] * np.sin(arg),
-                             2.0 * math.pi * a_g[sub, None] * np.cos(arg)], axis=1)
-
-        # the external swimmer takes any sinusoid (no gait check): the inputs alone define the batch
-        b = spectral_orbits(model, [None] * len(idx), n_time=defn.resolution.n_time, inputs=sine_inputs,
-                            deflection_x=indicator_grid())
+        # the external swimmer takes any sinusoid (no gait check): the tail in closed form (one harmonic)
+        b = sinusoid_orbits(model, a_g, o_g, p_g, n_time=defn.resolution.n_time, deflection_x=indicator_grid())
         sel = np.asarray(idx)
         vals["dQ_x"][sel], vals["dQ_y"][sel] = b.dQ[:, 0], b.dQ[:, 1]
         vals["dphi"][sel], vals["torque_max"][sel], vals["residual"][sel] = b.dphi, b.torque_max, b.residual
