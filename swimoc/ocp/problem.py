@@ -65,8 +65,9 @@ SWIMMERS = swimmer_names()
 OBJECTIVES = {name: _family(name).objectives for name in SWIMMERS}
 #: Default bound on |alpha| for the internal swimmer (must stay < pi/2).
 DEFAULT_ALPHA_MAX = 1.2
-#: Default number of tail modes in the optimisation (re-simulation uses 4 more; at the default problems
-#: 4 modes change the optimum by ~1e-6 relative against 8, see results/ocp_table.md).
+#: Default number of tail modes in the optimisation of the paper's families (their registry value
+#: ``SwimmerFamily.ocp_modes``; re-simulation uses 4 more; at the default problems 4 modes change the
+#: optimum by ~1e-6 relative against 8, see results/ocp_table.md).
 DEFAULT_NODES = 4
 
 
@@ -113,8 +114,8 @@ class GaitOCP:
         External swimmer: the cycle mean of ``phi`` (the mean beat axis).
     alpha_mean : float, optional
         Internal swimmer: fix the cycle mean of ``alpha`` (default free).
-    nodes : int
-        Tail modes used in the optimisation.
+    nodes : int, optional
+        Tail modes used in the optimisation (default: the family's ``ocp_modes``, 4 for the paper's).
     torque_rate : TorqueRate or float, optional
         A torque-rate limit *of the actuator* (e.g. its bandwidth), stated as
         part of the problem; a float is taken as ``TorqueRate(ramp=value)``.
@@ -126,6 +127,12 @@ class GaitOCP:
     min_thrust : float, optional
         ``efficiency`` only: thrust floor (default: the best sinusoid's thrust
         at the same torque bound).
+    model : str
+        The swimmer model the problem is posed on, a model registered for the
+        family in :mod:`swimoc.registry` (``'linear'``: the paper's
+        small-deflection model, default; ``'nonlinear'``: the geometrically
+        nonlinear tail of :mod:`swimoc.physics.nonlinear`).  Optimisation,
+        baseline and re-simulation all use this model.
     """
 
     swimmer: str
@@ -136,10 +143,11 @@ class GaitOCP:
     alpha_max: float | None = None
     phi_mean: float = 0.0
     alpha_mean: float | None = None
-    nodes: int = DEFAULT_NODES
+    nodes: int | None = None
     torque_rate: TorqueRate | None = None
     sense: int = 1
     min_thrust: float | None = None
+    model: str = "linear"
 
     def __post_init__(self) -> None:
         if self.swimmer not in swimmer_names():
@@ -179,6 +187,8 @@ class GaitOCP:
             if abs(a) >= self.alpha_limit:
                 raise ValueError(f"|alpha_mean| must be < alpha_max = {self.alpha_limit}, got {a}")
             object.__setattr__(self, "alpha_mean", a)
+        if self.nodes is None:
+            object.__setattr__(self, "nodes", fam.ocp_modes)
         if isinstance(self.nodes, bool) or int(self.nodes) != self.nodes or not 2 <= int(self.nodes) <= 60:
             raise ValueError(f"nodes must be an integer in [2, 60], got {self.nodes!r}")
         object.__setattr__(self, "nodes", int(self.nodes))
@@ -195,6 +205,7 @@ class GaitOCP:
             if mt <= 0:
                 raise ValueError(f"min_thrust must be > 0, got {self.min_thrust!r}")
             object.__setattr__(self, "min_thrust", mt)
+        object.__setattr__(self, "model", _family(self.swimmer).models.check(self.model, "model"))
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -218,7 +229,9 @@ class GaitOCP:
     @property
     def alpha_limit(self) -> float:
         """The bound on |alpha| in force (internal swimmer)."""
-        return DEFAULT_ALPHA_MAX if self.alpha_max is None else self.alpha_max
+        if self.alpha_max is not None:
+            return self.alpha_max
+        return self.family.ocp_angle_max if self.family.ocp_angle_max is not None else DEFAULT_ALPHA_MAX
 
     @property
     def rate_limit(self) -> TorqueRate:
@@ -256,10 +269,19 @@ class GaitOCP:
         """The objective of a cycle with displacement ``dQ``, rotation ``dphi`` and energy ``energy``."""
         return objective_value(self.objective, self.sense, self.axis(), dQ, dphi, energy)
 
-    def model(self, drive: str = "torque", nodes: int | None = None):
-        """The swimmer model (torque drive by default) at ``nodes`` (default: ``self.nodes``)."""
-        cls = self.family.model_class("linear")  # the paper's model of the family (registry)
+    def make_model(self, drive: str = "torque", nodes: int | None = None):
+        """The swimmer model :attr:`model` (torque drive by default) at ``nodes`` (default: ``self.nodes``).
+
+        Built from the family's registered model class (:mod:`swimoc.registry`; cached per parameters,
+        drive and modes).
+        """
+        cls = self.family.model_class(self.model)
         return _cached_model(cls, self.params, drive, self.nodes if nodes is None else int(nodes))
+
+    @property
+    def linear_core(self) -> bool:
+        """True when the model has the paper's linear tail core (spectral orbits, exact Floquet matrix)."""
+        return self.make_model("torque", 2).dae.core is not None
 
     def with_eps(self, eps: float) -> "GaitOCP":
         """The same problem at another Machin number (for continuation)."""
@@ -274,7 +296,7 @@ class GaitOCP:
                 "torque_rate": None if self.torque_rate is None else self.torque_rate.to_dict(),
                 "rate_max": self.rate_limit.rate_max(self.tau_max), "sense": self.sense,
                 "tau_bound": self.tau_max, "modes": self.nodes,
-                "min_thrust": self.min_thrust}
+                "min_thrust": self.min_thrust, "model": self.model}
 
     def solve(self, method=None, start: str = "auto", verbose: bool = False,
               refine: bool = True, warm=None):

@@ -122,7 +122,7 @@ class CollocationNLP:
     def __init__(self, problem, method) -> None:
         t_build = time.perf_counter()
         self.problem, self.method = problem, method
-        self.model = problem.model()
+        self.model = problem.make_model()
         self.dae = dae = self.model.dae
         self.scheme = CollocationScheme(method.degree, method.scheme)
         self.wq = stage_weights(self.scheme)

@@ -35,7 +35,7 @@ import numpy as np
 from swimoc.solvers.collocation import CollocationScheme, collocation_residuals
 from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
 
-__all__ = ["mapped_collocation_orbit", "nonlinear_orbit", "ScaledGait"]
+__all__ = ["mapped_collocation_orbit", "nonlinear_orbit", "ScaledGait", "check_mesh"]
 
 
 class ScaledGait:
@@ -47,6 +47,12 @@ class ScaledGait:
     def __call__(self, t, derivative: int = 0):
         """Values (or derivatives) at ``t``."""
         return self.scale * np.asarray(self.gait(t, derivative), dtype=float)
+
+    def mean(self) -> float:
+        """Cycle mean (``scale`` times the gait's own, closed form where it has one)."""
+        if hasattr(self.gait, "mean"):
+            return self.scale * float(self.gait.mean())
+        return float(np.mean(self(np.arange(8192) / 8192.0)))
 
     def spec(self) -> str:
         """Spec string of the scaled gait (for records)."""
@@ -62,17 +68,18 @@ def _solver(model, scheme: CollocationScheme, K: int, phi_anchor: str, tol: floa
     Xs = ca.SX.sym("X", nx, d)
     Zs = ca.SX.sym("Z", nz, d)
     Us = ca.SX.sym("U", nu, d)
-    h = 1.0 / K
-    res, x_end = collocation_residuals(f["ode"], f["alg"], scheme, h, x0, [Xs[:, j] for j in range(d)],
+    hs = ca.SX.sym("h")  # the interval's length: a parameter, so one solver serves every mesh of K intervals
+    res, x_end = collocation_residuals(f["ode"], f["alg"], scheme, hs, x0, [Xs[:, j] for j in range(d)],
                                        [Zs[:, j] for j in range(d)], [Us[:, j] for j in range(d)])
-    F = ca.Function("interval", [x0, Xs, Zs, Us], [ca.vertcat(*res), x_end])
+    F = ca.Function("interval", [x0, Xs, Zs, Us, hs], [ca.vertcat(*res), x_end])
     FK = F.map(K, "serial")
     xs = ca.MX.sym("xs", nx, K)
     X = ca.MX.sym("Xall", nx, d * K)
     Z = ca.MX.sym("Zall", nz, d * K)
     U = ca.MX.sym("Uall", nu, d * K)
     anchor = ca.MX.sym("anchor")
-    R, XE = FK(xs, X, Z, U)
+    H = ca.MX.sym("H", 1, K)
+    R, XE = FK(xs, X, Z, U, H)
     iphi = dae.x_names.index("phi") if "phi" in dae.x_names else None
     eqs = [ca.vec(R)]
     if K > 1:
@@ -83,11 +90,12 @@ def _solver(model, scheme: CollocationScheme, K: int, phi_anchor: str, tol: floa
         elif not (phi_anchor == "mean" and i == iphi):
             eqs.append(xs[i, 0] - XE[i, K - 1])
     if phi_anchor == "mean" and iphi is not None:
-        Bw = np.asarray(scheme.B) * h
-        mean = Bw[0] * ca.sum2(xs[iphi, :]) + ca.sum2(ca.mtimes(X[iphi, :], ca.DM(np.tile(Bw[1:], K))))
+        B = np.asarray(scheme.B, dtype=float)
+        wst = ca.vec(ca.mtimes(ca.DM(B[1:]).reshape((d, 1)), H))  # stage weights h_k B_j, interval-major
+        mean = B[0] * ca.sum2(H * xs[iphi, :]) + ca.mtimes(X[iphi, :], wst)
         eqs.append(mean - anchor)
     w = ca.vertcat(ca.vec(xs), ca.vec(X), ca.vec(Z))
-    G = ca.Function("G", [w, ca.vertcat(ca.vec(U), anchor)], [ca.vertcat(*eqs)])
+    G = ca.Function("G", [w, ca.vertcat(ca.vec(U), anchor, ca.vec(H))], [ca.vertcat(*eqs)])
     rf = ca.rootfinder("rf_mapped", "newton", G, {"abstol": tol, "max_iter": max_iter, "error_on_fail": False})
     return rf, G, w.numel()
 
@@ -103,11 +111,13 @@ def _pack(xs: np.ndarray, X: np.ndarray, Z: np.ndarray) -> np.ndarray:
     return np.concatenate([xs.T.ravel(), X.T.ravel(), Z.T.ravel()])
 
 
-def _guess_from_orbit(orbit: OrbitResult, dae, scheme: CollocationScheme, K: int) -> np.ndarray:
+def _guess_from_orbit(orbit: OrbitResult, dae, scheme: CollocationScheme, K: int,
+                      edges: np.ndarray | None = None) -> np.ndarray:
     """Interpolate a previous orbit (any resolution, same variable names) onto this grid."""
     tr = orbit.trajectory
-    tk = np.arange(K) / K
-    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
+    edges = np.arange(K + 1) / K if edges is None else edges
+    tk, hk = edges[:-1], np.diff(edges)
+    t_st = (tk[:, None] + scheme.tau[None, 1:] * hk[:, None]).ravel()
 
     def rows(names, tt):
         out = np.zeros((len(names), tt.size))
@@ -144,9 +154,17 @@ def _start(model, gait, scheme, K, phi_anchor, phi_mean, nw) -> np.ndarray:
     return w0
 
 
+def check_mesh(mesh) -> np.ndarray:
+    """Validated interval edges ``0 = t_0 < t_1 < ... < t_K = 1`` (ValueError naming ``mesh``)."""
+    e = np.asarray(mesh, dtype=float).ravel()
+    if e.size < 3 or not np.all(np.isfinite(e)) or e[0] != 0.0 or e[-1] != 1.0 or np.any(np.diff(e) <= 0):
+        raise ValueError("mesh must be increasing interval edges from 0 to 1 (at least 2 intervals)")
+    return e
+
+
 def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: int = 3, phi_start: float = 0.0,
                              phi_mean: float = 0.0, guess: OrbitResult | np.ndarray | None = None,
-                             max_iter: int = 40, tol: float = 1e-10) -> OrbitResult:
+                             max_iter: int = 40, tol: float = 1e-10, mesh=None, floquet: bool = False) -> OrbitResult:
     """Periodic orbit by periodic Radau collocation + Newton, with the equations mapped over intervals.
 
     Same problem, arguments and result as
@@ -155,12 +173,25 @@ def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: 
     at the same resolution (``result.convergence['unknowns']`` is not stored:
     pass the OrbitResult).  ``intervals`` defaults to ``model.default_intervals``.
 
+    ``mesh`` (optional) gives the interval edges instead of ``intervals``
+    uniform ones (:func:`check_mesh`).  The inputs are then sampled just
+    inside each interval (the last Radau stage, at the interval's right end,
+    takes the left limit), so a piecewise-constant torque whose jumps lie on
+    mesh edges is collocated exactly (full order, no smeared switch).
+    ``floquet``: also the Floquet multipliers of the collocation map
+    (:func:`swimoc.solvers.floquet.floquet_collocation`) and ``stable``.
+    ``convergence['work']`` is the Radau quadrature of the drive's power
+    over the cycle (the actuation work ``int tau~ * rate dt``).
+
     Raises
     ------
     SolverError
         If Newton does not converge (residual and iterations in the message).
     """
     t_start = time.perf_counter()
+    edges = None if mesh is None else check_mesh(mesh)
+    if edges is not None:
+        intervals = edges.size - 1
     K = int(getattr(model, "default_intervals", 32) if intervals is None else intervals)
     for name, v in (("intervals", K), ("degree", degree)):
         if isinstance(v, bool) or int(v) != v or v < 1:
@@ -175,14 +206,20 @@ def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: 
     if key not in cache:
         cache[key] = _solver(model, scheme, K, phi_anchor, tol, max_iter)
     rf, G, nw = cache[key]
-    tk = np.arange(K) / K
-    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
-    u = model.inputs(gait, t_st)
-    p = np.concatenate([u.ravel(order="F"), [phi_start if phi_anchor == "start" else phi_mean]])
+    if edges is None:
+        tk, hk = np.arange(K) / K, np.full(K, 1.0 / K)
+        t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
+        t_in = t_st
+    else:
+        tk, hk = edges[:-1], np.diff(edges)
+        t_st = (tk[:, None] + scheme.tau[None, 1:] * hk[:, None]).ravel()
+        t_in = (tk[:, None] + np.minimum(scheme.tau[None, 1:], 1.0 - 1e-9) * hk[:, None]).ravel()
+    u = model.inputs(gait, t_in)
+    p = np.concatenate([u.ravel(order="F"), [phi_start if phi_anchor == "start" else phi_mean], hk])
     if guess is None:
         w0 = _start(model, gait, scheme, K, phi_anchor, phi_mean, nw)
     elif isinstance(guess, OrbitResult):
-        w0 = _guess_from_orbit(guess, dae, scheme, K)
+        w0 = _guess_from_orbit(guess, dae, scheme, K, edges)
     else:
         w0 = np.asarray(guess, dtype=float)
     sol = np.array(rf(w0, p)).ravel()
@@ -195,9 +232,9 @@ def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: 
     nx, nz = dae.nx, dae.nz
     xs, Xst, Zst = _unpack(sol, nx, nz, K, d)
     x_end = Xst[:, d - 1 :: d]
-    t = np.concatenate([[0.0], tk + 1.0 / K])
+    t = np.concatenate([[0.0], tk + hk])
     x = np.hstack([xs[:, :1], x_end])
-    uu = model.inputs(gait, t)
+    uu = model.inputs(gait, t if edges is None else np.concatenate([[0.0], tk + hk * (1.0 - 1e-9)]))
     z = dae.algebraic_solution()(x, uu)
     outputs = dae.evaluate_outputs(x, z, uu)
     traj = Trajectory(t=t, x=x, z=z, u=uu, outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
@@ -207,23 +244,34 @@ def mapped_collocation_orbit(model, gait, intervals: int | None = None, degree: 
     dphi = float(x[dae.x_names.index("phi"), -1] - x[dae.x_names.index("phi"), 0]) if "phi" in dae.x_names else 0.0
     torque = outputs["torque"]
     stage_out = dae.evaluate_outputs(Xst, Zst, u)
+    conv = {"newton_iterations": int(stats.get("iter_count", -1))}
+    if "power" in stage_out:
+        wst = (hk[:, None] * np.asarray(scheme.B, dtype=float)[None, 1:]).ravel()
+        conv["work"] = float(np.dot(wst, np.asarray(stage_out["power"], dtype=float).ravel()))
+    fl = {}
+    if floquet:
+        from swimoc.solvers.floquet import floquet_collocation
+
+        mult, neutral, stable = floquet_collocation(model, scheme, xs, Xst, Zst, u, h=hk)
+        fl = {"floquet_multipliers": mult, "neutral": neutral, "stable": stable}
     result = OrbitResult(
         dQ=dQ, dphi=dphi, trajectory=traj, torque=torque,
         torque_max=float(max(np.max(np.abs(torque)), np.max(np.abs(stage_out["torque"])))),
         method="collocation", discretisation={"modes": model.modes, "nodes": model.modes, "n_quad": model.basis.n_quad, "intervals": K,
-                                              "degree": d, "scheme": "radau"},
-        residual=res, convergence={"newton_iterations": int(stats.get("iter_count", -1))},
-        model=model.describe(), basis=model.basis, wall_s=time.perf_counter() - t_start,
+                                              "degree": d, "scheme": "radau",
+                                              **({} if edges is None else {"mesh": "given edges"})},
+        residual=res, convergence=conv,
+        model=model.describe(), basis=model.basis, wall_s=time.perf_counter() - t_start, **fl,
     )
     model.check_orbit(result)
     return result
 
 
-def _continued(model, gait, intervals, degree, kw, steps: int, guess=None) -> OrbitResult:
+def _continued(model, gait, intervals, degree, kw, steps: int, guess=None, mesh=None) -> OrbitResult:
     """Newton from ``guess`` (default the straight tail), else continuation in the drive amplitude
     (``steps`` stages, doubled on failure)."""
     try:
-        return mapped_collocation_orbit(model, gait, intervals, degree, guess=guess, **kw)
+        return mapped_collocation_orbit(model, gait, intervals, degree, guess=guess, mesh=mesh, **kw)
     except SolverError as first:
         error = first
     for n in (steps, 2 * steps, 4 * steps):
@@ -231,7 +279,7 @@ def _continued(model, gait, intervals, degree, kw, steps: int, guess=None) -> Or
         for s in np.arange(1, n + 1) / n:
             g = gait if s == 1.0 else ScaledGait(gait, s)
             try:
-                guess = mapped_collocation_orbit(model, g, intervals, degree, guess=guess, **kw)
+                guess = mapped_collocation_orbit(model, g, intervals, degree, guess=guess, mesh=mesh, **kw)
             except SolverError as e:
                 error, ok = e, False
                 break
@@ -253,7 +301,7 @@ def coarse_companion(model, modes: int | None = None):
 
 def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, *, phi_start: float = 0.0,
                     phi_mean: float = 0.0, estimate_error: bool = True, continuation_steps: int = 4,
-                    guess: OrbitResult | None = None) -> OrbitResult:
+                    guess: OrbitResult | None = None, mesh=None, floquet: bool = False) -> OrbitResult:
     """Periodic orbit of a nonlinear swimmer with continuation and an a-posteriori error estimate.
 
     Parameters
@@ -276,6 +324,12 @@ def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, 
     guess : OrbitResult, optional
         Start of the first Newton solve (e.g. the orbit at a neighbouring eps);
         variables are matched by name, missing ones start at zero.
+    mesh : array, optional
+        Interval edges (see :func:`mapped_collocation_orbit`); the coarse
+        solve of the error estimate keeps every second edge and the last one
+        (put jumps of the input on even-numbered edges to keep them on both).
+    floquet : bool
+        Floquet multipliers of the returned (fine) orbit.
 
     Raises
     ------
@@ -284,16 +338,21 @@ def nonlinear_orbit(model, gait, intervals: int | None = None, degree: int = 3, 
     """
     kw = {"phi_start": phi_start, "phi_mean": phi_mean}
     t0 = time.perf_counter()
-    fine = _continued(model, gait, intervals, degree, kw, continuation_steps, guess)
+    fine = _continued(model, gait, intervals, degree, {**kw, "floquet": floquet}, continuation_steps, guess, mesh)
     if not estimate_error:
         return fine
     K = fine.discretisation["intervals"]
     coarse_model = coarse_companion(model)
     Kc = max(4, K // 2)  # nested grid: keeps the kinks of piecewise-linear inputs on interval ends
+    mesh_c = None
+    if mesh is not None:
+        e = check_mesh(mesh)
+        mesh_c = np.unique(np.concatenate([e[::2], [1.0]]))
+        Kc = mesh_c.size - 1
     try:
-        coarse = mapped_collocation_orbit(coarse_model, gait, Kc, degree, guess=fine, **kw)
+        coarse = mapped_collocation_orbit(coarse_model, gait, Kc, degree, guess=fine, mesh=mesh_c, **kw)
     except SolverError:
-        coarse = _continued(coarse_model, gait, Kc, degree, kw, continuation_steps)
+        coarse = _continued(coarse_model, gait, Kc, degree, kw, continuation_steps, mesh=mesh_c)
     dq_err = float(np.max(np.abs(fine.dQ - coarse.dQ)))
     dphi_err = abs(fine.dphi - coarse.dphi)
     scale = max(float(np.max(np.abs(fine.dQ))), abs(fine.dphi), 1e-14)
