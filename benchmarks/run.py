@@ -250,6 +250,13 @@ def bench_ocp(quick: bool) -> list[Figure]:
                                ("nlp_constraints", "constraints", "NLP constraints")):
             if key in r:
                 out.append(_fig(f"ocp.{name}_{key}", [r[key]], unit, hlp))
+    if hasattr(bench, "benchmark_iteration_cost"):  # #11: per-IPOPT-iteration cost K = 40 -> 160 (aim <= 4.5x)
+        c = bench.benchmark_iteration_cost(repeats=1 if quick else 3)
+        for k, t in zip(c["K"], c["per_iteration_s"]):
+            out.append(_fig(f"ocp.external_thrust_iteration_K{k}_s", [t], "s", f"wall time per IPOPT iteration, "
+                            f"default external-thrust phase NLP at K = {k}"))
+        out.append(_fig("ocp.external_thrust_iteration_cost_ratio", [c["ratio"]], "x",
+                        f"per-iteration cost K = {c['K'][1]} over K = {c['K'][0]}, same run (aim <= 4.5)"))
     return out
 
 

@@ -14,7 +14,7 @@ from swimoc.ocp.options import DirectCollocation
 from swimoc.ocp.problem import GaitOCP
 from swimoc.params import Params
 
-__all__ = ["benchmark_external_thrust", "benchmark_internal_turn", "default_problem"]
+__all__ = ["benchmark_external_thrust", "benchmark_internal_turn", "benchmark_iteration_cost", "default_problem"]
 
 
 def default_problem(name: str) -> GaitOCP:
@@ -65,8 +65,59 @@ def _bench(problem: GaitOCP, method: DirectCollocation, start: str) -> dict:
 
 
 def benchmark_external_thrust(start: str = "auto") -> dict:
-    """External thrust (rho = 0.15, eps = 0.4), default method (K = 40, degree 3), 8 modes."""
-    return _bench(default_problem("external_thrust"), DirectCollocation(), start)
+    """External thrust (rho = 0.15, eps = 0.4): the default ``problem.solve()`` (the physical problem by
+    :class:`~swimoc.ocp.options.PhaseCollocation`: baseline, screening of every start, refinement,
+    validation), end to end.  ``build_s``: the phase NLPs' construction inside it."""
+    problem = default_problem("external_thrust")
+    t0 = time.perf_counter()
+    res = problem.solve()
+    wall = time.perf_counter() - t0
+    nlps = {id(c.nlp): c.nlp for c in res.starts if getattr(c, "nlp", None) is not None}
+    win = [c for c in res.starts if c.start == res.start_used]
+    return {
+        "problem": "external/thrust", "start": start, "start_used": res.start_used, "success": bool(res.success),
+        "return_status": res.return_status, "wall_s": wall,
+        "build_s": float(sum(n.build_s for n in nlps.values())), "solve_s": wall,
+        "ipopt_s": float(sum(c.wall_s for c in res.starts)),
+        "iterations": int(win[-1].iterations) if win else -1, "iterations_total": int(res.iterations),
+        "nlp_variables": int(res.nlp_size["variables"]), "nlp_constraints": int(res.nlp_size["constraints"]),
+        "objective_value": float(res.objective_value), "ratio_vs_baseline": float(res.ratio_vs_baseline),
+        "resimulation_error": res.resimulated.get("objective_error") if res.resimulated is not None else None,
+        "method": res.method.to_dict(), "nodes": problem.nodes,
+    }
+
+
+def benchmark_iteration_cost(per_phase: tuple[int, int] = (5, 20), phases: int = 8, iterations: int = 15,
+                             repeats: int = 1) -> dict:
+    """Wall time per IPOPT iteration of the default external-thrust phase NLP at K = phases * per_phase
+    intervals (default K = 40 and 160), from the same two-stroke start, ``iterations`` iterations each.
+
+    Returns ``{"K": (K1, K2), "per_iteration_s": (t1, t2), "ratio": t2 / t1}`` (best of ``repeats``).
+    """
+    from swimoc.ocp.formulation import Formulation
+    from swimoc.ocp.options import IpoptOptions, PhaseCollocation
+    from swimoc.ocp.phase_starts import guess_from_samples, orbit_of_pattern, stroke_pattern, with_quadratures
+    from swimoc.ocp.search import _Levels
+
+    problem = default_problem("external_thrust")
+    method = PhaseCollocation(ipopt=IpoptOptions(max_iter=iterations))
+    modes = problem.nodes
+    form = Formulation.build(problem, "torque", modes)
+    _, t, smp = orbit_of_pattern(problem, stroke_pattern("square1"), modes, "torque")
+    levels = _Levels(problem, method, with_quadratures(form, t, smp), problem.tau_max)
+    st = stroke_pattern("square2", transitions=True)
+    _, t, smp = orbit_of_pattern(problem, st, modes, "torque")
+    per_it, ks = [], []
+    for m in per_phase:
+        nlp = levels.nlp(modes, m, phases)
+        w0 = guess_from_samples(nlp, st, t, with_quadratures(nlp.form, t, smp))
+        best = float("inf")
+        for _ in range(max(1, repeats)):
+            raw = nlp.solve(w0, 0.0045 * problem.tau_max**2, 1.0, 0.0)
+            best = min(best, raw.wall_s / max(raw.iterations, 1))
+        per_it.append(best)
+        ks.append(nlp.layout.K)
+    return {"K": tuple(ks), "per_iteration_s": tuple(per_it), "ratio": per_it[1] / per_it[0]}
 
 
 def benchmark_internal_turn(start: str = "auto") -> dict:
