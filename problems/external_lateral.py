@@ -11,8 +11,19 @@ Physics
 Paper, Section 3.2 ("Actuation velocity as a control parameter", Fig. 3): a
 symmetric beat moves along its axis only; sideways motion needs a beat that is
 fast where phi < 0 and slow where phi > 0 (``V . e2 = C sin(phi)`` with
-``C < 0``).  The optimiser searches all torques ``|tau~| <= tau_max`` with
-bounded rate (5 % ramp); the baseline is the best velocity-modulated sinusoid
+``C < 0``).
+
+**The unregularised problem has no optimum.**  Under the torque bound alone
+(``|tau~| <= tau_max``, no rate limit) the lateral displacement keeps growing
+as the torque-rate limit is relaxed and the mesh refined (0.00619 -> 0.01211
+for ramp 0.2 -> 0.02, still +4 % at the last step:
+``problems/external_lateral_bandwidth.py``,
+``results/external_lateral/bandwidth.{npz,json,png}``).  So the answer reported
+here is the **bandwidth-limited** one: the optimiser searches all torques
+``|tau~| <= tau_max`` with an actuator rate limit (a full swing takes at least
+5 % of the period, ``TorqueRate(ramp=0.05)``), stated in the result's
+``problem_solved``; the trade-off curve against that limit is the bandwidth
+study.  The baseline is the best velocity-modulated sinusoid
 ``phi = a (sin(2 pi t + m cos 2 pi t) - J1(m))`` (mean 0) whose actual peak
 torque is within the bound.  rho = 0.15, eps = 0.4, tau_max from
 ``phi = sin(2 pi t)``.
