@@ -37,11 +37,17 @@ Writes ``results/planning/closed_loop/closed_loop.{npz,json,png}``.  The
 previous study's receding-horizon (NLP re-plan every 20 cycles) numbers are
 carried over into ``replan_previous`` when the old JSON is present.
 
-Expect (measured; see the JSON): the open loop never ends within 0.05 L; the
-pursuit law does better than the re-planning loop of the previous study but
-stays far below 90 %: the heading is uncontrollable for ~1200 cycles
-(2 D_r / u^2) against a ~1300-cycle trip, and the translational spread over
-the last 0.3 L alone is ~0.05 L.
+Expect (measured, 20 seeds, k = 5, 16 steps per period; see the JSON): the
+open loop never ends within 0.05 L (median miss 0.47 L); the pursuit law
+arrives in 3 of 20 (15 %; the previous NLP re-plan every 20 cycles: 1 of 20),
+far below 90 %.  Budget: turn rate u = 5.0e-4 rad/cycle, so the heading is
+uncontrollable for 2 D_r / u^2 = 1170 cycles against a 1270-cycle trip
+(heading std 0.61 rad over the trip, lateral std 0.71 L from it); over the
+last 0.3 L the translational spread alone is 0.055 L > tol while the
+direction cone (+-4.7 deg with alpha continuous; the ~16 deg of an offset
+gait is an alpha-jump artefact, 2.6 deg with a smooth ramp) corrects 0.024 L.
+On the cycle-map plant (40 seeds) the same law reaches 25 % with both
+noises, 12 % with rotational diffusion alone, 62 % with translational alone.
 """
 
 from __future__ import annotations
@@ -93,15 +99,54 @@ def _previous_replan(path: Path):
             "note": "receding horizon (NLP re-plan every k cycles), previous run of this script"}
 
 
+def _ocp_library(P):
+    """The OCP optima of ``problems/internal_{thrust,turn}.py`` as a gait library (None if not stored).
+
+    Their joint angles (``opt_t``, ``opt_angle`` of ``optimal_gait.npz``), restarted at
+    alpha = 0, the turn optimum also mirrored, each scaled onto the torque bound;
+    their orbits are solved to 2e-3 relative (the bang-bang torques leave kinks in alpha).
+    """
+    import numpy as np
+
+    from swimoc.planning.library import library_from_gaits, zero_start_gait
+
+    files = {k: ROOT / "results" / f"internal_{k}" / "optimal_gait.npz" for k in ("thrust", "turn")}
+    if not all(f.exists() for f in files.values()):
+        return None, files
+    th, tu = (np.load(files[k]) for k in ("thrust", "turn"))
+    gaits = {"thrust": zero_start_gait(th["opt_t"], th["opt_angle"]),
+             "ccw": zero_start_gait(tu["opt_t"], tu["opt_angle"]),
+             "cw": zero_start_gait(tu["opt_t"], tu["opt_angle"], mirror=True)}
+    return library_from_gaits("internal", P, gaits, "thrust", rtol=2e-3), files
+
+
 def compute_surrogate(args) -> Path:
-    """The pursuit law on the cycle-map plant: success rates with both noises and each alone."""
+    """The pursuit law on the cycle-map plant: success rates with both noises and each alone.
+
+    For the planning family's extreme gaits (top-level keys) and, when the OCP
+    optima are stored, for those (``ocp_optimal``: faster cruise and turn).
+    """
+    from swimoc.provenance import provenance
+
     P, noise, lib = _setup()
-    rates = surrogate_rates(lib, P, Target(*TARGET), noise, range(args.surrogate_seeds), 0.05,
-                            PursuitOptions(k=args.k))
+    opts = PursuitOptions(k=args.k)
+    rates = surrogate_rates(lib, P, Target(*TARGET), noise, range(args.surrogate_seeds), 0.05, opts)
+    log(f"surrogate (sine library): {rates}")
+    ocp, files = _ocp_library(P)
+    if ocp is not None:
+        o = surrogate_rates(ocp, P, Target(*TARGET), noise, range(args.surrogate_seeds), 0.05, opts)
+        o.update(library={k: v for k, v in ocp.to_dict().items() if k != "entries"},
+                 entries=[{k: v for k, v in e.items() if k != "gait"} for e in ocp.to_dict()["entries"]],
+                 budget=noise_budget(ocp, noise, math.hypot(*TARGET), 0.05, opts.r_near),
+                 source=[str(f.relative_to(ROOT)) for f in files.values()])
+        rates["ocp_optimal"] = o
+        log(f"surrogate (OCP optima): {o}")
+    rates["options"] = opts.to_dict()
+    rates["provenance"] = provenance()
     args.out.mkdir(parents=True, exist_ok=True)
     side = args.out / "surrogate.json"
     side.write_text(json.dumps(rates, indent=1))
-    log(f"surrogate: {rates} -> {side}")
+    log(f"surrogate -> {side}")
     return side
 
 

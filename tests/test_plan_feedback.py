@@ -135,3 +135,20 @@ def test_closed_loop_trials_rejects_an_unknown_controller():
 
     with pytest.raises(ValueError, match="controller"):
         closed_loop_trials(None, Noise(D_r=1e-4), controller="magic")
+
+
+def test_cli_plan_closed_loop_pursuit_json(capsys):
+    import json
+
+    from swimoc.cli import main
+
+    rc = main(["plan", "internal", "--target=-0.1,0.005", "--noise-cargo", "5,25,10", "--closed-loop", "5",
+               "--controller", "pursuit", "--trials", "2", "--steps-per-period", "8", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    cl = out["closed_loop"]
+    assert cl["trials"] == 2 and cl["controller"] == "pursuit" and cl["k"] == 5
+    assert cl["success_rate"] == np.mean([r["pose_error"]["position"] <= cl["tol"] for r in cl["runs"]])
+    assert 0.0 <= cl["arrived_rate"] <= 1.0 and cl["open_loop"]["trials"] == 2
+    # every run stays under the joint-torque bound of the library, transients included
+    assert max(r["torque_peak"] for r in cl["runs"]) <= cl["library"]["torque_max"]
