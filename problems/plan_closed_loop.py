@@ -47,7 +47,10 @@ last 0.3 L the translational spread alone is 0.055 L > tol while the
 direction cone (+-4.7 deg with alpha continuous; the ~16 deg of an offset
 gait is an alpha-jump artefact, 2.6 deg with a smooth ramp) corrects 0.024 L.
 On the cycle-map plant (40 seeds) the same law reaches 25 % with both
-noises, 12 % with rotational diffusion alone, 62 % with translational alone.
+noises, 12 % with rotational diffusion alone, 62 % with translational alone;
+with the OCP optima as a richer library (cruise 2.5e-3 L and turn 7.1e-4 rad
+per cycle: 2 D_r / u^2 = 580 of 800 cycles) 10 % (15 %, 62 %) -- faster
+gaits do not close the gap.  Results in ``surrogate.json``.
 """
 
 from __future__ import annotations
