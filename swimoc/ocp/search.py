@@ -13,8 +13,10 @@
    level runs with the tie-break weight 0 (the polish): it solves exactly
    ``|tau~| <= tau_bound``.
 4. **Validation.** The optimum is re-simulated with 4 more modes (external
-   swimmer: the spectral orbit of the piecewise-constant torque; internal:
-   periodic shooting, :mod:`swimoc.ocp.shooting`); its bounds are checked on
+   swimmer on the linear model: the spectral orbit of the piecewise-constant
+   torque; a model without the linear core such as ``'nonlinear'``:
+   switch-aligned collocation, :mod:`swimoc.ocp.switched_check`; internal
+   swimmer: periodic shooting, :mod:`swimoc.ocp.shooting`); its bounds are checked on
    the re-simulated orbit, and its Floquet multipliers give ``stable``.  If
    the objective disagrees by more than :data:`RESIM_TOL`, the mesh is
    refined ``max_refinements`` times (warm-started) and checked again.
@@ -36,6 +38,8 @@ from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples,
                                      start_names, stroke_pattern, with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
 from swimoc.ocp.shooting import Shooting, ShootingOrbit, cell_averaged, merge_pieces, orbit_stability
+from swimoc.ocp.switched_check import switched_check, uses_switched_check
+from swimoc.solvers.result import SolverError
 
 __all__ = ["solve_phases", "SAME_RTOL", "TRIVIAL_FRACTION", "RESIM_TOL", "BOUND_RTOL"]
 
@@ -47,6 +51,13 @@ TRIVIAL_FRACTION = 1e-2
 RESIM_TOL = 5e-3
 #: A bound exceeded by more than this (relative) on the re-simulated orbit is a failure.
 BOUND_RTOL = 1e-3
+#: Angle formulation: a torque excess up to this (relative) between the collocation points is refined away.
+REFINABLE_EXCESS = 0.05
+
+
+def nlp_kind(cand) -> str:
+    """The formulation of a candidate's NLP."""
+    return cand.nlp.form.kind
 
 
 def _log(verbose: bool, msg: str) -> None:
@@ -157,13 +168,21 @@ def _warm(nlp_to, cand: Candidate, shooters: dict) -> np.ndarray:
 
 def _shoot(nlp_to, cand: Candidate, shooters: dict):
     key = (nlp_to.form.kind, int(nlp_to.form.model.nodes))
-    if nlp_to.problem.family.orbit_method == "spectral" and key[0] == "torque":
+    if _spectral(nlp_to.problem) and key[0] == "torque":
         u = cand.nlp.unscaled(cand.w)
         try:
             return spectral_check(nlp_to.problem, u["edges"], u["controls"], key[1], n_time=RANK_SAMPLES,
                                   samples_for=nlp_to.form)
         except (ValueError, RuntimeError):
             return None
+    if uses_switched_check(nlp_to.problem, key[0]):
+        u = cand.nlp.unscaled(cand.w)
+        try:
+            orb = switched_check(nlp_to.problem, u["edges"], u["controls"], key[1], samples_for=nlp_to.form,
+                                 estimate_error=False)
+        except (ValueError, SolverError):
+            return None
+        return orb
     try:
         if key not in shooters:
             xscale = {n: float(s) for n, s in zip(nlp_to.form.names, nlp_to.scales.x)}
@@ -187,8 +206,10 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
     xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
     t0 = time.perf_counter()
     try:
-        if problem.family.orbit_method == "spectral":
+        if _spectral(problem):
             orb = spectral_check(problem, u["edges"], u["controls"], modes)
+        elif uses_switched_check(problem, nlp.form.kind):
+            orb = switched_check(problem, u["edges"], u["controls"], modes)
         else:
             sh = Shooting(problem, nlp.form.kind, modes, xscale, nlp.scales.c)
             x0 = {n: float(v[0]) for n, v in u["samples"].items()}
@@ -208,9 +229,16 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
         ang_excess = max(ang_peak / problem.angle_bound - 1.0, 0.0)
     err = abs(reference - orb.objective) / max(abs(orb.objective), 1e-300)
     converged = orb.periodicity_residual < 1e-8
-    method_text = (f"spectral periodic orbit (exact per harmonic, {SPECTRAL_SAMPLES} samples), {modes} modes"
-                   if problem.family.orbit_method == "spectral" else
-                   f"periodic shooting, CVODES (rtol 1e-10) across the switches, {modes} modes")
+    if _spectral(problem):
+        method_text = f"spectral periodic orbit (exact per harmonic, {SPECTRAL_SAMPLES} samples), {modes} modes"
+    elif uses_switched_check(problem, nlp.form.kind):
+        est = orb.result.convergence.get("error_estimate")
+        method_text = (f"periodic switch-aligned graded Radau collocation (16 intervals per piece, degree 3), "
+                       f"{modes} modes, {problem.model} model; its own error estimate {est:.2g} (relative, "
+                       f"against {modes - 2} modes on every second edge)")
+    else:
+        method_text = (f"periodic shooting, CVODES (rtol 1e-10) across the switches, {modes} modes, "
+                       f"{problem.model} model")
     ok = bool(err <= RESIM_TOL and excess <= BOUND_RTOL and ang_excess <= BOUND_RTOL and converged)
     status = "" if converged else f"shooting Newton did not converge (residual {orb.periodicity_residual:.2g})"
     return Validation(objective=orb.objective, dQ=(float(orb.dQ[0]), float(orb.dQ[1])), dphi=orb.dphi,
@@ -226,11 +254,17 @@ def _exact(problem, nlp, w, shooters: dict, modes: int | None = None) -> float:
     """The exact objective of a candidate's control with ``modes`` tail modes (default: the NLP's own; nan on
     failure): the spectral orbit (external swimmer) or periodic shooting."""
     key = (nlp.form.kind, int(nlp.form.model.nodes) if modes is None else int(modes))
-    if problem.family.orbit_method == "spectral" and nlp.form.kind == "torque":
+    if _spectral(problem) and nlp.form.kind == "torque":
         u = nlp.unscaled(w)
         try:
             return float(spectral_check(problem, u["edges"], u["controls"], key[1], n_time=RANK_SAMPLES).objective)
         except (ValueError, RuntimeError):
+            return float("nan")
+    if uses_switched_check(problem, nlp.form.kind):
+        u = nlp.unscaled(w)
+        try:
+            return float(switched_check(problem, u["edges"], u["controls"], key[1], estimate_error=False).objective)
+        except (ValueError, SolverError):
             return float("nan")
     try:
         if key not in shooters:
@@ -242,6 +276,12 @@ def _exact(problem, nlp, w, shooters: dict, modes: int | None = None) -> float:
     except Exception:  # noqa: BLE001 - an unverifiable candidate simply ranks by its NLP objective
         return float("nan")
     return float(orb.objective) if orb.periodicity_residual < 1e-6 else float("nan")
+
+
+def _spectral(problem) -> bool:
+    """External swimmer on a model with the linear tail core: re-simulate by the spectral orbit; else
+    (internal swimmer, or a model without a linear core such as 'nonlinear') by periodic shooting."""
+    return problem.family.orbit_method == "spectral" and problem.linear_core
 
 
 #: Time samples of the external swimmer's spectral check (the jumps' sampling error is ~1/SPECTRAL_SAMPLES).
@@ -261,7 +301,7 @@ def spectral_check(problem, edges, controls, modes: int, n_time: int = SPECTRAL_
     e, v = merge_pieces(edges, controls)
     # cell averages on the sampling grid: exact integrals of the steps, exactly zero mean (see cell_averaged)
     gait = cell_averaged(PiecewiseConstant(e, v), n_time)
-    model = problem.model("torque", modes)
+    model = problem.make_model("torque", modes)
     orbit = periodic_orbit(model, gait, n_time=n_time, phi_mean=problem.phi_mean)
     tau, rate = np.asarray(orbit.torque), np.asarray(orbit.sample("phidot"))
     energy = float(np.mean(tau * rate))
@@ -388,8 +428,11 @@ def solve_phases(problem, method, verbose: bool = False):
     _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), stable {val.stable}")
     m_cur = best.nlp.layout.per_phase
     for _ in range(method.max_refinements):
-        # the re-simulation disagrees: refine the mesh (warm-started) until it agrees
-        if val.ok or not np.isfinite(val.objective) or val.bound_excess > BOUND_RTOL:
+        # the re-simulation disagrees: refine the mesh (warm-started) until it agrees.  The angle
+        # formulation bounds the joint torque (a path constraint) at the collocation points only: a small
+        # excess between them also asks for a finer mesh
+        refinable = val.bound_excess <= (REFINABLE_EXCESS if nlp_kind(best) == "angle" else BOUND_RTOL)
+        if val.ok or not np.isfinite(val.objective) or not refinable:
             break
         m_cur *= 2
         nlp_r = levels.nlp(problem.nodes, m_cur, best.nlp.layout.phases)
