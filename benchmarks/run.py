@@ -106,17 +106,26 @@ def bench_external(quick: bool) -> list[Figure]:
         o = periodic_orbit(model, g)
         assert o.discretisation["n_time"] == 256 and o.success, o.discretisation
         assert np.allclose(ref.dQ(g), o.dQ, rtol=1e-10, atol=1e-14), "reference disagrees"
+        if hasattr(ref, "dQ_unfactored"):
+            assert np.allclose(ref.dQ_unfactored(g), o.dQ, rtol=1e-10, atol=1e-14), "reference disagrees"
     number = 20
-    orbit, refs = [], []
-    for _ in range(rep):  # interleaved, so that both see the same machine load
+    orbit, refs, refs_unf = [], [], []
+    for _ in range(rep):  # interleaved, so that all see the same machine load
         orbit.append(np.mean([_times(lambda g=g: periodic_orbit(model, g), 1, number, warm=False)[0]
                               for g in gaits]))
         refs.append(np.mean([_times(lambda g=g: ref.dQ(g), 1, number, warm=False)[0] for g in gaits]))
+        if hasattr(ref, "dQ_unfactored"):
+            refs_unf.append(np.mean([_times(lambda g=g: ref.dQ_unfactored(g), 1, number, warm=False)[0]
+                                     for g in gaits]))
     f_orbit = _fig("external.orbit_ms_per_gait", orbit, "ms", "one periodic_orbit after set-up (model built, "
                    "transfer matrices cached): n_time auto (256 here), error estimate, Floquet multipliers, "
                    "OrbitResult with trajectory, model-validity warnings; mean over 6 gaits", 1e3)
     f_ref = _fig("external.reference_orbit_ms_per_gait", refs, "ms", "benchmarks/reference_external.py: plain "
-                 "numpy per-harmonic solve of the same orbits (dQ only, nothing cached), same run", 1e3)
+                 "numpy per-harmonic solve of the same orbits (dQ only; transfer matrices (2 pi i k - A)^-1 B "
+                 "factored once per model, as swimoc caches them), same run", 1e3)
+    extra_ref = [_fig("external.reference_unfactored_orbit_ms_per_gait", refs_unf, "ms", "the same reference "
+                      "re-solving (2 pi i k - A) X_k = B U_k on every call (the reference of earlier runs), same "
+                      "run", 1e3)] if refs_unf else []
     torque_model = ExternalSwimmer(p, "torque")
     orbit_t = _times(lambda: periodic_orbit(torque_model, Sinusoid(2.0)), rep, number)
     G = 1000
@@ -132,7 +141,9 @@ def bench_external(quick: bool) -> list[Figure]:
         _fig("external.model_setup_ms", setup, "ms", "new ExternalSwimmer (symbolic DAE, linear core) and its first "
              "orbit (transfer matrices, Floquet multipliers)", 1e3),
         f_orbit, f_ref,
-        _ratio("external.orbit_ratio_to_reference", f_orbit, f_ref, "orbit time / reference time, same run"),
+        _ratio("external.orbit_ratio_to_reference", f_orbit, f_ref, "orbit time / reference time (factored "
+               "once), same run"),
+        *extra_ref,
         _fig("external.orbit_torque_drive_ms_per_gait", orbit_t, "ms", "torque-drive spectral orbit after set-up "
              "(as external.orbit_ms_per_gait), tau~ = 2 sin 2 pi t", 1e3),
         _fig("external.batched_orbits_per_s", batch, "orbits/s", f"periodic_orbits(model, gaits): {G} sinusoids, "

@@ -160,12 +160,16 @@ class ExternalSwimmer(SwimmerModel):
         else:
             phidot = zc[..., 1, :]
         ux = (p.gamma * phidot * mc - (p.gamma - 1.0) * (uy * tip + phidot * (tip - mc))) / (p.eta + p.gamma)
-        z = np.concatenate([ux[..., None, :], zc], axis=-2)
+        z = np.empty(zc.shape[:-2] + (nzc + 1, zc.shape[-1]))  # (ux, zc): preallocated, no concatenate
+        z[..., 0, :] = ux
+        z[..., 1:, :] = zc
         # tau~ = T0 phidot + (1/2 - eta rho) uy + n.c',  c' = -(lam/eps) c - m uy - n phidot
         torque = (k["T0"] - k["nn"]) * phidot + (k["k_uy"] - k["nm"]) * uy - nlc
         cs, sn = np.cos(phi), np.sin(phi)
         v = uy - p.rho * phidot
-        qdot = np.stack([ux * cs - v * sn, ux * sn + v * cs], axis=-2)
+        qdot = np.empty(ux.shape[:-1] + (2, ux.shape[-1]))
+        qdot[..., 0, :] = ux * cs - v * sn
+        qdot[..., 1, :] = ux * sn + v * cs
         return z, {"Qdot": qdot, "torque": torque, "phi": phi, "phidot": phidot, "ux": ux, "uy": uy, "tip": tip}
 
     def numpy_angle_rate(self, fc: np.ndarray, u: np.ndarray) -> np.ndarray:

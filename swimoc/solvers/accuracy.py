@@ -40,7 +40,8 @@ def verdict(e_dq: float, e_dphi: float, dq: np.ndarray, dphi: float, floor: floa
     ``relative`` is ``max(e_dq, e_dphi) / max(|dQ|, |dphi|)`` (inf for zero motion with a nonzero error).
     """
     e = max(float(e_dq), float(e_dphi))
-    scale = max(float(np.linalg.norm(dq)), abs(float(dphi)))
+    dq = np.asarray(dq, dtype=float).ravel()
+    scale = max(math.sqrt(float(dq @ dq)), abs(float(dphi)))
     if not math.isfinite(e):
         return False, math.inf
     rel = e / scale if scale > 0 else (0.0 if e == 0 else math.inf)

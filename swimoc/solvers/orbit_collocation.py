@@ -176,17 +176,42 @@ def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: flo
 
 
 def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
-    """Warm start on K intervals interpolated from a solved level (drift states continue linearly)."""
-    tt = np.concatenate([lv["tk"], lv["t_st"]])
-    order = np.argsort(tt, kind="stable")
-    tt = tt[order]
-    xx = np.hstack([lv["xs"], lv["Xst"]])[:, order]
+    """Warm start on K intervals from a solved level: its collocation polynomials evaluated at the new points.
+
+    The states on each old interval are the degree-d polynomial through the
+    interval start and the d stages (the collocation solution itself), so the
+    start's error is that of the coarse level, O(h^(d+1)), not O(h^2) of linear
+    interpolation (a K = 32 solve from a K = 16 level then needs one Newton
+    step fewer); the algebraic unknowns use the degree d-1 polynomial through
+    the stages.  Drift states need no special care: every new point lies in an
+    old interval of the same period.
+    """
+    Ko, d = lv["K"], scheme.degree
+    tau = np.asarray(scheme.tau, dtype=float)  # (d + 1,): 0 and the Radau points
     tk = np.arange(K) / K
-    t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
-    xs = np.vstack([np.interp(tk, tt, row) for row in xx])
-    Xst = np.vstack([np.interp(t_st, tt, row) for row in xx])
-    Zst = np.vstack([np.interp(t_st, lv["t_st"], row, period=1.0) for row in lv["Zst"]])
-    return np.concatenate([xs.T.ravel(), Xst.T.ravel(), Zst.T.ravel()])
+    t_st = (tk[:, None] + tau[None, 1:] / K).ravel()
+    t_all = np.concatenate([tk, t_st])
+    cell = np.minimum((t_all * Ko).astype(int), Ko - 1)
+    s = t_all * Ko - cell  # local time in the old interval, in [0, 1]
+    wx = _lagrange(tau, s)  # (npts, d + 1)
+    wz = _lagrange(tau[1:], s)  # (npts, d)
+    nx = lv["xs"].shape[0]
+    xx = np.concatenate([lv["xs"][:, :, None], lv["Xst"].reshape(nx, Ko, d)], axis=2)  # (nx, Ko, d + 1)
+    zz = lv["Zst"].reshape(lv["Zst"].shape[0], Ko, d)
+    x_new = np.einsum("npj,pj->np", xx[:, cell], wx)
+    z_new = np.einsum("npj,pj->np", zz[:, cell], wz)[:, K:]
+    xs, Xst = x_new[:, :K], x_new[:, K:]
+    return np.concatenate([xs.T.ravel(), Xst.T.ravel(), z_new.T.ravel()])
+
+
+def _lagrange(nodes: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Lagrange basis of ``nodes`` at the points ``s``: shape (len(s), len(nodes))."""
+    w = np.ones((s.size, nodes.size))
+    for j, nj in enumerate(nodes):
+        for m, nm in enumerate(nodes):
+            if m != j:
+                w[:, j] *= (s - nm) / (nj - nm)
+    return w
 
 
 def _estimate(levels: list, d: int) -> tuple[float, float, float]:

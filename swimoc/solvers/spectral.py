@@ -137,6 +137,8 @@ def _peaks(f: np.ndarray, upsample: int = 8) -> np.ndarray:
     F = np.fft.rfft(f, axis=-1)
     F[..., -1] *= 0.5  # split the Nyquist term
     fine = np.fft.irfft(F, n=M * upsample, axis=-1)  # (zero-padded to the finer grid) / upsample
+    if f.ndim == 1:  # one signal: float maxima (ndarray methods, no numpy dispatch)
+        return np.float64(max(max(fine.max(), -fine.min()) * upsample, f.max(), -f.min()))
     peak = np.maximum(np.max(fine, axis=-1), -np.min(fine, axis=-1)) * upsample
     return np.maximum(peak, np.maximum(np.max(f, axis=-1), -np.min(f, axis=-1)))
 
@@ -245,10 +247,11 @@ def _core_single(model, u: np.ndarray, M: int, phi_mean: float) -> dict:
     c = np.fft.irfft(Xc, n=M, axis=-1)
     fc = tr["F"] @ c
     torque_drive = "phi" in dae.x_names
+    prim = _primitive_factors(tr, M)
     if torque_drive:
         Pd = np.fft.rfft(model.numpy_angle_rate(fc, u), axis=-1)
         dphi = Pd[0].real / M
-        phi = phi_mean + dphi * (t - t.mean()) + _periodic_primitive(Pd, M)
+        phi = phi_mean + dphi * (t - t.mean()) + np.fft.irfft(Pd * prim, n=M)
     else:
         Pd = U[dae.u_names.index("phidot")] if "phidot" in dae.u_names else None
         dphi, phi = 0.0, None
@@ -256,25 +259,42 @@ def _core_single(model, u: np.ndarray, M: int, phi_mean: float) -> dict:
     qdot = out["Qdot"]  # (2, M)
     Fq = np.fft.rfft(qdot, axis=-1)
     dQ = Fq[:, 0].real / M
-    Q = _periodic_primitive(Fq, M)
-    Q = Q - Q[:, :1] + dQ[:, None] * t
-    # the error estimate and residual of _core_batch
+    Q = np.fft.irfft(Fq * prim, n=M, axis=-1)  # _periodic_primitive(Fq, M)
+    Q -= Q[:, :1]
+    Q += dQ[:, None] * t
+    # the error estimate and residual of _core_batch (ndarray methods: no numpy dispatch wrappers)
     aU = np.abs(U[:, :-1])
-    Umax = np.max(aU, axis=-1)
-    utail = np.max(aU[:, M // 4:], axis=-1)
-    drive_rel = float(np.max(np.where(Umax > 0, utail / np.where(Umax > 0, Umax, 1.0), 0.0)))
-    qpeak = float(np.max(np.hypot(qdot[0], qdot[1])))
+    q = M // 4
+    drive_rel = 0.0
+    for row in aU:
+        umax = row.max()
+        if umax > 0:
+            drive_rel = max(drive_rel, float(row[q:].max() / umax))
+    qpeak = float(np.hypot(qdot[0], qdot[1]).max())
     aFq = np.abs(Fq)
-    qtail = float(np.max(2.0 * np.max(aFq[:, M // 4:], axis=-1) / M))
+    qtail = 2.0 * float(aFq[:, q:].max()) / M
     e_dq = qtail + drive_rel * qpeak
-    ppeak = float(np.max(np.abs(out["phidot"])))
+    ppeak = float(np.abs(out["phidot"]).max())
     e_dphi = (float(_tail(Pd, M)) + drive_rel * ppeak) if torque_drive else 0.0
-    BU = np.abs(tr["B"] @ U[:, -1]) / M
-    fmax = float(np.max(np.abs(tr["B"] @ u)))
-    res = float(np.max(BU)) / (fmax if fmax > 0 else 1.0)
+    Bm = tr["B"]
+    BU = float(np.abs(Bm @ U[:, -1]).max()) / M
+    fmax = float(np.abs(Bm @ u).max())
+    res = BU / (fmax if fmax > 0 else 1.0)
     return {"c": c, "Q": Q, "phi": out["phi"], "z": z, "u": u, "out": out, "dQ": dQ, "dphi": float(dphi),
             "e_dq": e_dq, "e_dphi": e_dphi, "floor": ROUNDOFF * (qpeak + ppeak), "res": res, "ppeak": ppeak,
-            "tail": qtail / max(2.0 * float(np.max(aFq)) / M, 1e-300)}
+            "tail": qtail / max(2.0 * float(aFq.max()) / M, 1e-300)}
+
+
+def _primitive_factors(tr: dict, M: int) -> np.ndarray:
+    """``1 / (2 pi i k)`` for k = 1 .. M/2-1, 0 at k = 0 and at the Nyquist harmonic (cached with ``tr``):
+    the multipliers of :func:`_periodic_primitive`."""
+    f = tr.get("prim")
+    if f is None:
+        k = np.arange(M // 2 + 1)
+        f = np.zeros(k.size, dtype=complex)
+        f[1:-1] = 1.0 / (2j * np.pi * k[1:-1])
+        tr["prim"] = f
+    return f
 
 
 def _periodic_primitive(F: np.ndarray, M: int) -> np.ndarray:
@@ -386,7 +406,7 @@ def _result(model, r: dict, M: int, phi_mean: float, t0: float) -> dict:
     iq = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
     x[iq] = r["Q"]
     # a NaN or inf anywhere makes the sums non-finite (one reduction each instead of isfinite + all)
-    if not (math.isfinite(float(np.sum(x))) and math.isfinite(float(np.sum(r["z"])))):
+    if not (math.isfinite(float(x.sum())) and math.isfinite(float(r["z"].sum()))):
         raise SolverError("spectral orbit produced non-finite values", status="nonfinite")
     outputs = r["out"]
     traj = Trajectory(t=t, x=x, z=r["z"], u=r["u"], outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
