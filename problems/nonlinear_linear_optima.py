@@ -8,8 +8,8 @@ Physics
     and the best sinusoids (angle drive) are re-simulated on it as well.
 Question
     Is the linear optimum still better than the sinusoid when the tail is exact, and by how much does
-    the linear model misjudge both?  (This is *not* the nonlinear optimum: optimal control on the
-    nonlinear model needs GaitOCP to accept registry models, not yet available.)
+    the linear model misjudge both?  (This is *not* the nonlinear optimum: that is
+    problems/nonlinear_optima.py, GaitOCP(model='nonlinear').)
 How to run
     PYTHONPATH=. python problems/nonlinear_linear_optima.py      (~1 min)
 Output

@@ -42,7 +42,8 @@ from scipy.special import j1
 
 from swimoc.gaits import Sinusoid, velocity_modulated
 from swimoc.gaits.base import Gait
-from swimoc.solvers import SolverError, periodic_orbit
+from swimoc.ocp.model_orbit import orbit_on
+from swimoc.solvers import SolverError
 
 __all__ = ["Baseline", "best_sinusoid", "orbit_metrics", "EXTERNAL_TIME_SAMPLES"]
 
@@ -136,7 +137,7 @@ class _Evaluator:
     def __call__(self, gait: Gait) -> tuple[dict, Any] | tuple[None, None]:
         self.count += 1
         try:
-            orbit = periodic_orbit(self.model, gait, **self.kw)
+            orbit = orbit_on(self.model, gait, **self.kw)
         except (SolverError, ValueError):
             return None, None
         return orbit_metrics(self.problem, orbit), orbit
@@ -220,7 +221,7 @@ def _external_sine(problem, ev, min_thrust) -> Baseline:
     extra = {}
     try:
         tm = problem.make_model("torque", problem.nodes)
-        o_t = periodic_orbit(tm, Sinusoid(problem.tau_max, 0.0), n_time=EXTERNAL_TIME_SAMPLES, phi_mean=pm)
+        o_t = orbit_on(tm, Sinusoid(problem.tau_max, 0.0), n_time=EXTERNAL_TIME_SAMPLES, phi_mean=pm)
         mt = orbit_metrics(problem, o_t)
         extra["torque_sine"] = {"gait": Sinusoid(problem.tau_max).to_dict(), "dQ": [float(v) for v in mt["dQ"]],
                                 "objective": float(mt["objective"]), "energy": float(mt["energy"]),

@@ -9,7 +9,7 @@ transition phase (a pause) after every switch.  The states are read off the
 physical periodic orbit of the start:
 
 * external swimmer: the torque pattern itself (spectral orbit, exact per
-  harmonic; collocation on a fixed mesh for a model without the linear core);
+  harmonic; switch-aligned collocation for the nonlinear tail);
 * internal swimmer: a triangle wave of ``alpha`` with the same switch times
   (angle drive, well conditioned), scaled so that its joint torque reaches
   the bound; its torque is averaged over each interval.
@@ -23,6 +23,7 @@ import numpy as np
 
 from swimoc.gaits import PeriodicSpline, PiecewiseConstant
 from swimoc.ocp.starts import orbit_samples
+from swimoc.ocp.model_orbit import is_nonlinear, orbit_on
 from swimoc.solvers import periodic_orbit
 
 __all__ = ["TRANSITION", "PhaseStart", "stroke_pattern", "start_names", "orbit_of_pattern", "guess_from_samples", "with_quadratures"]
@@ -90,13 +91,13 @@ def orbit_of_pattern(problem, start: PhaseStart, modes: int, kind: str):
     e, s = _edges_values(start)
     if not problem.family.hinged:  # clamped tail: the torque pattern itself
         model = problem.make_model("torque", modes)
-        if model.dae.core is not None:
-            orbit = periodic_orbit(model, PiecewiseConstant(e, tb * s), n_time=2048, phi_mean=problem.phi_mean)
+        if is_nonlinear(model):
+            # the nonlinear tail: switch-aligned collocation (swimoc.physics.nonlinear.switching)
+            from swimoc.physics.nonlinear.switching import piecewise_torque_orbit
+
+            orbit = piecewise_torque_orbit(model, e, tb * s, 8, phi_mean=problem.phi_mean, estimate_error=False)
         else:
-            # no linear core (the nonlinear tail): collocation on a fixed mesh, a guess only (the jumps cost
-            # accuracy, the NLP and its re-simulation resolve them)
-            orbit = periodic_orbit(model, PiecewiseConstant(e, tb * s), method="collocation",
-                                   intervals=max(64, 16 * len(e)), phi_mean=problem.phi_mean)
+            orbit = periodic_orbit(model, PiecewiseConstant(e, tb * s), n_time=2048, phi_mean=problem.phi_mean)
         names = list(model.dae.x_names) + list(model.dae.z_names) + ["tau"]
         t, smp = orbit_samples(orbit, names)
         return orbit, t, smp
@@ -109,7 +110,8 @@ def orbit_of_pattern(problem, start: PhaseStart, modes: int, kind: str):
     for _ in range(3):
         lv = np.where(rising, -amp, amp)  # value at the start of each half stroke
         g = PeriodicSpline(corners_t, off + lv, degree=1)
-        orbit = periodic_orbit(amodel, g, method="collocation", intervals=max(64, 16 * len(corners_t)))
+        orbit = orbit_on(amodel, g, method="collocation", intervals=max(64, 16 * len(corners_t)),
+                         estimate_error=False)
         peak = float(orbit.torque_max)
         new = min(amp * 0.9 * tb / peak, 0.95 * problem.alpha_limit - abs(off))
         if abs(new - amp) < 0.02 * amp:

@@ -26,7 +26,7 @@ import numpy as np
 from swimoc.gaits import Fourier, PeriodicSpline, Sinusoid, velocity_modulated
 from swimoc.gaits.base import Gait
 from swimoc.registry import swimmer, swimmer_names
-from swimoc.solvers import periodic_orbit
+from swimoc.ocp.model_orbit import orbit_on
 
 __all__ = ["Start", "square_torque", "triangle_angle", "guess_from_orbit", "upward_zero", "orbit_samples",
            "DEFAULT_STARTS"]
@@ -202,18 +202,18 @@ def aligned_angle_orbit(problem, gait: Gait, nodes: int, method_kw: dict):
     """
     model = problem.make_model("angle", nodes)
     kw = dict(method_kw)
-    orbit = periodic_orbit(model, gait, **kw)
+    orbit = orbit_on(model, gait, **kw, estimate_error=False)
     t, s = orbit_samples(orbit, ["tau"])
     ts = upward_zero(t, s["tau"])
     shifted = gait.shifted(-ts)
-    return periodic_orbit(model, shifted, **kw), shifted
+    return orbit_on(model, shifted, **kw, estimate_error=False), shifted
 
 
 def torque_orbit(problem, gait: Gait, nodes: int, n_time: int = 1024):
     """External swimmer: spectral orbit of a torque gait (mean removed) at ``phi_mean``."""
     model = problem.make_model("torque", nodes)
     g = gait.plus(-gait.mean())
-    return periodic_orbit(model, g, n_time=n_time, phi_mean=problem.phi_mean)
+    return orbit_on(model, g, n_time=n_time, phi_mean=problem.phi_mean, estimate_error=False)
 
 
 def make_start(name: str, nlp, problem, baseline, orbit_kw: dict) -> Start:

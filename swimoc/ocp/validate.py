@@ -7,6 +7,11 @@ collocation mesh points; :attr:`OCPResult.gait` represents it exactly
 (:class:`~swimoc.gaits.PeriodicSpline`, degree 1).  It is fed back to
 :func:`swimoc.solvers.periodic_orbit` at a finer resolution:
 
+* nonlinear tail (``problem.model == 'nonlinear'``): the same, by the mapped
+  collocation of :func:`swimoc.physics.nonlinear.orbit.nonlinear_orbit`
+  (external: on the optimiser's mesh refined by 2, the torque as it is: its
+  cycle mean is not removed, the nonlinear tail needs a nonzero one for zero
+  rotation) with its own error estimate (``orbit_error_estimate``);
 * external swimmer: spectral orbit, ``nodes + 8`` tail modes,
   :data:`RESIM_TIME_SAMPLES` time samples (the torque's Fourier coefficients
   decay like ``k^-2``; the resulting dQ error is far below 1e-4);
@@ -49,7 +54,8 @@ from scipy.optimize import brentq
 from swimoc.gaits import PeriodicSpline
 from swimoc.ocp.baseline import orbit_metrics
 from swimoc.ocp.checks import FirstOrderCheck, Resimulation
-from swimoc.solvers import SolverError, periodic_orbit
+from swimoc.ocp.model_orbit import is_nonlinear, orbit_on
+from swimoc.solvers import SolverError
 from swimoc.solvers.result import OrbitResult, Trajectory
 from swimoc.theory.external import T0, dQ_first_order
 
@@ -78,6 +84,8 @@ def _summary(problem, orbit, reference: dict, torque_gait=None) -> dict:
            "dphi_error": relative_error(reference["dphi"], m["dphi"]) if problem.family.turns else 0.0,
            "method": orbit.method, "discretisation": dict(orbit.discretisation), "residual": float(orbit.residual),
            "wall_s": float(orbit.wall_s)}
+    if getattr(orbit, "error_estimate", None) is not None:
+        out["orbit_error_estimate"] = float(orbit.error_estimate)  # the re-simulation's own error
     key = "dphi_error" if problem.objective == "turn" else "objective_error"
     out["error"] = out[key] if problem.objective != "turn" else max(out["objective_error"], 0.0)
     out["ok"] = bool(out["objective_error"] <= RESIM_TOL)
@@ -89,7 +97,7 @@ def _guess_orbit(model, samples: dict, t: np.ndarray) -> OrbitResult:
     dae = model.dae
     nt = t.size
     x = np.vstack([samples[n] if n in samples else np.zeros(nt) for n in dae.x_names])
-    z = np.vstack([samples[n] for n in dae.z_names])
+    z = np.vstack([samples[n] if n in samples else np.zeros(nt) for n in dae.z_names])  # extra modes start at 0
     u = np.atleast_2d(samples["tau"])
     traj = Trajectory(t=t, x=x, z=z, u=u, outputs={}, x_names=dae.x_names, z_names=dae.z_names, u_names=dae.u_names)
     return OrbitResult(dQ=np.zeros(2), dphi=0.0, trajectory=traj, torque=samples["tau"], torque_max=0.0,
@@ -129,9 +137,17 @@ def _resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, referen
     if problem.family.orbit_method == "spectral":
         nodes_f = min(problem.nodes + 8, 40)
         model = problem.make_model("torque", nodes_f)
-        g0 = tau_gait.plus(-tau_gait.mean())
+        kw = {"n_time": RESIM_TIME_SAMPLES}
+        if is_nonlinear(model):
+            # the nonlinear tail's zero-rotation torque has a (small) nonzero mean: re-simulate the optimiser's
+            # torque as it is, on its own mesh refined by 2 (its kinks stay on interval edges)
+            g0 = tau_gait
+            grid = np.asarray(method.grid, dtype=float)
+            kw = {"mesh": np.sort(np.concatenate([grid, 0.5 * (grid[1:] + grid[:-1])]))}
+        else:
+            g0 = tau_gait.plus(-tau_gait.mean())
         try:
-            orbit = periodic_orbit(model, g0, n_time=RESIM_TIME_SAMPLES, phi_mean=problem.phi_mean)
+            orbit = orbit_on(model, g0, phi_mean=problem.phi_mean, **kw)
         except (SolverError, ValueError) as exc:
             return {"ok": False, "status": str(exc)}
         out = _summary(problem, orbit, reference, g0)
@@ -145,7 +161,7 @@ def _resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, referen
     model = problem.make_model("torque", nodes_f)
     try:
         guess = _guess_orbit(model, samples, t)
-        orbit = periodic_orbit(model, tau_gait, method="collocation", intervals=K_f, degree=d_f,
+        orbit = orbit_on(model, tau_gait, method="collocation", intervals=K_f, degree=d_f,
                                phi_start=phi_start, guess=guess)
         out = _summary(problem, orbit, reference, tau_gait)
         out["orbit"] = orbit
@@ -157,7 +173,7 @@ def _resimulate(problem, method, tau_gait, samples: dict, t: np.ndarray, referen
         agait = PeriodicSpline(t[:-1] if t[-1] >= 1.0 else t, samples["alpha"][:-1] if t[-1] >= 1.0
                                else samples["alpha"], degree=3)
         amodel = problem.make_model("angle", nodes_f)
-        ao = periodic_orbit(amodel, agait, method="collocation", intervals=K_f, degree=d_f, phi_start=phi_start)
+        ao = orbit_on(amodel, agait, method="collocation", intervals=K_f, degree=d_f, phi_start=phi_start)
         a_sum = _summary(problem, ao, reference)
         a_sum["orbit"] = ao
         a_sum["torque_excess"] = float(ao.torque_max / problem.tau_max - 1.0)
