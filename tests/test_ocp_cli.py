@@ -94,3 +94,17 @@ def test_tiny_tau_bound_default_problem(parser, capsys):
     assert d["torque_peak"] <= 1e-9 * (1 + 1e-9)
     assert d["resimulated"]["torque_peak"] <= 1e-9 * (1 + 1e-3) and d["resimulated"]["bound_excess"] <= 1e-3
     assert 1.8 < d["ratio_vs_baseline"] < 2.1 and 1.8 < d["ratio_vs_baseline_resimulated"] < 2.1
+
+
+def test_angle_formulation_selects_the_physical_problem(parser, capsys):
+    """``optimize internal --formulation angle`` solves the physical problem in the angle formulation (it
+    once fell back silently to the rate-limited torque transcription); with --ramp or --start it is refused."""
+    from swimoc.ocp.options import PhaseCollocation
+    from swimoc.products.ocp_cli import _build
+
+    problem, method = _build(parser.parse_args(["optimize", "internal", "--formulation", "angle"]))
+    assert isinstance(method, PhaseCollocation) and method.formulation == "angle"
+    assert problem.torque_rate is None
+    for extra in (["--ramp", "0.05"], ["--start", "square1"]):
+        code, out, err = _run(parser, ["internal", "--formulation", "angle"] + extra, capsys)
+        assert code == 2 and out == "" and "--formulation angle" in err and len(err.strip().splitlines()) == 1

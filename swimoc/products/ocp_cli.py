@@ -161,7 +161,12 @@ def _build(args):
             raise _BadInput(f"--{name.replace('_', '-')} must be in [1, {upper}], got {v}")
     if args.start not in START_NAMES:
         raise _BadInput(f"--start must be one of {', '.join(START_NAMES)}, got {args.start!r}")
-    if args.ramp is None and objective not in fam.physical_objectives:
+    if args.formulation != "torque" and args.ramp is not None:
+        raise _BadInput(f"--formulation {args.formulation} is a formulation of the physical problem (phase "
+                        "transcription); drop --ramp")
+    if args.formulation != "torque" and args.start != "auto":
+        raise _BadInput(f"--formulation {args.formulation} runs its own global search; drop --start")
+    if args.ramp is None and objective not in fam.physical_objectives and args.formulation == "torque":
         # only the external thrust is solved on the physical default so far: say so
         print(f"swimoc optimize: note: {args.swimmer} {objective} is optimised with the actuator torque-rate "
               "limit ramp = 0.05 (the unregularised problem is not yet solved reliably there); the result "
