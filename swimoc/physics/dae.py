@@ -24,6 +24,7 @@ The states are split by role for the periodic solvers:
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 from typing import Mapping
 
@@ -62,6 +63,42 @@ class LinearCore:
         return self.Ax + self.Az @ Cz, self.Au + self.Az @ Dz, Cz, Dz
 
 
+class _Buffered:
+    """A CasADi Function evaluated on numpy arrays through its buffer interface (no DM conversions).
+
+    Falls back to the ordinary call when the Function has no ``buffer`` method or
+    a sparse input or output.  ``__call__`` returns one dense numpy array per output.
+    """
+
+    def __init__(self, fn: ca.Function) -> None:
+        self.fn, self._lock, self._b = fn, threading.Lock(), None
+        dense = all(fn.sparsity_in(i).is_dense() for i in range(fn.n_in())) and \
+            all(fn.sparsity_out(i).is_dense() for i in range(fn.n_out()))
+        if dense and hasattr(fn, "buffer"):
+            fb, ev = fn.buffer()
+            args = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
+            res = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
+            for i, a in enumerate(args):
+                fb.set_arg(i, memoryview(a))
+            for i, r in enumerate(res):
+                fb.set_res(i, memoryview(r))
+            self._b = (fb, ev, args, res, [fn.size_out(i) for i in range(fn.n_out())])
+            self._in_shapes = [fn.size_in(i) for i in range(fn.n_in())]
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        if self._b is None or any(np.shape(a) != sh for a, sh in zip(args, self._in_shapes)):
+            out = self.fn(*args)
+            return [np.array(v, dtype=float) for v in (out if isinstance(out, (list, tuple)) else [out])]
+        fb, ev, bufs, res, shapes = self._b
+        with self._lock:
+            for b, a in zip(bufs, args):
+                b[:] = np.asarray(a, dtype=float).ravel(order="F")
+            ev()
+            if fb.ret() != 0:
+                raise RuntimeError(f"evaluation of {self.fn.name()} failed")
+            return [r.reshape(sh, order="F").copy() for r, sh in zip(res, shapes)]
+
+
 class AlgebraicSolution:
     """``z(x, u)`` solving the algebraic equations, which are affine in z given (x, u).
 
@@ -86,8 +123,8 @@ class AlgebraicSolution:
         if nt not in maps:  # one mapped Function per sample count (a few recent sizes)
             if len(maps) >= 16:
                 maps.pop(next(iter(maps)))
-            maps[nt] = self.f.map(nt)
-        return np.array(maps[nt](x, u), dtype=float)
+            maps[nt] = _Buffered(self.f.map(nt))
+        return maps[nt](x, u)[0]
 
 
 @dataclass(frozen=True)
@@ -170,12 +207,14 @@ class SwimmerDAE:
         Returns ``{name: array (dim, nt)}`` (dim 1 outputs squeezed to ``(nt,)``).
         """
         nt = np.shape(x)[1]
-        res = self._mapped("outputs", nt)(x, z, u)
-        if not isinstance(res, (list, tuple)):
-            res = [res]
+        cache = self.__dict__.setdefault("_fcache", {}).setdefault("buffered", {})
+        key = ("outputs", int(nt))
+        if key not in cache:  # the mapped Function with numpy buffers (a few recent sizes)
+            if len(cache) >= 16:
+                cache.pop(next(iter(cache)))
+            cache[key] = _Buffered(self._mapped("outputs", nt))
         out = {}
-        for k, v in zip(self.outputs, res):
-            a = np.array(v, dtype=float)
+        for k, a in zip(self.outputs, cache[key](x, z, u)):
             out[k] = a[0] if a.shape[0] == 1 else a
         return out
 

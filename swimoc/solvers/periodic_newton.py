@@ -192,12 +192,17 @@ class CondensedNewton:
             except np.linalg.LinAlgError:
                 raise NewtonFailure("singular", res, iters) from None
             # dx_k = beta_k + Pi_k dx_0 through the continuity rows dx_{k+1} = (-e_k + E a_k) + M_k dx_k
-            beta = np.zeros((K, nx))
-            Pi = np.zeros((K, nx, nx))
-            Pi[0] = np.eye(nx)
+            # both recursions in one product per interval: W_k = [[Pi_k, beta_k], [0, 1]],
+            # W_{k+1} = [[M_k, -e_k + E a_k], [0, 1]] W_k
+            Maug = np.zeros((K - 1, nx + 1, nx + 1))
+            Maug[:, :nx, :nx] = M[:-1]
+            Maug[:, :nx, nx] = Ea[:-1] - e
+            Maug[:, nx, nx] = 1.0
+            W = np.empty((K, nx + 1, nx + 1))
+            W[0] = np.eye(nx + 1)
             for k in range(K - 1):
-                beta[k + 1] = -e[k] + Ea[k] + M[k] @ beta[k]
-                Pi[k + 1] = M[k] @ Pi[k]
+                np.matmul(Maug[k], W[k], out=W[k + 1])
+            Pi, beta = W[:, :nx, :nx], W[:, :nx, nx]
             be = Ea[-1] + M[-1] @ beta[-1]  # d x_end(K-1) = be + Pe dx_0
             Pe = M[-1] @ Pi[-1]
             # closure: periodic rows dx_0 - dx_end = -(x_0 - x_end); anchor rows dx_0 = anchor - x_0
