@@ -23,7 +23,6 @@ import time
 
 __all__ = ["add_plan_parser", "run_plan"]
 
-_DEFAULTS = {"internal": (0.2, 0.7), "external": (0.15, 0.4)}
 
 
 def _floats(text: str, n: tuple, name: str) -> list[float]:
@@ -39,12 +38,14 @@ def _floats(text: str, n: tuple, name: str) -> list[float]:
 
 def add_plan_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``plan`` subcommand to an argparse ``subparsers`` object (sets ``func=run_plan``)."""
+    from swimoc.registry import swimmer_names
+
     p = subparsers.add_parser(
         "plan", help="plan a gait schedule to a target pose (cycle map + IPOPT), validate by the full model",
         description="Sequence gait cycles (run-length schedule) that take the swimmer from the origin (phi = 0) "
                     "to a target pose, under a torque bound, around keep-out discs; simulate it with the full "
                     "model; optionally under Brownian noise of the cargo, open and closed loop.")
-    p.add_argument("swimmer", choices=("internal", "external"))
+    p.add_argument("swimmer", choices=swimmer_names())
     p.add_argument("--rho", type=float, default=None, help="cargo radius / tail length (default 0.2 internal)")
     p.add_argument("--eps", type=float, default=None, help="Machin number (default 0.7 internal)")
     p.add_argument("--target", required=True, type=lambda s: _floats(s, (2, 3), "--target"),
@@ -111,7 +112,9 @@ def run_plan(args) -> int:
             raise ValueError(f"--swimmer fixes the physical parameters; drop --{'rho' if args.rho is not None else 'eps'}")
         params = sw.params
     else:
-        rho0, eps0 = _DEFAULTS[args.swimmer]
+        from swimoc.registry import swimmer
+
+        rho0, eps0 = swimmer(args.swimmer).paper_params
         params = Params.paper(args.rho if args.rho is not None else rho0,
                               args.eps if args.eps is not None else eps0)
     if args.thermal_noise and (sw is None or sw.temperature is None):

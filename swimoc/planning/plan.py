@@ -22,7 +22,7 @@ import numpy as np
 
 from swimoc.params import Params
 from swimoc.planning.cyclemap import CycleMap, make_model, orbit_cycle_map
-from swimoc.planning.family import family_for
+from swimoc.planning.family import PLANNING_FAMILIES, family_for
 from swimoc.planning.guess import characteristic_gaits, leg_guess, wrap
 from swimoc.planning.motion import cycle_poses, repeat_pose_np
 from swimoc.planning.nlp import RunNLP
@@ -184,8 +184,7 @@ def plan(swimmer: str, params: Params, target, obstacles=(), waypoints=(), optio
         still returned for inspection.
     """
     t0 = time.perf_counter()
-    if swimmer not in ("internal", "external"):
-        raise ValueError(f"swimmer must be 'internal' or 'external', got {swimmer!r}")
+    PLANNING_FAMILIES.check(swimmer, "swimmer")  # one-line ValueError naming the planning swimmers
     options = options or PlanOptions()
     if kw:
         options = replace(options, **kw)
