@@ -37,7 +37,7 @@ from swimoc.physics.nonlinear.energy import energy_balance
 from swimoc.physics.nonlinear.limits import longitudinal_defect
 from swimoc.physics.nonlinear.orbit import mapped_collocation_orbit
 from swimoc.plotting import new_figure, savefig
-from swimoc.products import ProblemScript, Step
+from swimoc.products import ProblemScript, Step, stored_text_report
 from swimoc.solvers import periodic_orbit
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "nonlinear" / "convergence"
@@ -192,14 +192,11 @@ def plot(args) -> Path:
     return savefig(fig, (args.out / OUT.name).with_suffix(".png"))
 
 
-def _report(args) -> str:
-    md = (args.out / OUT.name).with_suffix(".md")
-    return md.read_text() if md.exists() else ""
-
 
 #: The script: the studies (stored), then the figure (from the store), the summary on stdout.
 SCRIPT = ProblemScript(name="nonlinear_convergence", description=__doc__.splitlines()[0],
-                       steps=(Step("convergence", compute, plot),), default_out=OUT.parent, report=_report)
+                       steps=(Step("convergence", compute, plot),),
+                       default_out=OUT.parent, report=stored_text_report(OUT.with_suffix(".md").name))
 
 
 def main(argv=None) -> int:

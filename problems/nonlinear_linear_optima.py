@@ -30,7 +30,7 @@ import numpy as np
 from swimoc.gaits.spec import gait_from_dict
 from swimoc.gaits.spline import PeriodicSpline
 from swimoc.io import write_json
-from swimoc.products import ProblemScript, Step
+from swimoc.products import ProblemScript, Step, stored_text_report
 from swimoc.params import Params
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
 from swimoc.registry import make_model
@@ -116,14 +116,11 @@ def compute(args) -> Path:
     return stem.with_suffix(".md")
 
 
-def _report(args) -> str:
-    md = (args.out / OUT.name).with_suffix(".md")
-    return md.read_text() if md.exists() else ""
-
 
 #: The script: one product (JSON + markdown table, no figure), the table on stdout.
 SCRIPT = ProblemScript(name="nonlinear_linear_optima", description=__doc__.split("\n")[0],
-                       steps=(Step("linear_optima", compute, None),), default_out=OUT.parent, report=_report)
+                       steps=(Step("linear_optima", compute, None),),
+                       default_out=OUT.parent, report=stored_text_report(OUT.with_suffix(".md").name))
 
 
 def main(argv=None) -> int:

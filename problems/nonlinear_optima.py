@@ -50,7 +50,7 @@ from swimoc.ocp import GaitOCP
 from swimoc.ocp.options import DirectCollocation, PhaseCollocation, TorqueRate
 from swimoc.params import Params
 from swimoc.plotting import new_figure, savefig
-from swimoc.products import ProblemScript, Step
+from swimoc.products import ProblemScript, Step, stored_text_report
 from swimoc.registry import reference_torque
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "nonlinear"
@@ -206,10 +206,6 @@ def plot(args, name: str) -> Path:
     return savefig(fig, _stem(args, name).with_suffix(".png"))
 
 
-def _report(args) -> str:
-    md = args.out / "optima.md"
-    return md.read_text() if md.exists() else ""
-
 
 def _step(name: str) -> Step:
     return Step(name, lambda a: compute(a, name), lambda a: plot(a, name))
@@ -217,7 +213,7 @@ def _step(name: str) -> Step:
 
 #: The script: one step per case (solve both models, store; figure from the store), the table on stdout.
 SCRIPT = ProblemScript(name="nonlinear_optima", description=__doc__.splitlines()[0],
-                       steps=tuple(_step(n) for n in CASES), default_out=OUT, report=_report)
+                       steps=tuple(_step(n) for n in CASES), default_out=OUT, report=stored_text_report("optima.md"))
 
 
 def main(argv=None) -> int:

@@ -34,7 +34,7 @@ from swimoc.gaits.expression import Expression
 from swimoc.gaits.sinusoid import Sinusoid
 from swimoc.gaits.spec import gait_from_dict
 from swimoc.io import write_json
-from swimoc.products import ProblemScript, Step
+from swimoc.products import ProblemScript, Step, stored_text_report
 from swimoc.params import Params
 from swimoc.physics.nonlinear import NonlinearExternalSwimmer
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
@@ -152,7 +152,7 @@ def compute(args) -> Path:
                                           "Nelder-Mead local optimum; see the script's docstring"})
     lines = ["# Torque gaits optimised on the nonlinear tail (restricted family, local optima)", "",
              "tau~ = tau_max g / max|g|, g = tanh(k (sin 2 pi t + b sin(4 pi t + c))); Nelder-Mead over (log k, b, c). "
-             "Not the optimal-control optimum (GaitOCP does not take the nonlinear model yet).", "",
+             "Not the optimal-control optimum: for that see optima.md (problems/nonlinear_optima.py, GaitOCP with model='nonlinear').", "",
              "| objective | eps | tau_max | restricted optimum (nonlinear) | k, b, c | best sine (nonlinear) | "
              "linear optimum on linear | linear optimum on nonlinear |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
@@ -164,14 +164,11 @@ def compute(args) -> Path:
     return stem.with_suffix(".md")
 
 
-def _report(args) -> str:
-    md = (args.out / OUT.name).with_suffix(".md")
-    return md.read_text() if md.exists() else ""
-
 
 #: The script: one product (JSON + markdown table, no figure), the table on stdout.
 SCRIPT = ProblemScript(name="nonlinear_restricted_optima", description=__doc__.split("\n")[0],
-                       steps=(Step("restricted_optima", compute, None),), default_out=OUT.parent, report=_report)
+                       steps=(Step("restricted_optima", compute, None),),
+                       default_out=OUT.parent, report=stored_text_report(OUT.with_suffix(".md").name))
 
 
 def main(argv=None) -> int:

@@ -119,3 +119,17 @@ def test_script_framework_exit_statuses(tmp_path, capsys):
     assert exc.value.code == 2
     with pytest.raises(ValueError, match="distinct"):
         ProblemScript(name="x", description="", steps=(Step("a"), Step("a")), default_out=tmp_path)
+
+
+def test_stored_text_report_prints_the_table_a_step_wrote(tmp_path, capsys):
+    from swimoc.products import stored_text_report
+
+    def compute(opts):
+        (opts.out / "table.md").write_text("| a | b |\n|---|---|\n| 1 | 2 |\n")
+        return opts.out / "table.md"
+
+    script = ProblemScript(name="tab", description="", steps=(Step("table", compute, None),), default_out=tmp_path,
+                           report=stored_text_report("table.md"))
+    assert stored_text_report("table.md")(type("O", (), {"out": tmp_path})()) == ""  # nothing stored yet
+    assert script.main(["--out", str(tmp_path)]) == 0
+    assert capsys.readouterr().out.strip().splitlines() == ["| a | b |", "|---|---|", "| 1 | 2 |"]

@@ -15,10 +15,10 @@ beside, :mod:`swimoc.plotting` draws what this layer stored.
 """
 
 from swimoc.products.script import (ProblemScript, Step, StepFailed, figure_parser, options_to_dict, run_figures,
-                                    selected_figures, stderr_logger)
+                                    selected_figures, stderr_logger, stored_text_report)
 from swimoc.products.store import (load_arrays, provenance_block, read_json, read_sidecar, save_arrays, to_jsonable,
                                    write_json, write_sidecar)
 
 __all__ = ["ProblemScript", "Step", "StepFailed", "figure_parser", "options_to_dict", "run_figures",
-           "selected_figures", "stderr_logger", "load_arrays", "provenance_block", "read_json", "read_sidecar",
+           "selected_figures", "stderr_logger", "stored_text_report", "load_arrays", "provenance_block", "read_json", "read_sidecar",
            "save_arrays", "to_jsonable", "write_json", "write_sidecar"]

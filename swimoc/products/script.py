@@ -47,7 +47,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 __all__ = ["Step", "StepFailed", "ProblemScript", "stderr_logger", "options_to_dict", "run_figures",
-           "figure_parser", "selected_figures"]
+           "figure_parser", "selected_figures", "stored_text_report"]
 
 
 def stderr_logger(prefix: str) -> Callable[[str], None]:
@@ -104,6 +104,27 @@ def selected_figures(ap: argparse.ArgumentParser, args: argparse.Namespace, figu
     if bad:
         ap.error(f"unknown figure(s) {bad}; choose from {figures}")
     return figs
+
+
+def stored_text_report(filename: str) -> Callable[[Any], str]:
+    """A :class:`ProblemScript` ``report``: the stored text file ``filename`` under ``opts.out``.
+
+    Parameters
+    ----------
+    filename : str
+        File name relative to the script's ``--out`` folder (e.g. a Markdown table).
+
+    Returns
+    -------
+    callable
+        ``report(opts) -> str``: the file's text, or ``''`` when it has not been written yet.
+    """
+
+    def report(opts) -> str:
+        path = Path(opts.out) / filename
+        return path.read_text() if path.exists() else ""
+
+    return report
 
 
 class StepFailed(RuntimeError):
