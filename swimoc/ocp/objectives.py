@@ -65,12 +65,16 @@ class Objective:
     scales_like_torque_squared : bool
         True if the objective scales as ``tau_bound**2`` at small torque
         (thrust, lateral, turn); efficiency tends to a constant.
+    displacement : bool
+        True if the objective is a displacement per cycle (thrust, lateral),
+        so that the first-order theory's displacement bound applies to it.
     """
 
     name: str
     formula: Callable[[CycleValues], Any]
     description: str
     scales_like_torque_squared: bool = True
+    displacement: bool = False
 
     def value(self, q: CycleValues):
         """The objective of the cycle ``q``."""
@@ -85,9 +89,10 @@ class Objective:
 
 
 THRUST = Objective("thrust", lambda q: q.thrust,
-                   "head-first displacement per cycle along the mean beat axis, -dQ . e_a")
+                   "head-first displacement per cycle along the mean beat axis, -dQ . e_a", displacement=True)
 LATERAL = Objective("lateral", lambda q: q.lateral,
-                    "displacement per cycle perpendicular to the mean beat axis, sense * dQ . e_a^perp")
+                    "displacement per cycle perpendicular to the mean beat axis, sense * dQ . e_a^perp",
+                    displacement=True)
 TURN = Objective("turn", lambda q: q.sense * q.dphi, "net rotation of the cargo per cycle, sense*dphi")
 EFFICIENCY = Objective("efficiency", lambda q: q.thrust / q.energy,
                        "thrust per unit actuation work (thrust / E), with a thrust floor",

@@ -8,6 +8,7 @@ import numpy as np
 
 from swimoc.gaits import PeriodicSpline, PiecewiseConstant
 from swimoc.ocp.checks import FirstOrderCheck
+from swimoc.ocp.objectives import get_objective
 from swimoc.ocp.result import OCPResult, model_phrase
 from swimoc.ocp.shooting import cell_averaged, merge_pieces
 
@@ -108,7 +109,7 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -
     if warns:
         msg += "; " + "; ".join(warns)
     bound = None
-    if problem.objective in ("thrust", "lateral"):  # a displacement: the first-order bound where one is known
+    if get_objective(problem.objective).displacement:  # a displacement: the first-order bound where one is known
         bound = problem.family.theory(problem.params).thrust_bound(problem.tau_max)
     fo = fo.compared_with(val.objective)
     res = OCPResult(

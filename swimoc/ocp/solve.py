@@ -27,6 +27,7 @@ from dataclasses import replace
 import numpy as np
 
 from swimoc.ocp.baseline import best_sinusoid
+from swimoc.ocp.objectives import get_objective
 from swimoc.ocp.rate_candidate import StartCandidate
 from swimoc.ocp.result import OCPResult
 from swimoc.ocp.starts import Start, guess_from_orbit, make_start
@@ -291,7 +292,7 @@ def _assemble(problem, method, best: StartCandidate, baseline, cands, scale, t_a
             warns.append(f"angle-drive re-simulation disagrees by {ang.get('objective_error', float('nan')):.3g}")
     fo = fo.compared_with(resim.get("objective"))
     bound = None
-    if problem.objective in ("thrust", "lateral"):  # a displacement: the first-order bound where one is known
+    if get_objective(problem.objective).displacement:  # a displacement: the first-order bound where one is known
         bound = problem.family.theory(problem.params).thrust_bound(problem.tau_max)
     ratio = J / baseline.objective if baseline is not None and baseline.objective else float("nan")
     return OCPResult(

@@ -55,6 +55,7 @@ from swimoc.gaits import PeriodicSpline
 from swimoc.ocp.baseline import orbit_metrics
 from swimoc.ocp.checks import FirstOrderCheck, Resimulation
 from swimoc.ocp.model_orbit import is_nonlinear, orbit_on
+from swimoc.ocp.objectives import get_objective
 from swimoc.solvers import SolverError
 from swimoc.solvers.result import OrbitResult, Trajectory
 from swimoc.theory.external import T0, dQ_first_order
@@ -249,7 +250,7 @@ def _first_order(problem, tau_gait, samples: dict, t: np.ndarray) -> dict:
         out = {"dQ": [float(v) for v in dq], "dphi": 0.0, "energy": energy,
                "objective": problem.value(dq, 0.0, energy),
                "theory": "swimoc.theory.external.dQ_first_order(drive='torque'), phi0 = phi_in + T0^-1 int tau~"}
-        if problem.objective in ("thrust", "lateral"):
+        if get_objective(problem.objective).displacement:
             out["bound"] = problem.family.theory(p).thrust_bound(problem.tau_max)
         return out
     from swimoc.theory.internal import InternalTheory
