@@ -51,7 +51,7 @@ from swimoc.physics.nonlinear.kinematics import tail_dissipation, tail_geometry
 
 __all__ = ["NonlinearSwimmer", "DEFAULT_MODES"]
 
-#: Default number of tangent-angle modes (tests/test_nonlinear_convergence.py, results/nonlinear/).
+#: Default number of tangent-angle modes (convergence: tests/test_nonlinear_physics.py, results/nonlinear/convergence.md).
 DEFAULT_MODES = 8
 
 

@@ -12,7 +12,8 @@ mapped over the K intervals instead of being inlined K times as SX, so
 building the solver costs one interval's Jacobian and not K of them (the
 tangent-angle model is ~20x larger per evaluation than the linear one, and
 inlining made building dominate: 4 s vs 0.3 s of Newton at N = 8, K = 32).
-``tests/test_nonlinear_orbit.py`` checks that both give the same orbit.
+``tests/test_nonlinear_model.py`` (``test_mapped_orbit_equals_the_generic_collocation_orbit_and_time_stepping``)
+checks that both give the same orbit.
 
 On top of it, :func:`nonlinear_orbit` adds
 
