@@ -1,4 +1,4 @@
-"""Figures of planned and executed schedules (from stored arrays; matplotlib Agg, no show)."""
+"""Figures of planned and executed schedules (from stored arrays; pyplot-free Agg figures of swimoc.plotting)."""
 
 from __future__ import annotations
 
@@ -6,17 +6,16 @@ from pathlib import Path
 
 import numpy as np
 
+from swimoc.plotting.style import new_figure, savefig
+
 __all__ = ["plot_plan", "plot_fan"]
 
 
 def _axes(ncols: int, width: float = 11.0, height: float = 4.6, ratios=None):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, ncols, figsize=(width, height), gridspec_kw={"width_ratios": ratios} if ratios else {})
-    return plt, fig, np.atleast_1d(axes)
+    """A pyplot-free figure (:func:`swimoc.plotting.style.new_figure`, tight layout) with ``ncols`` axes in a row."""
+    fig = new_figure(width, height, layout="tight")
+    axes = fig.subplots(1, ncols, gridspec_kw={"width_ratios": ratios} if ratios else {})
+    return fig, np.atleast_1d(axes)
 
 
 def _scene(ax, obstacles, target, rho, tol=None):
@@ -45,7 +44,7 @@ def plot_plan(arrays: dict, meta: dict, png, cargo_every: int | None = None) -> 
     """
     from matplotlib.patches import Circle
 
-    plt, fig, (ax, axg) = _axes(2, ratios=[1.6, 1])
+    fig, (ax, axg) = _axes(2, ratios=[1.6, 1])
     pred, sim, simc = arrays["predicted"], arrays["simulated"], arrays["simulated_cycles"]
     rho = float(meta["rho"])
     tgt = [meta["target"]["x"], meta["target"]["y"], meta["target"].get("phi")]
@@ -71,17 +70,12 @@ def plot_plan(arrays: dict, meta: dict, png, cargo_every: int | None = None) -> 
     axg.set_ylabel("gait parameter")
     axg.legend(fontsize=7)
     axg.set_title("gait per cycle", fontsize=9)
-    fig.tight_layout()
-    png = Path(png)
-    png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png, dpi=130)
-    plt.close(fig)
-    return png
+    return savefig(fig, png, dpi=130)
 
 
 def plot_fan(closed_paths, open_paths, predicted, meta: dict, png) -> Path:
     """Closed-loop paths over seeds (fan) against the open-loop plan under the same noise."""
-    plt, fig, (ax,) = _axes(1, width=7.5, height=5.0)
+    fig, (ax,) = _axes(1, width=7.5, height=5.0)
     tgt = [meta["target"]["x"], meta["target"]["y"], np.nan]
     _scene(ax, meta.get("obstacles_xyr", []), tgt, float(meta["rho"]), tol=meta.get("tol"))
     for i, p in enumerate(open_paths):
@@ -92,9 +86,4 @@ def plot_fan(closed_paths, open_paths, predicted, meta: dict, png) -> Path:
     ax.plot(predicted[:, 0], predicted[:, 1], "k--", lw=1, label="plan")
     ax.legend(fontsize=7, loc="best")
     ax.set_title(meta.get("title", ""), fontsize=9)
-    fig.tight_layout()
-    png = Path(png)
-    png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png, dpi=130)
-    plt.close(fig)
-    return png
+    return savefig(fig, png, dpi=130)
