@@ -234,3 +234,53 @@ def test_warm_start_from_a_neighbours_optimum(thrust, params, tau_max):
     cold = near.solve(DirectCollocation(intervals=40, degree=3), start="square2")
     assert warm["objective"] == pytest.approx(cold.objective_value, rel=1e-4)
     assert warm["iterations"] <= cold.iterations
+
+
+def test_rate_limited_optimum_reports_its_floquet_stability(thrust):
+    """Every optimum, rate-limited too, carries ``stable`` and the Floquet multipliers of its re-simulated
+    orbit (spectral orbit, linear core): the external tail modes decay, the mean angle is neutral."""
+    d = thrust.to_dict()
+    assert d["stable"] is True and thrust.stable is True
+    mu = np.array([complex(*m) for m in d["floquet_multipliers"]])
+    assert mu.size > 1
+    assert np.isclose(mu[0], 1.0)  # the neutral mean angle comes first
+    assert np.all(np.abs(mu[1:]) < 1.0)
+    assert "stable" in d["realisation"] and "open-loop torque" in d["realisation"]
+
+
+def test_rate_limited_internal_optimum_reports_stability():
+    """The internal rate-limited optimum's stability comes from its torque-drive collocation re-simulation
+    (a tiny mesh: 4 modes, K = 20); an unstable orbit is said in the warnings and the realisation."""
+    p = Params.paper(0.2, 0.7)
+    res = GaitOCP("internal", p, "thrust", tau_max=0.3, nodes=4, torque_rate=TorqueRate()).solve(
+        DirectCollocation(intervals=20), start="square1", refine=False)
+    assert res.success, res.message
+    d = res.to_dict()
+    assert isinstance(d["stable"], bool) and len(d["floquet_multipliers"]) > 1
+    mu = np.abs([complex(*m) for m in d["floquet_multipliers"]])
+    assert d["stable"] == bool(np.max(mu) < 1.0)
+    assert ("UNSTABLE" in d["realisation"]) == (not d["stable"])
+    assert any("unstable" in w for w in d["warnings"]) == (not d["stable"])
+
+
+def test_orbit_stability_without_multipliers_says_why():
+    """No orbit, or a solver without multipliers (the nonlinear tail's collocation computes them on request):
+    ``stable`` is None with the reason, or the ``refloquet`` re-solve supplies them."""
+    from types import SimpleNamespace
+
+    from swimoc.ocp.rate_candidate import orbit_stability
+
+    none = orbit_stability(None)
+    assert none.stable is None and "failed" in none.status and "unknown" in none.realisation()
+    bare = SimpleNamespace(stable=None, floquet_multipliers=None, neutral={}, method="collocation")
+    assert "no Floquet" in orbit_stability(bare).status
+    full = SimpleNamespace(stable=False, floquet_multipliers=np.array([1.0, 1.5, 0.2]),
+                           neutral={"mean_angle (phi)": 1.0}, method="collocation")
+    st = orbit_stability(bare, refloquet=lambda orb: full)
+    assert st.stable is False and st.floquet_multipliers == (1.0, 1.5, 0.2)
+    assert "UNSTABLE" in st.realisation() and "1.5" in st.realisation()
+
+    def broken(orb):
+        raise RuntimeError("Newton failed")
+
+    assert "Newton failed" in orbit_stability(bare, refloquet=broken).status

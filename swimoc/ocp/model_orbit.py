@@ -38,8 +38,9 @@ def orbit_on(model, gait, **kw):
     **kw
         Passed to :func:`~swimoc.solvers.periodic_orbit` unchanged for the paper's models.  For the
         nonlinear tail ``intervals`` (an int; default :data:`NONLINEAR_INTERVALS`), ``degree``, ``phi_mean``, ``phi_start``,
-        ``guess``, ``mesh`` (interval edges) and ``estimate_error`` (default True) are used; the
-        spectral-only ``n_time`` and ``method`` are ignored.
+        ``guess``, ``mesh`` (interval edges), ``estimate_error`` (default True) and ``floquet`` (default
+        False: also the Floquet multipliers) are used; the spectral-only ``n_time`` and ``method`` are
+        ignored (the paper's models always report their multipliers; ``floquet`` is dropped there).
 
     Returns
     -------
@@ -50,6 +51,7 @@ def orbit_on(model, gait, **kw):
 
         kw.pop("estimate_error", None)
         kw.pop("mesh", None)
+        kw.pop("floquet", None)
         return periodic_orbit(model, gait, **kw)
     from swimoc.physics.nonlinear.orbit import nonlinear_orbit
 
@@ -58,6 +60,6 @@ def orbit_on(model, gait, **kw):
     return nonlinear_orbit(model, gait, intervals=intervals, degree=int(kw.get("degree", 3)),
                            phi_start=float(kw.get("phi_start", 0.0)), phi_mean=float(kw.get("phi_mean", 0.0)),
                            guess=kw.get("guess"), mesh=kw.get("mesh"),
-                           estimate_error=bool(kw.get("estimate_error", True)))
+                           estimate_error=bool(kw.get("estimate_error", True)), floquet=bool(kw.get("floquet", False)))
 
 

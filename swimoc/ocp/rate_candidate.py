@@ -1,4 +1,5 @@
-"""Typed outcome of one start of the rate-limited transcription (:mod:`swimoc.ocp.solve`)."""
+"""Typed outcome of one start of the rate-limited transcription (:mod:`swimoc.ocp.solve`), and the
+Floquet stability of its re-simulated optimum (:func:`orbit_stability`)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["StartCandidate"]
+__all__ = ["StartCandidate", "RateStability", "orbit_stability"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,3 +98,72 @@ class StartCandidate:
         return cls(start=start.name, description=start.description, success=bool(raw.success and not trivial),
                    return_status=status, ipopt_status=raw.return_status, objective=J, iterations=raw.iterations,
                    wall_s=raw.wall_s, torque_max=tmax, max_violation=raw.max_violation, raw=raw, nlp=nlp)
+
+
+@dataclass(frozen=True)
+class RateStability:
+    """Floquet stability of a rate-limited optimum's re-simulated periodic orbit.
+
+    Attributes
+    ----------
+    stable : bool or None
+        Every non-neutral multiplier inside the unit circle (None only when no
+        orbit could be re-simulated; :attr:`status` says why).
+    floquet_multipliers : tuple of complex
+        Multipliers of the periodic states under the optimum's open-loop torque,
+        by decreasing modulus.
+    neutral : dict
+        The neutral multipliers, by name (phase, free mean angle).
+    status : str
+        '' when the multipliers were computed, else the reason they are missing.
+    """
+
+    stable: bool | None
+    floquet_multipliers: tuple = ()
+    neutral: dict = field(default_factory=dict)
+    status: str = ""
+
+    def realisation(self) -> str:
+        """How the stored rate-limited optimum must be realised (and whether it is stable that way)."""
+        if self.stable is None:
+            return (f"apply the open-loop torque tau~(t) of `gait` (piecewise linear on the mesh); its Floquet "
+                    f"stability is unknown ({self.status}).")
+        # the neutral multipliers (exactly 1, by symmetry) come first (swimoc.solvers.floquet)
+        mu = np.abs(np.asarray(self.floquet_multipliers[len(self.neutral):]))
+        lead = float(np.max(mu)) if mu.size else 0.0
+        s = (f"apply the open-loop torque tau~(t) of `gait` (piecewise linear on the mesh). Under it the "
+             f"periodic orbit is {'stable' if self.stable else 'UNSTABLE'} (largest non-neutral Floquet "
+             f"multiplier |mu| = {lead:.4g}")
+        return s + (")." if self.stable else "): open loop it drifts away; realise it with feedback.")
+
+
+def orbit_stability(orbit, refloquet=None) -> RateStability:
+    """The :class:`RateStability` of a re-simulated orbit (``OrbitResult``).
+
+    Parameters
+    ----------
+    orbit : OrbitResult or None
+        The re-simulation (:func:`swimoc.ocp.validate.resimulate`'s ``orbit``).
+    refloquet : callable, optional
+        ``refloquet(orbit) -> OrbitResult`` with the multipliers, for solvers
+        that do not compute them by default (the nonlinear tail's collocation,
+        re-solved from the converged orbit with ``floquet=True``).
+
+    Returns
+    -------
+    RateStability
+        ``stable = None`` with the reason in ``status`` when there is no orbit
+        or the multipliers could not be computed.
+    """
+    if orbit is None:
+        return RateStability(None, status="the re-simulation failed, so the orbit's stability is unknown")
+    if getattr(orbit, "stable", None) is None and refloquet is not None:
+        try:
+            orbit = refloquet(orbit)
+        except Exception as exc:  # noqa: BLE001 - reported, never returned as an answer
+            return RateStability(None, status=f"Floquet multipliers could not be computed: {exc}")
+    if getattr(orbit, "stable", None) is None or orbit.floquet_multipliers is None:
+        return RateStability(None, status=f"the re-simulation ({getattr(orbit, 'method', '?')}) has no Floquet "
+                                          "multipliers")
+    mult = tuple(complex(m) for m in np.asarray(orbit.floquet_multipliers).ravel())
+    return RateStability(bool(orbit.stable), mult, dict(getattr(orbit, "neutral", None) or {}))

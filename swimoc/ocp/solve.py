@@ -28,7 +28,7 @@ import numpy as np
 
 from swimoc.ocp.baseline import best_sinusoid
 from swimoc.ocp.objectives import get_objective
-from swimoc.ocp.rate_candidate import StartCandidate
+from swimoc.ocp.rate_candidate import StartCandidate, orbit_stability
 from swimoc.ocp.result import OCPResult
 from swimoc.ocp.starts import Start, guess_from_orbit, make_start
 from swimoc.ocp.transcription import build_nlp
@@ -291,6 +291,11 @@ def _assemble(problem, method, best: StartCandidate, baseline, cands, scale, t_a
         if not ang.get("ok", False):
             warns.append(f"angle-drive re-simulation disagrees by {ang.get('objective_error', float('nan')):.3g}")
     fo = fo.compared_with(resim.get("objective"))
+    stab = orbit_stability(resim.get("orbit"), lambda orb: _refloquet(problem, method, gait, orb))
+    if stab.stable is None:
+        warns.append(f"stability unknown: {stab.status}")
+    elif not stab.stable:
+        warns.append("the optimum is an unstable periodic orbit under its open-loop torque (see realisation)")
     bound = None
     if get_objective(problem.objective).displacement:  # a displacement: the first-order bound where one is known
         bound = problem.family.theory(problem.params).thrust_bound(problem.tau_max)
@@ -303,5 +308,19 @@ def _assemble(problem, method, best: StartCandidate, baseline, cands, scale, t_a
         knots=nlp.grid.copy(), tau_knots=tau_k, rates=u["V"], baseline=baseline, ratio_vs_baseline=float(ratio),
         resimulated=resim, first_order=fo, leading_order_bound=bound, start_used=best.start,
         starts=tuple(cands), nlp_size=nlp.size(), warnings=tuple(warns),
-        objective_scale=scale,
+        objective_scale=scale, realisation=stab.realisation(), stable=stab.stable,
+        floquet_multipliers=stab.floquet_multipliers,
     )
+
+
+def _refloquet(problem, method, gait, orbit):
+    """The re-simulated orbit again with its Floquet multipliers (the nonlinear tail's collocation computes
+    them only on request): one Newton solve from the converged orbit, on its own mesh."""
+    from swimoc.ocp.model_orbit import is_nonlinear, orbit_on
+
+    model = problem.make_model("torque", int(orbit.discretisation.get("modes", orbit.discretisation.get("nodes"))))
+    if not is_nonlinear(model):
+        return orbit
+    phi_start = float(np.asarray(orbit.sample("phi"))[0]) if "phi" in model.dae.x_names else 0.0
+    return orbit_on(model, gait, phi_mean=problem.phi_mean, phi_start=phi_start, guess=orbit, floquet=True,
+                    mesh=np.asarray(orbit.trajectory.t, dtype=float), estimate_error=False)
