@@ -209,6 +209,11 @@ class SwimmerFamily:
         Objectives whose physical problem (``|tau~| <= bound`` only) the
         optimiser solves reliably; the others default to the stated actuator
         rate limit.
+    smooth_objectives : tuple of str
+        Physical objectives whose optimal torque is smooth (no switches): solved
+        without any torque-rate limit by mesh continuation of the torque-rate
+        collocation (:mod:`swimoc.ocp.unregularised`) instead of the phase
+        transcription.  Must be among :attr:`physical_objectives`.
     rotation_objectives : tuple of str
         Objectives that measure the net rotation per cycle: there ``phi`` is
         not periodic and the optimal-control transcriptions anchor
@@ -243,6 +248,7 @@ class SwimmerFamily:
     baseline_overrides: Mapping[str, str] = field(default_factory=dict)
     ocp_formulations: tuple[str, ...] = ("torque",)
     physical_objectives: tuple[str, ...] = ()
+    smooth_objectives: tuple[str, ...] = ()
     rotation_objectives: tuple[str, ...] = ()
     ocp_angle_max: float | None = None
     torque_name: str = "torque"
@@ -262,6 +268,9 @@ class SwimmerFamily:
             for obj in names:
                 if obj not in self.objectives:
                     raise ValueError(f"{what} names objective {obj!r}, not in objectives {self.objectives}")
+        for obj in self.smooth_objectives:
+            if obj not in self.physical_objectives:
+                raise ValueError(f"smooth_objectives names {obj!r}, not in physical_objectives {self.physical_objectives}")
         if self.ocp_angle_max is not None and self.angle_limit is not None and not 0 < self.ocp_angle_max < self.angle_limit:
             raise ValueError(f"ocp_angle_max must lie in (0, angle_limit = {self.angle_limit}), got {self.ocp_angle_max}")
 
@@ -437,8 +446,8 @@ register_swimmer(SwimmerFamily(
                 "efficiency": ("sine", "square2", "square3")},
     objectives=("thrust", "lateral", "efficiency"), paper_params=(0.15, 0.4), ocp_modes=4,
     angle_limit=None, turns=False, hinged=False, first_order_drives=DRIVES, orbit_method="spectral",
-    atlas_chunk_points=64, ocp_formulations=("torque",), physical_objectives=("thrust",),
-    rotation_objectives=(), ocp_angle_max=None, torque_name="external torque",
+    atlas_chunk_points=64, ocp_formulations=("torque",), physical_objectives=("thrust", "efficiency"),
+    smooth_objectives=("efficiency",), rotation_objectives=(), ocp_angle_max=None, torque_name="external torque",
 ))
 
 register_swimmer(SwimmerFamily(

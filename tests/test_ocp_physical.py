@@ -202,3 +202,39 @@ def test_more_torque_never_hurts(params):
         assert res.success, (tb, res.message)
         vals.append(res.resimulated["objective"])
     assert np.all(np.diff(vals) > 0), vals
+
+
+def test_efficiency_default_is_the_physical_problem_and_converges(params, tau_bound):
+    """External efficiency: the default solves |tau~| <= tau_bound with no rate limit (mesh continuation of the
+    torque-rate collocation, rate unbounded).  The optimum is smooth: the objective converges as the mesh is
+    refined (each doubling changes it less, by more than 2x: measured order ~3) while the peak torque rate stays
+    bounded, and it equals the rate-limited optimum (the 5 % ramp is inactive: ramp 0.05 solves the same
+    problem).  3 tail modes, K = 10, 20, 40."""
+    from dataclasses import replace
+
+    from swimoc.ocp.options import DirectCollocation, TorqueRate
+    from swimoc.ocp.unregularised import CONVERGED_RTOL, MeshContinuation
+
+    prob = GaitOCP("external", params, "efficiency", tau_max=tau_bound, nodes=MODES)
+    assert prob.physical_default
+    res = prob.solve(MeshContinuation((10, 20, 40)))
+    assert res.success, res.message
+    d = res.to_dict()
+    assert d["problem"]["torque_rate"] is None or d["problem"]["torque_rate"]["ramp"] is None
+    assert "no torque-rate limit and no regularisation (physical)" in d["problem_solved"]
+    rows = d["convergence"]
+    assert [r["intervals"] for r in rows] == [10, 20, 40] and all(r["regularisation"] == "none" for r in rows)
+    J = np.array([r["objective"] for r in rows])
+    steps = np.abs(np.diff(J))
+    assert steps[1] < 0.5 * steps[0], J  # converging
+    assert steps[1] / J[-1] < CONVERGED_RTOL
+    rates = np.array([r["peak_rate"] for r in rows])
+    assert rates[-1] < 1.2 * rates[-2] and rates[-1] < 2 * tau_bound / 0.05  # smooth, rate bound inactive
+    assert res.resimulated["ok"] and res.resimulated["objective_error"] < 1e-3
+    assert isinstance(d["stable"], bool) and len(d["floquet_multipliers"]) > 1
+    assert res.ratio_vs_baseline > 1.0
+    # the rate-limited problem at the same mesh has the same optimum (its rate bound is inactive)
+    rl = replace(prob, torque_rate=TorqueRate(ramp=0.05)).solve(DirectCollocation(intervals=40),
+                                                                start=str(res.start_used).split("+")[0]
+                                                                if res.start_used != "warm" else "auto", refine=False)
+    assert rl.success and rl.objective_value == pytest.approx(res.objective_value, rel=1e-4)

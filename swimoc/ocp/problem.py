@@ -240,9 +240,10 @@ class GaitOCP:
 
     @property
     def physical_default(self) -> bool:
-        """True where the default method solves the physical problem (external thrust so far); elsewhere
-        the default states the actuator rate limit ``TorqueRate()`` (the phase transcription is not yet
-        validated there)."""
+        """True where the default method solves the physical problem (the family's ``physical_objectives``:
+        the phase transcription, or for its ``smooth_objectives`` the mesh continuation of
+        :mod:`swimoc.ocp.unregularised`); elsewhere the default states the actuator rate limit
+        ``TorqueRate()``."""
         return self.objective in self.family.physical_objectives
 
     @property
@@ -333,7 +334,15 @@ class GaitOCP:
             infeasibility, or a trivial (zero) optimum.
         """
         from swimoc.ocp.options import PhaseCollocation
+        from swimoc.ocp.unregularised import MeshContinuation, solve_unregularised
 
+        if method is None and self.torque_rate is None and self.objective in self.family.smooth_objectives:
+            # a smooth physical optimum (external efficiency): no rate limit, mesh continuation
+            method = MeshContinuation()
+        if isinstance(method, MeshContinuation):
+            if start != "auto" or warm is not None:
+                raise ValueError("MeshContinuation runs its own starts (start='auto', no warm start)")
+            return solve_unregularised(self, method, verbose=verbose)
         problem = self
         if method is None and self.torque_rate is None and not self.physical_default:
             # the physical problem by the phase transcription (external thrust); elsewhere the phase

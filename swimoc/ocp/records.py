@@ -78,9 +78,10 @@ class ConvergenceRow:
     intervals: int
     objective: float
     iterations: int
+    peak_rate: float | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready dict."""
+        """JSON-ready dict (``peak_rate``: the largest ``|dtau~/dt|`` of a torque-rate level, else None)."""
         return asdict(self)
 
 

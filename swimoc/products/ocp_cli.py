@@ -98,7 +98,8 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                         "Default: none (the physical problem |tau~| <= tau_bound only, phase transcription)")
     p.add_argument("--rate-penalty", type=_number, default=0.0,
                    help="with --ramp: quadratic torque-rate penalty weight")
-    p.add_argument("--intervals", type=int, default=40, help="with --ramp: collocation intervals (default 40)")
+    p.add_argument("--intervals", type=int, default=40, help="with --ramp: collocation intervals (default 40); a smooth physical objective "
+                   "(external efficiency): the coarsest of the meshes K, 2K, 4K")
     p.add_argument("--per-phase", type=int, default=6,
                    help="physical problem: Radau intervals per phase of the switching-time transcription "
                         "(default 6)")
@@ -198,7 +199,14 @@ def _build(args):
                       sense=args.sense, min_thrust=args.min_thrust, model=getattr(args, "model", "linear"))
     if fam.angle != "phi" and args.phi_mean != 0.0:
         raise _BadInput(f"--phi-mean applies to the {_angle_users('phi')} swimmer only")
-    if args.ramp is None:
+    if args.ramp is None and objective in fam.smooth_objectives and args.formulation == "torque":
+        # a smooth physical optimum (external efficiency): no rate limit, meshes K, 2K, 4K warm-started
+        from swimoc.ocp.unregularised import MeshContinuation
+
+        K = args.intervals
+        method = MeshContinuation(intervals=(K, 2 * K, 4 * K), degree=args.degree,
+                                  ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter or 400))
+    elif args.ramp is None:
         method = PhaseCollocation(strokes=args.strokes, per_phase=args.per_phase, degree=args.degree,
                                   formulation=args.formulation,
                                   ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter or 300))

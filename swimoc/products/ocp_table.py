@@ -38,6 +38,10 @@ def table_row(summary: dict) -> list[str]:
     size = summary.get("nlp_size") or {}
     K = size.get("intervals", m.get("intervals"))
     kind = "phases" if m.get("kind") == "phase_collocation" else "rate-limited"
+    conv = summary.get("convergence") or []
+    if kind != "phases" and conv:  # the mesh continuation of a smooth physical optimum (no rate limit)
+        kind = "unregularised"
+        K = ",".join(str(r["intervals"]) for r in conv)
     mesh = f"{kind} K={K} d={m['degree']} {m.get('scheme', 'radau')}, N={prob['nodes']}"
     return [summary.get("name", f"{prob['swimmer']}_{prob['objective']}"), prob["objective"],
             _g(summary.get("objective_value")), _g(base.get("objective")), _g(summary.get("ratio_vs_baseline"), ".3f"),
@@ -60,10 +64,13 @@ _PREAMBLE = [
     "* *first-order ratio*: first-order prediction / re-simulated objective (external: on "
     "phi0 = phi_in + T0^-1 int tau~; internal: on alpha0 from the leading-order joint torque).",
     "* *problem solved*: `physical` = `|tau~| <= tau_max` and nothing else, by the switching-time "
-    "transcription (`PhaseCollocation`, re-simulated by the spectral orbit of the exact piecewise-constant "
-    "torque with 4 more modes; convergence table in `summary.json`); `rate limit` = an actuator torque-rate "
-    "limit stated as part of the problem (`TorqueRate(ramp=0.05)`: a full swing takes 5 % of the period), "
-    "not the physical optimum.  *stable*: Floquet stability of the optimum under its open-loop torque.",
+    "transcription (`PhaseCollocation`, mesh `phases`, re-simulated by the spectral orbit of the exact "
+    "piecewise-constant torque with 4 more modes; convergence table in `summary.json`) or, for a smooth "
+    "optimum (external efficiency), by the torque-rate collocation with the rate unbounded on the meshes "
+    "listed (mesh `unregularised K=...`, each warm-started, `swimoc.ocp.unregularised`); `rate limit` = an "
+    "actuator torque-rate limit stated as part of the problem (`TorqueRate(ramp=0.05)`: a full swing takes "
+    "5 % of the period), not the physical optimum.  *stable*: Floquet stability of the optimum's re-simulated "
+    "orbit under its open-loop torque (every row).",
 ]
 
 
