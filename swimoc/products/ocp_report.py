@@ -224,11 +224,13 @@ def _print_summary(res, out: Path) -> None:
         print(f"  WARNING: {w}")
 
 
-def _solve_step(table_names: tuple[str, ...]):
+def _solve_step(table_names: tuple[str, ...], finish=None):
     def compute(opts: OCPScriptOptions) -> Path:
         """Solve, store ``summary.json`` (+ ``optimal_gait.npz`` on success), update the table."""
         problem = opts.problem()
         res = problem.solve(opts.method(problem), start=opts.start, verbose=True)
+        if finish is not None:
+            res = finish(res, opts)
         paths = save_result(res, opts.out, opts.name)
         write_table(opts.out.parent, table_names)
         if not res.success:
@@ -252,7 +254,8 @@ def _optional(fn):
 
 
 def ocp_script(name: str, build: Callable[[int], Any], description: str, *, results_root: str | Path,
-               studies: Sequence[Step] = (), table_names: Iterable[str] = PROBLEM_NAMES) -> ProblemScript:
+               studies: Sequence[Step] = (), table_names: Iterable[str] = PROBLEM_NAMES,
+               finish: Callable[[Any, OCPScriptOptions], Any] | None = None) -> ProblemScript:
     """The :class:`~swimoc.products.script.ProblemScript` of an optimisation script in ``problems/``.
 
     Steps: ``optimum`` (solve, store, update ``<results>/ocp_table.md``; draw
@@ -277,6 +280,9 @@ def ocp_script(name: str, build: Callable[[int], Any], description: str, *, resu
         Extra products (mesh studies...).
     table_names : iterable of str
         Rows of the table (default :data:`PROBLEM_NAMES`).
+    finish : callable, optional
+        ``finish(result, opts) -> result`` before it is stored (e.g. to attach a
+        stored study's convergence table and the exact problem statement).
 
     Returns
     -------
@@ -305,7 +311,7 @@ def ocp_script(name: str, build: Callable[[int], Any], description: str, *, resu
                                 intervals=args.intervals, degree=args.degree, start=args.start,
                                 study=not args.no_study)
 
-    steps = (Step("optimum", _solve_step(table_names), lambda opts: plot_result(opts.out)),
+    steps = (Step("optimum", _solve_step(table_names, finish), lambda opts: plot_result(opts.out)),
              *(Step(s.name, _optional(s.compute), _optional(s.plot)) for s in studies),
              Step("table", None, lambda opts: write_table(opts.out.parent, table_names)))
     return ProblemScript(name=name, description=description, steps=steps, default_out=root / name,

@@ -22,10 +22,13 @@ def _g(v, fmt: str = ".4g") -> str:
     return "–" if v is None else format(v, fmt)
 
 
-def _solved(prob: dict) -> str:
+def _solved(prob: dict, summary: dict | None = None) -> str:
     tr = prob.get("torque_rate")
     if not tr or tr.get("ramp") is None and not tr.get("penalty"):
         return "physical: |tau~| <= bound only"
+    if "BANDWIDTH-LIMITED" in str((summary or {}).get("problem_solved", "")):
+        return (f"bandwidth limit (actuator): full swing >= {tr['ramp']:g} of the period; the bound alone has no "
+                "optimum (convergence table)")
     return f"rate limit: full swing >= {tr['ramp']:g} of the period (actuator)"
 
 
@@ -49,7 +52,7 @@ def table_row(summary: dict) -> list[str]:
             str(summary.get("iterations", "–")), _g(summary.get("wall_s"), ".1f"),
             f"{size.get('variables', '–')}/{size.get('constraints', '–')}",
             _g(rs.get("objective_error"), ".2e"), _g(summary.get("first_order_ratio"), ".3f"),
-            summary.get("start_used", ""), str(summary.get("stable", "–")), _solved(prob)]
+            summary.get("start_used", ""), str(summary.get("stable", "–")), _solved(prob, summary)]
 
 
 _PREAMBLE = [
@@ -69,7 +72,9 @@ _PREAMBLE = [
     "optimum (external efficiency), by the torque-rate collocation with the rate unbounded on the meshes "
     "listed (mesh `unregularised K=...`, each warm-started, `swimoc.ocp.unregularised`); `rate limit` = an "
     "actuator torque-rate limit stated as part of the problem (`TorqueRate(ramp=0.05)`: a full swing takes "
-    "5 % of the period), not the physical optimum.  *stable*: Floquet stability of the optimum's re-simulated "
+    "5 % of the period), not the physical optimum; `bandwidth limit` = the same, for a problem whose torque "
+    "bound alone has no optimum (external lateral: its convergence table is the objective against the "
+    "limit, `results/external_lateral/bandwidth.json`).  *stable*: Floquet stability of the optimum's re-simulated "
     "orbit under its open-loop torque (every row).",
 ]
 
