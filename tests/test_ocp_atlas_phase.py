@@ -59,3 +59,36 @@ def test_rate_limited_lateral_says_the_unregularised_problem_has_no_optimum():
     assert LATERAL_ILL_POSED in _rate_limited_statement(lat, DirectCollocation())
     thrust = GaitOCP("external", p, "thrust", tau_max=2.0, nodes=3, torque_rate=TorqueRate(ramp=0.05))
     assert LATERAL_ILL_POSED not in _rate_limited_statement(thrust, DirectCollocation())
+
+
+def test_lateral_headline_is_the_stated_bandwidth_problem_with_its_convergence_table(tmp_path):
+    """The lateral product: solved at an explicitly stated actuator limit, its convergence table the bandwidth
+    study (objective against the limit), its statement says BANDWIDTH-LIMITED and quotes the growth; the table
+    row says 'bandwidth limit'.  The shipped study grows at every step (no unregularised optimum)."""
+    import json
+
+    from swimoc.products.ocp_bandwidth import attach_bandwidth
+    from swimoc.products.ocp_table import table_row
+
+    shipped = json.loads((ROOT / "results/external_lateral/bandwidth.json").read_text())
+    J = [r["objective"] for r in shipped["rows"] if r["success"]]
+    assert len(J) >= 4 and all(b > a for a, b in zip(J, J[1:])) and shipped["unregularised_well_posed"] is False
+    study = {"rows": [{"ramp": 0.1, "intervals": 40, "success": True, "objective": 0.009, "iterations": 11},
+                      {"ramp": 0.05, "intervals": 40, "success": True, "objective": 0.011, "iterations": 12},
+                      {"ramp": 0.02, "intervals": 100, "success": False, "objective": float("nan"), "iterations": 1}],
+             "unregularised_well_posed": False}
+    (tmp_path / "bandwidth.json").write_text(json.dumps(study))
+    p = Params.paper(0.15, 0.4)
+    prob = GaitOCP("external", p, "lateral", tau_max=2.0, nodes=3, sense=1, torque_rate=TorqueRate(ramp=0.05))
+    res = prob.solve(DirectCollocation(intervals=16), start="modulated", refine=False)
+    assert res.success, res.message
+    out = attach_bandwidth(res, tmp_path / "bandwidth.json")
+    d = out.to_dict()
+    assert "BANDWIDTH-LIMITED" in d["problem_solved"] and "no optimum" in d["problem_solved"]
+    assert "+22.2 %" in d["problem_solved"] and ">= 0.05 of the period" in d["problem_solved"]
+    assert [(r["regularisation"], r["intervals"]) for r in d["convergence"]] == [
+        ("ramp 0.1 (actuator)", 40), ("ramp 0.05 (actuator)", 40)]
+    assert isinstance(d["stable"], bool)
+    assert table_row(d)[-1].startswith("bandwidth limit (actuator)")
+    # no study: unchanged, with a warning
+    assert "no bandwidth study" in attach_bandwidth(res, tmp_path / "missing.json").warnings[-1]
