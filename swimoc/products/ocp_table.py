@@ -42,7 +42,9 @@ def table_row(summary: dict) -> list[str]:
     K = size.get("intervals", m.get("intervals"))
     kind = "phases" if m.get("kind") == "phase_collocation" else "rate-limited"
     conv = summary.get("convergence") or []
-    if kind != "phases" and conv:  # the mesh continuation of a smooth physical optimum (no rate limit)
+    tr = prob.get("torque_rate") or {}
+    if kind != "phases" and conv and tr.get("ramp") is None and all(r.get("regularisation") == "none" for r in conv):
+        # the mesh continuation of a smooth physical optimum (no rate limit)
         kind = "unregularised"
         K = ",".join(str(r["intervals"]) for r in conv)
     mesh = f"{kind} K={K} d={m['degree']} {m.get('scheme', 'radau')}, N={prob['nodes']}"
