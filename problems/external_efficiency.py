@@ -18,10 +18,10 @@ thrust floor the problem degenerates to the zero gait.  With the floor
 (the best sinusoid's thrust) the optimum trades amplitude for stroke
 frequency, and it is **smooth** (no switches): the problem solved is the
 physical one, ``|tau~| <= tau_max`` and nothing else, by the torque-rate
-collocation with the rate unbounded on the meshes K = 40, 80, 160, each
+collocation with the rate unbounded on the meshes K = 20, 40, 80, each
 warm-started (``swimoc.ocp.unregularised``; the convergence table is in
 ``summary.json``).  The ``regularisation`` study solves the same problem with
-an actuator rate limit ``TorqueRate(ramp)`` for ramps 0.4 ... 0.05: the value
+an actuator rate limit ``TorqueRate(ramp)`` for ramps 0.3 ... 0.05 (the same thrust floor): the value
 rises as the limit loosens and reaches the physical optimum once the limit
 is inactive (ramp below ``2 tau_max / peak rate`` ~ 0.18), so the problem is
 well posed.  rho = 0.15, eps = 0.4.
@@ -37,9 +37,9 @@ figures; regularisation.npz/.json/.png) and updates ``results/ocp_table.md``.
 
 Expect: a two-stroke smooth gait, efficiency ~0.003857 against ~0.003557 for
 the sinusoid (ratio ~1.084), below the leading-order ceiling
-eps |C| / T0 ~ 0.00405; the mesh table changes by < 1e-4 relative from K = 80
-to 160; the peak torque rate ~28 (a full swing in ~18 % of the period); the
-rate-limited values equal it for ramp <= 0.1 and fall below it for ramp >= 0.2.
+eps |C| / T0 ~ 0.00405; the mesh table changes by < 1e-4 relative from K = 40
+to 80; the peak torque rate ~28 (a full swing in ~18 % of the period); the
+rate-limited values equal it for ramp <= 0.15 and fall below it for ramp >= 0.2.
 """
 
 from __future__ import annotations
@@ -60,7 +60,7 @@ from swimoc.registry import reference_torque
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Actuator rate limits of the regularisation study (shortest full swing, in periods).
-RAMPS = (0.4, 0.3, 0.2, 0.1, 0.05)
+RAMPS = (0.3, 0.2, 0.15, 0.1, 0.05)
 
 
 def build(modes: int) -> GaitOCP:
@@ -77,14 +77,14 @@ def compute_regularisation(opts) -> Path:
     from swimoc.products.store import read_json
 
     phys = read_json(opts.out / "summary.json")
-    base = opts.build(opts.modes)
+    # the same thrust floor as the physical problem (a tight limit may exclude the sinusoid that defines it)
+    base = replace(opts.build(opts.modes), min_thrust=float(phys["baseline"]["min_thrust"]))
     rows, prev = [], None
     for ramp in RAMPS:
         K = max(40, int(math.ceil(2.0 / ramp)))
         t0 = time.perf_counter()
         res = replace(base, torque_rate=TorqueRate(ramp=ramp)).solve(
-            DirectCollocation(intervals=K, degree=opts.degree), start="auto" if prev is None else "square2",
-            warm=prev, refine=False)
+            DirectCollocation(intervals=K, degree=opts.degree), start="square2", warm=prev, refine=False)
         rate_max = TorqueRate(ramp=ramp).rate_max(base.tau_max)
         peak = float(np.max(np.abs(res.rates))) if res.success else math.nan
         rows.append({"ramp": ramp, "intervals": K, "success": bool(res.success), "status": str(res.return_status),
@@ -129,7 +129,7 @@ def plot_regularisation(opts) -> Path:
     act = ok & a["active"].astype(bool)
     ax.plot(1 / a["ramp"][act], a["objective"][act], "s", mfc="none", ms=9, label="rate bound active")
     ax.axhline(meta["physical_objective"], color="k", lw=0.8, ls="--",
-               label="physical optimum (no rate limit, K = 160)")
+               label="physical optimum (no rate limit)")
     ax.axvline(meta["physical_peak_rate"] / (2 * meta["problem"]["tau_max"]), color="0.5", lw=0.8, ls=":",
                label="limit = the optimum's peak rate")
     ax.set_xlabel("actuator rate limit 1/ramp (full swings per period)")

@@ -51,7 +51,7 @@ class MeshContinuation:
         IPOPT controls of every level.
     """
 
-    intervals: tuple[int, ...] = (40, 80, 160)
+    intervals: tuple[int, ...] = (20, 40, 80)
     degree: int = 3
     ipopt: IpoptOptions = IpoptOptions()
 
@@ -95,7 +95,7 @@ def solve_unregularised(problem, continuation: MeshContinuation | None = None, v
     problem : GaitOCP
         Its ``torque_rate`` must be None.
     continuation : MeshContinuation, optional
-        The meshes (default K = 40, 80, 160).
+        The meshes (default K = 20, 40, 80).
     verbose : bool
         Progress on stderr.
 

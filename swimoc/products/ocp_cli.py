@@ -99,7 +99,7 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--rate-penalty", type=_number, default=0.0,
                    help="with --ramp: quadratic torque-rate penalty weight")
     p.add_argument("--intervals", type=int, default=40, help="with --ramp: collocation intervals (default 40); a smooth physical objective "
-                   "(external efficiency): the coarsest of the meshes K, 2K, 4K")
+                   "(external efficiency): the meshes K/2, K, 2K")
     p.add_argument("--per-phase", type=int, default=6,
                    help="physical problem: Radau intervals per phase of the switching-time transcription "
                         "(default 6)")
@@ -203,7 +203,7 @@ def _build(args):
         # a smooth physical optimum (external efficiency): no rate limit, meshes K, 2K, 4K warm-started
         from swimoc.ocp.unregularised import MeshContinuation
 
-        K = args.intervals
+        K = max(4, args.intervals // 2)
         method = MeshContinuation(intervals=(K, 2 * K, 4 * K), degree=args.degree,
                                   ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter or 400))
     elif args.ramp is None:
