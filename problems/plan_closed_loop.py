@@ -103,24 +103,13 @@ def _previous_replan(path: Path):
 
 
 def _ocp_library(P):
-    """The OCP optima of ``problems/internal_{thrust,turn}.py`` as a gait library (None if not stored).
-
-    Their joint angles (``opt_t``, ``opt_angle`` of ``optimal_gait.npz``), restarted at
-    alpha = 0, the turn optimum also mirrored, each scaled onto the torque bound;
-    their orbits are solved to 2e-3 relative (the bang-bang torques leave kinks in alpha).
-    """
-    import numpy as np
-
-    from swimoc.planning.library import library_from_gaits, zero_start_gait
+    """The OCP optima of ``problems/internal_{thrust,turn}.py`` as a gait library (None if not stored)."""
+    from swimoc.planning.library import ocp_library
 
     files = {k: ROOT / "results" / f"internal_{k}" / "optimal_gait.npz" for k in ("thrust", "turn")}
     if not all(f.exists() for f in files.values()):
         return None, files
-    th, tu = (np.load(files[k]) for k in ("thrust", "turn"))
-    gaits = {"thrust": zero_start_gait(th["opt_t"], th["opt_angle"]),
-             "ccw": zero_start_gait(tu["opt_t"], tu["opt_angle"]),
-             "cw": zero_start_gait(tu["opt_t"], tu["opt_angle"], mirror=True)}
-    return library_from_gaits("internal", P, gaits, "thrust", rtol=2e-3), files
+    return ocp_library(P, files["thrust"], files["turn"]), files
 
 
 def compute_surrogate(args) -> Path:

@@ -27,7 +27,7 @@ import numpy as np
 
 from swimoc.params import Params
 
-__all__ = ["GaitLibrary", "library_from_gaits", "sine_library", "zero_start_gait", "REST_SPEC"]
+__all__ = ["GaitLibrary", "library_from_gaits", "sine_library", "ocp_library", "zero_start_gait", "REST_SPEC"]
 
 #: The actuation switched off (joint angle held at 0): the swimmer only diffuses.
 REST_SPEC = "fourier:a0=0.0"
@@ -173,6 +173,21 @@ def sine_library(params: Params, skew: float = 0.9, torque_max: float | None = N
         raise ValueError(f"skew must lie in (0, 1), got {skew!r}")
     gaits = {"straight": fam.gait((0.5, 0.0)), "ccw": fam.gait((0.5, -s)), "cw": fam.gait((0.5, s))}
     return library_from_gaits("internal", params, gaits, "straight", torque_max)
+
+
+def ocp_library(params: Params, thrust_npz, turn_npz, torque_max: float | None = None) -> GaitLibrary:
+    """The internal OCP optima (``problems/internal_{thrust,turn}.py``) as a library: thrust, ccw, cw.
+
+    Their joint angles (``opt_t``, ``opt_angle`` of each ``optimal_gait.npz``),
+    restarted at alpha = 0 (:func:`zero_start_gait`), the turn optimum also
+    mirrored, each scaled onto the torque bound; their orbits are solved to 2e-3
+    relative (the bang-bang torques leave kinks in alpha).
+    """
+    th, tu = np.load(thrust_npz), np.load(turn_npz)
+    gaits = {"thrust": zero_start_gait(th["opt_t"], th["opt_angle"]),
+             "ccw": zero_start_gait(tu["opt_t"], tu["opt_angle"]),
+             "cw": zero_start_gait(tu["opt_t"], tu["opt_angle"], mirror=True)}
+    return library_from_gaits("internal", params, gaits, "thrust", torque_max, rtol=2e-3)
 
 
 def zero_start_gait(t, alpha, n: int = 80, mirror: bool = False):
