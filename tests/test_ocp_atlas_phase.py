@@ -92,3 +92,24 @@ def test_lateral_headline_is_the_stated_bandwidth_problem_with_its_convergence_t
     assert table_row(d)[-1].startswith("bandwidth limit (actuator)")
     # no study: unchanged, with a warning
     assert "no bandwidth study" in attach_bandwidth(res, tmp_path / "missing.json").warnings[-1]
+
+
+def test_shipped_optimal_gain_atlas_is_monotone_in_the_torque_bound():
+    """The regenerated atlas covers tau_max in {0.5, 1, 2, 4}, every point solved, and along every eps line
+    the optimum (and its re-simulation) does not decrease as the bound grows; where the gain falls, opt_note
+    says the best sinusoid grew faster (issue #8)."""
+    import numpy as np
+    import xarray as xr
+
+    with xr.open_dataset(ROOT / "results/atlases/external_optimal_gain.nc") as d:
+        assert set([0.5, 1.0, 2.0, 4.0]) <= set(float(v) for v in d["tau_max"].values)
+        assert int(d.attrs["points_failed"]) == 0 and np.all(d["status"].values == 1)
+        for var in ("opt_objective", "opt_resim_objective"):
+            v = d[var].transpose("eps", "tau_max").values
+            assert np.all(np.diff(v, axis=1) > 0), (var, v)
+        mono = d["opt_monotone"].values
+        assert np.all(mono[np.isfinite(mono)] == 1.0)
+        g, notes = d["gain_monotone"].values, d["opt_note"].values
+        for flag, note in zip(g.ravel(), notes.ravel()):
+            assert (flag == 0.0) == ("best sinusoid grew faster" in str(note))
+        assert "no torque-rate limit and no regularisation" in str(d["opt_problem"].values.ravel()[0])
