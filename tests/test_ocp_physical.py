@@ -238,3 +238,23 @@ def test_efficiency_default_is_the_physical_problem_and_converges(params, tau_bo
                                                                 start=str(res.start_used).split("+")[0]
                                                                 if res.start_used != "warm" else "auto", refine=False)
     assert rl.success and rl.objective_value == pytest.approx(res.objective_value, rel=1e-4)
+
+
+def test_cli_efficiency_default_is_the_physical_mesh_continuation(capsys):
+    """``swimoc optimize external --objective efficiency --json`` (no --ramp): the physical problem by the mesh
+    continuation K/2, K, 2K, no rate limit, stated; one JSON object on stdout (3 modes, K = 16)."""
+    import argparse
+
+    from swimoc.products.ocp_cli import add_optimize_parser, run_optimize
+
+    ap = argparse.ArgumentParser(prog="swimoc")
+    add_optimize_parser(ap.add_subparsers(dest="command", required=True))
+    args = ap.parse_args(["optimize", "external", "--objective", "efficiency", "--nodes", "3", "--intervals", "16",
+                          "--json"])
+    code = run_optimize(args)
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["success"] and d["problem"]["torque_rate"]["ramp"] is None and "(physical)" in d["problem_solved"]
+    assert [r["intervals"] for r in d["convergence"]] == [8, 16, 32]
+    assert isinstance(d["stable"], bool) and "ramp = 0.05" not in err
