@@ -241,6 +241,24 @@ def bench_startup(quick: bool) -> list[Figure]:
 
 
 # --------------------------------------------------------------------------- optimal control
+def _ocp_runs(hook: str, repeat: int, budget_s: float) -> list[dict]:
+    """``swimoc.ocp.bench.<hook>()`` in a fresh interpreter per repeat (cold caches: every repeat pays the NLP
+    builds); the times are measured inside, after ``import swimoc``.  Repeats stop early once ``budget_s``
+    is spent (a slow default problem is timed once in quick mode)."""
+    code = f"import json; from swimoc.ocp import bench; print(json.dumps(bench.{hook}(), default=str))"
+    runs, spent = [], 0.0
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True)
+        spent += time.perf_counter() - t0
+        if r.returncode != 0:
+            raise RuntimeError(f"ocp bench {hook} failed ({r.returncode}): {r.stderr.strip()[-400:]}")
+        runs.append(json.loads(r.stdout.strip().splitlines()[-1]))
+        if spent > budget_s:
+            break
+    return runs
+
+
 def bench_ocp(quick: bool) -> list[Figure]:
     try:
         from swimoc.ocp import bench
@@ -248,19 +266,31 @@ def bench_ocp(quick: bool) -> list[Figure]:
         print(f"skip ocp: {exc}", file=sys.stderr)
         return []
     out = []
-    for name, hook in (("external_thrust", bench.benchmark_external_thrust),
-                       ("internal_turn", bench.benchmark_internal_turn)):
-        r = hook()
-        if not r["success"]:
-            print(f"ocp.{name}: solve failed ({r['return_status']})", file=sys.stderr)
-        out.append(_fig(f"ocp.{name}_s", [r["wall_s"]], "s", f"the default problem end to end as swimoc.ocp.bench "
-                        f"runs it (build {r['build_s']:.2f} s included; start used {r['start_used']})"))
-        for key, unit, hlp in (("iterations", "IPOPT iterations", "winner's IPOPT iterations"),
-                               ("iterations_total", "IPOPT iterations", "IPOPT iterations over all starts"),
-                               ("nlp_variables", "variables", "NLP variables"),
-                               ("nlp_constraints", "constraints", "NLP constraints")):
+    rep = 3 if quick else 5
+    hooks = [("external_thrust", "benchmark_external_thrust", "the default external thrust problem"),
+             ("internal_turn", "benchmark_internal_turn", "the default internal turn problem")]
+    if hasattr(bench, "benchmark_internal_turn_rate_limited"):
+        hooks.append(("internal_turn_rate_limited", "benchmark_internal_turn_rate_limited",
+                      "the internal turn problem with the stated torque-rate limit TorqueRate(), DirectCollocation"))
+    for name, hook, what in hooks:
+        runs = _ocp_runs(hook, rep, budget_s=60.0 if quick else 600.0)
+        r = runs[0]
+        for x in runs:
+            if not x["success"]:
+                print(f"ocp.{name}: solve failed ({x['return_status']})", file=sys.stderr)
+        method = r["method"].get("kind", "?")
+        out.append(_fig(f"ocp.{name}_s", [x["wall_s"] for x in runs], "s",
+                        f"{what}, problem.solve() end to end in a fresh process per repeat: NLP builds, baseline, "
+                        f"every start, refinement, validation ({method}; start used {r['start_used']}; objective "
+                        f"{r['objective_value']:.7g}; solved: {r.get('problem_solved', '')[:160]})"))
+        out.append(_fig(f"ocp.{name}_build_s", [x["build_s"] for x in runs], "s",
+                        f"NLP construction inside ocp.{name}_s (every NLP the solve built)"))
+        for key, unit, hlp in (("iterations", "IPOPT iterations", "the winner's IPOPT iterations (all its levels)"),
+                               ("iterations_total", "IPOPT iterations", "IPOPT iterations over all starts and levels"),
+                               ("nlp_variables", "variables", "NLP variables (final level)"),
+                               ("nlp_constraints", "constraints", "NLP constraints (final level)")):
             if key in r:
-                out.append(_fig(f"ocp.{name}_{key}", [r[key]], unit, hlp))
+                out.append(_fig(f"ocp.{name}_{key}", [x[key] for x in runs], unit, f"{hlp}, ocp.{name}_s"))
     if hasattr(bench, "benchmark_iteration_cost"):  # #11: per-IPOPT-iteration cost K = 40 -> 160 (aim <= 4.5x)
         c = bench.benchmark_iteration_cost(repeats=1 if quick else 3)
         for k, t in zip(c["K"], c["per_iteration_s"]):

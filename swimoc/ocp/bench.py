@@ -1,9 +1,9 @@
 """Benchmark hooks of the optimal-control layer (called by ``benchmarks/run.py``).
 
-Each hook solves a default problem from its default start and returns a dict
-with the wall time split into NLP construction, baseline search, the IPOPT
-solve of the winning start and the whole ``solve`` (multi-start + validation),
-the NLP size and the IPOPT iterations.
+Each hook solves a default problem and returns a dict with the wall time of
+the whole ``solve`` (NLP construction, baseline, every start, validation), the
+NLP construction inside it, the IPOPT time, the winner's and the total IPOPT
+iterations, the NLP size and which problem was solved (``problem_solved``).
 """
 
 from __future__ import annotations
@@ -14,7 +14,8 @@ from swimoc.ocp.options import DirectCollocation
 from swimoc.ocp.problem import GaitOCP
 from swimoc.params import Params
 
-__all__ = ["benchmark_external_thrust", "benchmark_internal_turn", "benchmark_iteration_cost", "default_problem"]
+__all__ = ["benchmark_external_thrust", "benchmark_internal_turn", "benchmark_internal_turn_rate_limited",
+           "benchmark_iteration_cost", "default_problem"]
 
 
 def default_problem(name: str) -> GaitOCP:
@@ -32,6 +33,46 @@ def default_problem(name: str) -> GaitOCP:
     raise ValueError(f"unknown benchmark problem {name!r}")
 
 
+def _statement(res) -> str:
+    """Which problem a result solved (its ``problem_solved`` statement)."""
+    return res.problem_solved or str(res.to_dict().get("problem_solved", ""))
+
+
+def _default_solve(problem: GaitOCP) -> dict:
+    """``problem.solve()`` with its default method, end to end (NLP builds, baseline, every start,
+    refinement, validation), from cold caches of the transcriptions; the figures of the benchmark lines."""
+    from swimoc.ocp.options import PhaseCollocation
+    from swimoc.ocp.transcription import build_nlp
+
+    build_nlp.cache_clear()
+    t0 = time.perf_counter()
+    res = problem.solve()
+    wall = time.perf_counter() - t0
+    if isinstance(res.method, PhaseCollocation):
+        nlps = {id(c.nlp): c.nlp for c in res.starts if getattr(c, "nlp", None) is not None}
+        build = float(sum(n.build_s for n in nlps.values()))
+        win = [c for c in res.starts if c.start == res.start_used]
+        it_win = int(win[-1].iterations) if win else -1
+        it_all = int(sum(c.iterations for c in res.starts))
+        ipopt = float(sum(c.wall_s for c in res.starts))
+    else:  # DirectCollocation: one NLP (cached by build_nlp during the solve), one IPOPT run per start
+        build = float(build_nlp(res.problem, res.method).build_s)
+        it_win = int(res.iterations)
+        it_all = int(sum(int(c.iterations) for c in res.starts))
+        ipopt = float(sum(float(c.wall_s) for c in res.starts))
+    return {
+        "problem": f"{problem.swimmer}/{problem.objective}", "problem_solved": _statement(res),
+        "start_used": res.start_used, "success": bool(res.success), "return_status": res.return_status,
+        "wall_s": wall, "build_s": build, "solve_s": wall, "ipopt_s": ipopt,
+        "iterations": it_win, "iterations_total": it_all,
+        "nlp_variables": int(res.nlp_size.get("variables", -1)),
+        "nlp_constraints": int(res.nlp_size.get("constraints", -1)),
+        "objective_value": float(res.objective_value), "ratio_vs_baseline": float(res.ratio_vs_baseline),
+        "resimulation_error": res.resimulated.get("objective_error") if res.resimulated is not None else None,
+        "method": res.method.to_dict(), "nodes": problem.nodes,
+    }
+
+
 def _bench(problem: GaitOCP, method: DirectCollocation, start: str) -> dict:
     from swimoc.ocp.transcription import build_nlp
 
@@ -44,7 +85,7 @@ def _bench(problem: GaitOCP, method: DirectCollocation, start: str) -> dict:
     t_solve = time.perf_counter() - t1
     win = next((s for s in res.starts if s.get("start") == res.start_used), {})
     return {
-        "problem": f"{problem.swimmer}/{problem.objective}",
+        "problem": f"{problem.swimmer}/{problem.objective}", "problem_solved": _statement(res),
         "start": start,
         "start_used": res.start_used,
         "success": bool(res.success),
@@ -54,6 +95,7 @@ def _bench(problem: GaitOCP, method: DirectCollocation, start: str) -> dict:
         "solve_s": t_solve,
         "ipopt_s": float(win.get("wall_s", float("nan"))),
         "iterations": int(res.iterations),
+        "iterations_total": int(sum(int(c.iterations) for c in res.starts)),
         "nlp_variables": int(nlp.n_w),
         "nlp_constraints": int(nlp.n_g),
         "objective_value": float(res.objective_value),
@@ -67,24 +109,9 @@ def _bench(problem: GaitOCP, method: DirectCollocation, start: str) -> dict:
 def benchmark_external_thrust(start: str = "auto") -> dict:
     """External thrust (rho = 0.15, eps = 0.4): the default ``problem.solve()`` (the physical problem by
     :class:`~swimoc.ocp.options.PhaseCollocation`: baseline, screening of every start, refinement,
-    validation), end to end.  ``build_s``: the phase NLPs' construction inside it."""
-    problem = default_problem("external_thrust")
-    t0 = time.perf_counter()
-    res = problem.solve()
-    wall = time.perf_counter() - t0
-    nlps = {id(c.nlp): c.nlp for c in res.starts if getattr(c, "nlp", None) is not None}
-    win = [c for c in res.starts if c.start == res.start_used]
-    return {
-        "problem": "external/thrust", "start": start, "start_used": res.start_used, "success": bool(res.success),
-        "return_status": res.return_status, "wall_s": wall,
-        "build_s": float(sum(n.build_s for n in nlps.values())), "solve_s": wall,
-        "ipopt_s": float(sum(c.wall_s for c in res.starts)),
-        "iterations": int(win[-1].iterations) if win else -1, "iterations_total": int(res.iterations),
-        "nlp_variables": int(res.nlp_size["variables"]), "nlp_constraints": int(res.nlp_size["constraints"]),
-        "objective_value": float(res.objective_value), "ratio_vs_baseline": float(res.ratio_vs_baseline),
-        "resimulation_error": res.resimulated.get("objective_error") if res.resimulated is not None else None,
-        "method": res.method.to_dict(), "nodes": problem.nodes,
-    }
+    validation), end to end.  ``build_s``: the phase NLPs' construction inside it; ``iterations``: the
+    winner's IPOPT iterations (all its levels), ``iterations_total``: over every start and level."""
+    return dict(_default_solve(default_problem("external_thrust")), start=start)
 
 
 def benchmark_iteration_cost(per_phase: tuple[int, int] = (5, 20), phases: int = 8, iterations: int = 15,
@@ -121,5 +148,13 @@ def benchmark_iteration_cost(per_phase: tuple[int, int] = (5, 20), phases: int =
 
 
 def benchmark_internal_turn(start: str = "auto") -> dict:
-    """Internal turn (rho = 0.2, eps = 0.7), default method (K = 40, degree 3), 8 modes."""
+    """Internal turn (rho = 0.2, eps = 0.7): the default ``problem.solve()``, whichever problem and method
+    that is (``problem_solved``, ``method``), end to end: NLP build, baseline, every start, validation."""
+    return dict(_default_solve(default_problem("internal_turn")), start=start)
+
+
+def benchmark_internal_turn_rate_limited(start: str = "auto") -> dict:
+    """Internal turn (rho = 0.2, eps = 0.7) with the stated torque-rate limit (``TorqueRate()``) by
+    :class:`~swimoc.ocp.options.DirectCollocation` (K = 40, degree 3), 8 modes: NLP build, baseline, every
+    start, validation."""
     return _bench(default_problem("internal_turn"), DirectCollocation(), start)

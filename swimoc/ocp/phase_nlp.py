@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from swimoc.ocp.assembly import Block, assemble
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.layout import PhaseLayout, graded_fractions
 from swimoc.ocp.objectives import CycleValues, get_objective
@@ -40,6 +41,8 @@ __all__ = ["Scales", "PhaseNLP", "MIN_PHASE"]
 MIN_PHASE = 1e-3
 #: Wall-clock limit of one IPOPT run (seconds): a run that exceeds it fails with IPOPT's status.
 MAX_WALL_S = 240.0
+#: MUMPS fill-reducing ordering of the phase NLPs' KKT systems (5: METIS).
+MUMPS_PIVOT_ORDER = 5
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,20 +88,22 @@ class PhaseNLP:
         #: longest phase allowed with controls per interval (no long intervals with switches inside)
         self.h_cap = 1.0 if phase_controls else min(1.0, 3.0 / phases)
         L = self.layout
-        w = ca.SX.sym("w", L.n)
-        par = ca.SX.sym("par", 3)  # objective scale, thrust floor, tie-break weight
-        self._g, self._lbg, self._ubg = [], [], []
-        xs, X, Z, Z0, U, H = L.split(w)
-        self._dynamics(xs, X, Z, Z0, U, H)
-        self._anchors(xs, H)
-        f = self._objective(xs, H, par)
+        # Built from two row blocks (swimoc.ocp.assembly): one interval's rows, mapped over the K intervals,
+        # and the rows and objective at the cycle's ends; each is differentiated once, on its own unknowns.
+        # Rows and unknowns keep the layout's order (interval by interval, then the ends).
+        dyn, lb_dyn, ub_dyn = self._dynamics()
+        end, lb_end, ub_end = self._ends()
+        nlp, derivs = assemble([dyn, end], L.n, 3)  # par: objective scale, thrust floor, tie-break weight
         self.lbw, self.ubw = self._bounds()
-        G = ca.vertcat(*self._g)
-        self.lbg, self.ubg = np.concatenate(self._lbg), np.concatenate(self._ubg)
-        self.n_w, self.n_g = L.n, int(G.numel())
-        opts = ipopt.casadi_options()
+        self.lbg, self.ubg = np.concatenate([lb_dyn, lb_end]), np.concatenate([ub_dyn, ub_end])
+        self.n_w, self.n_g = L.n, int(nlp["g"].numel())
+        opts = dict(ipopt.casadi_options(), **derivs)
         opts["ipopt"].setdefault("max_wall_time", MAX_WALL_S)  # a stuck solve is reported, never a hang
-        self.solver = ca.nlpsol("phase_ocp", "ipopt", {"x": w, "p": par, "f": f, "g": G}, opts)
+        if opts["ipopt"].get("linear_solver") == "mumps":
+            # METIS ordering: the phase durations couple whole phases (an arrow structure), which MUMPS's
+            # default ordering fills in; METIS halves the cost of an IPOPT iteration at K = 96 (measured)
+            opts["ipopt"].setdefault("mumps_pivot_order", MUMPS_PIVOT_ORDER)
+        self.solver = ca.nlpsol("phase_ocp", "ipopt", nlp, opts)
         self.build_s = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ pieces
@@ -123,25 +128,76 @@ class PhaseNLP:
         tau_h = ca.Function("tau_h", [xh, zh, ch], [f.torque(x, z, c)])
         return ode_h, alg_h, tau_h
 
-    def _dynamics(self, xs, X, Z, Z0, U, H) -> None:
+    def _collect(self):
+        """Rows gathered by :meth:`_eq` since the last call: (expression, lower, upper)."""
+        g = ca.vertcat(*self._g) if self._g else ca.SX(0, 1)
+        lb = np.concatenate(self._lbg) if self._lbg else np.zeros(0)
+        ub = np.concatenate(self._ubg) if self._ubg else np.zeros(0)
+        self._g, self._lbg, self._ubg = [], [], []
+        return g, lb, ub
+
+    def _dynamics(self):
+        """The rows of every interval: one block (an SX function of one interval's unknowns), repeated over
+        the K intervals.  Returns the block and the rows' bounds."""
         ode_h, alg_h, tau_h = self._scaled_functions()
         self._tau_h = tau_h
-        L, d = self.layout, self.layout.degree
-        ph = L.phase_of()
-        m = L.per_phase
+        L, d, na, nz = self.layout, self.layout.degree, self.layout.na, self.layout.nz
+        nz0 = nz if L.left_algebraic else 0
+        # one interval's unknowns: x_k, its stages X, Z, Z0, its control, its phase's duration, x_{k+1}
+        xk, Xv, Zv, Z0k = ca.SX.sym("xk", na), ca.SX.sym("X", na * d), ca.SX.sym("Z", nz * d), ca.SX.sym("Z0", nz0)
+        uk, Hp, x_next, fr = ca.SX.sym("u"), ca.SX.sym("Hp"), ca.SX.sym("xn", na), ca.SX.sym("frac")
+        Xk = [Xv[j * na:(j + 1) * na] for j in range(d)]
+        Zk = [Zv[j * nz:(j + 1) * nz] for j in range(d)]
+        self._g, self._lbg, self._ubg = [], [], []
+        self._interval(ode_h, alg_h, tau_h, xk, Xk, Zk, Z0k if nz0 else None, uk, Hp * fr, x_next)
+        rows, lb, ub = self._collect()
+        K, o = L.K, L.offsets
+        ks, ph = np.arange(K), L.phase_of()
+        index = np.vstack([o["xs"] + ks[None, :] * na + np.arange(na)[:, None],
+                           o["X"] + ks[None, :] * (na * d) + np.arange(na * d)[:, None],
+                           o["Z"] + ks[None, :] * (nz * d) + np.arange(nz * d)[:, None],
+                           o["Z0"] + ks[None, :] * nz0 + np.arange(nz0)[:, None],
+                           (o["U"] + (ph if L.phase_controls else ks))[None, :],
+                           (o["H"] + ph)[None, :],
+                           o["xs"] + (ks[None, :] + 1) * na + np.arange(na)[:, None]])
+        v = ca.vertcat(xk, Xv, Zv, Z0k, uk, Hp, x_next)
+        block = Block(v=v, c=fr, p=ca.SX.sym("par", 3), rows=rows, f=None, index=index,
+                      consts=np.tile(self.frac, L.phases)[None, :])
+        return block, np.tile(lb, K), np.tile(ub, K)
+
+    def _interval(self, ode_h, alg_h, tau_h, xk, Xk, Zk, Z0k, uk, h, x_next) -> None:
+        """The rows of one interval (collocation, continuity and, for the angle formulation, the torque
+        bounds), through :meth:`_eq`; the same for every interval (``h``: its length)."""
+        d = self.layout.degree
         tb = self.problem.tau_max
-        for k in range(L.K):
-            h = H[ph[k]] * float(self.frac[k % m])
-            uk = U[ph[k]] if L.phase_controls else U[k]
-            res, x_end = collocation_residuals(ode_h, alg_h, self.scheme, h, xs[k], X[k], Z[k], [uk] * d)
-            for r in res:
-                self._eq(r)
-            self._eq(xs[k + 1] - x_end)
-            if self.form.kind == "angle":
-                # the joint torque at the stages and right after the interval's start (rate jump)
-                self._eq(alg_h(xs[k], Z0[k], uk))
-                for tq in [tau_h(xs[k], Z0[k], uk)] + [tau_h(X[k][j], Z[k][j], uk) for j in range(d)]:
-                    self._eq(tq / tb, -1.0, 1.0)
+        res, x_end = collocation_residuals(ode_h, alg_h, self.scheme, h, xk, Xk, Zk, [uk] * d)
+        for r in res:
+            self._eq(r)
+        self._eq(x_next - x_end)
+        if self.form.kind == "angle":
+            # the joint torque at the stages and right after the interval's start (rate jump)
+            self._eq(alg_h(xk, Z0k, uk))
+            for tq in [tau_h(xk, Z0k, uk)] + [tau_h(Xk[j], Zk[j], uk) for j in range(d)]:
+                self._eq(tq / tb, -1.0, 1.0)
+
+    def _ends(self):
+        """The rows and the objective that touch the cycle's ends (periodicity, anchors, thrust floor): one
+        block of the first and last boundary states and the phase durations.  Returns it and its bounds."""
+        L, na = self.layout, self.layout.na
+        K, o = L.K, L.offsets
+        x0, xK = ca.SX.sym("x0", na), ca.SX.sym("xK", na)
+        Hs, ps = ca.SX.sym("H", L.phases), ca.SX.sym("par", 3)
+        xs = [x0] + [None] * (K - 1) + [xK]  # only the ends enter
+        H = [Hs[p] for p in range(L.phases)]
+        self._g, self._lbg, self._ubg = [], [], []
+        self._anchors(xs, H)
+        f = self._objective(xs, H, ps)
+        g, lb, ub = self._collect()
+        index = np.concatenate([o["xs"] + np.arange(na), o["xs"] + K * na + np.arange(na),
+                                o["H"] + np.arange(L.phases)])[:, None]
+        block = Block(v=ca.vertcat(x0, xK, Hs), c=ca.SX(0, 1), p=ps, rows=g, f=f, index=index,
+                      consts=np.zeros((0, 1)))
+        return block, lb, ub
 
     def _anchors(self, xs, H) -> None:
         f, K = self.form, self.layout.K

@@ -1,0 +1,85 @@
+"""The block-assembled NLP derivatives (swimoc.ocp.assembly) against CasADi's AD of the whole NLP graph.
+
+The phase NLPs hand IPOPT a constraint Jacobian and a Lagrangian Hessian gathered from per-block
+derivatives; here both are compared, entry by entry and structurally, with CasADi's own derivatives of
+the assembled NLP's expression graph, at random points (no IPOPT run).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from swimoc import Params
+from swimoc.ocp import GaitOCP
+from swimoc.ocp.assembly import Block, assemble
+
+
+def _reference(solver, n_w: int, n_g: int, n_p: int):
+    """Jacobian and upper-triangular Lagrangian Hessian by CasADi's AD of ``nlp_f``/``nlp_g``."""
+    x, p = ca.MX.sym("x", n_w), ca.MX.sym("p", n_p)
+    lf, lg = ca.MX.sym("lf"), ca.MX.sym("lg", n_g)
+    f = solver.get_function("nlp_f")(x, p)
+    g = solver.get_function("nlp_g")(x, p)
+    J = ca.Function("J", [x, p], [ca.jacobian(g, x)])
+    H = ca.Function("H", [x, p, lf, lg], [ca.triu(ca.hessian(lf * f + ca.dot(lg, g), x)[0])])
+    return J, H
+
+
+def _compare(solver, n_w: int, n_g: int, n_p: int, x0: np.ndarray, p0: np.ndarray, rng) -> None:
+    J_ref, H_ref = _reference(solver, n_w, n_g, n_p)
+    lf, lg = 0.7, rng.standard_normal(n_g)
+    J = solver.get_function("nlp_jac_g")(x0, p0)[1]
+    H = solver.get_function("nlp_hess_l")(x0, p0, lf, lg)
+    Jr, Hr = J_ref(x0, p0), H_ref(x0, p0, lf, lg)
+    for A, B in ((J, Jr), (H, Hr)):
+        a, b = np.array(ca.densify(A)), np.array(ca.densify(B))
+        assert np.max(np.abs(a - b)) <= 1e-11 * max(np.max(np.abs(b)), 1.0)
+        # the assembled pattern holds every structural nonzero of the reference (nothing dropped)
+        nz_b = np.abs(b) > 0
+        assert np.all(np.array(ca.DM(A.sparsity(), 1))[nz_b] == 1)
+
+
+def test_toy_blocks_with_shared_unknowns():
+    """A chain r_k = x_{k+1} - c_k x_k^2 sin(x_k) over 6 columns sharing x_k, and an ends block with the
+    objective: the summed Hessian entries on the shared unknowns and the Jacobian are CasADi's."""
+    n = 6
+    xk, xn, c, p = ca.SX.sym("xk"), ca.SX.sym("xn"), ca.SX.sym("c"), ca.SX.sym("p", 2)
+    chain = Block(v=ca.vertcat(xk, xn), c=c, p=p, rows=ca.vertcat(xn - c * xk**2 * ca.sin(xk), xk * xn), f=None,
+                  index=np.vstack([np.arange(n), np.arange(1, n + 1)]), consts=np.linspace(0.5, 1.5, n)[None, :])
+    a, b = ca.SX.sym("a"), ca.SX.sym("b")
+    ends = Block(v=ca.vertcat(a, b), c=ca.SX(0, 1), p=p, rows=a * b - p[0], f=p[1] * a**2 * b + ca.exp(a - b),
+                 index=np.array([[0], [n]]), consts=np.zeros((0, 1)))
+    nlp, derivs = assemble([chain, ends], n + 1, 2)
+    solver = ca.nlpsol("toy", "ipopt", nlp, dict(derivs, ipopt={"print_level": 0, "sb": "yes"}, print_time=False))
+    rng = np.random.default_rng(1)
+    _compare(solver, n + 1, 2 * n + 1, 2, rng.standard_normal(n + 1), np.array([0.3, 1.7]), rng)
+
+
+def test_block_index_must_be_distinct_per_column():
+    x = ca.SX.sym("x", 2)
+    bad = Block(v=x, c=ca.SX(0, 1), p=ca.SX.sym("p", 0), rows=x[0] * x[1], f=None,
+                index=np.array([[0], [0]]), consts=np.zeros((0, 1)))
+    with pytest.raises(ValueError, match="distinct"):
+        assemble([bad], 2, 0)
+
+
+@pytest.mark.parametrize("swimmer,objective,formulation", [("external", "thrust", "torque"),
+                                                           ("internal", "turn", "angle")])
+def test_phase_nlp_derivatives_match_casadi(swimmer, objective, formulation):
+    """Both formulations of a small phase NLP (3 modes, 4 phases, 2 intervals per phase; the angle
+    formulation adds the left-end algebraics and the torque bound rows)."""
+    from swimoc.ocp.formulation import Formulation
+    from swimoc.ocp.options import IpoptOptions
+    from swimoc.ocp.phase_nlp import PhaseNLP, Scales
+
+    p = Params.paper(0.15, 0.4) if swimmer == "external" else Params.paper(0.2, 0.7)
+    problem = GaitOCP(swimmer, p, objective, tau_max=0.05, nodes=3)
+    form = Formulation.build(problem, formulation, 3)
+    rng = np.random.default_rng(2)
+    ref = {n: 0.1 + rng.random(8) for n in form.names + form.z_names}
+    nlp = PhaseNLP(problem, form, 4, 2, 3, 1.5, Scales.from_samples(form, ref, 0.05), IpoptOptions())
+    x0 = rng.standard_normal(nlp.n_w)
+    x0[nlp.layout.offsets["H"]:] = 0.25
+    _compare(nlp.solver, nlp.n_w, nlp.n_g, 3, x0, np.array([0.02, 1.0, 1e-3]), rng)
