@@ -278,11 +278,11 @@ def bench_ocp(quick: bool) -> list[Figure]:
         for x in runs:
             if not x["success"]:
                 print(f"ocp.{name}: solve failed ({x['return_status']})", file=sys.stderr)
-        method = r["method"].get("kind", "?")
+        method = r.get("method_name", r["method"].get("kind", "?"))
         out.append(_fig(f"ocp.{name}_s", [x["wall_s"] for x in runs], "s",
                         f"{what}, problem.solve() end to end in a fresh process per repeat: NLP builds, baseline, "
                         f"every start, refinement, validation ({method}; start used {r['start_used']}; objective "
-                        f"{r['objective_value']:.7g}; solved: {r.get('problem_solved', '')[:160]})"))
+                        f"{r['objective_value']:.7g}; solved: {r.get('problem_solved', '')})"))
         out.append(_fig(f"ocp.{name}_build_s", [x["build_s"] for x in runs], "s",
                         f"NLP construction inside ocp.{name}_s (every NLP the solve built)"))
         for key, unit, hlp in (("iterations", "IPOPT iterations", "the winner's IPOPT iterations (all its levels)"),
@@ -292,7 +292,7 @@ def bench_ocp(quick: bool) -> list[Figure]:
             if key in r:
                 out.append(_fig(f"ocp.{name}_{key}", [x[key] for x in runs], unit, f"{hlp}, ocp.{name}_s"))
     if hasattr(bench, "benchmark_iteration_cost"):  # #11: per-IPOPT-iteration cost K = 40 -> 160 (aim <= 4.5x)
-        c = bench.benchmark_iteration_cost(repeats=1 if quick else 3)
+        c = bench.benchmark_iteration_cost(repeats=2 if quick else 3)
         for k, t in zip(c["K"], c["per_iteration_s"]):
             out.append(_fig(f"ocp.external_thrust_iteration_K{k}_s", [t], "s", f"wall time per IPOPT iteration, "
                             f"default external-thrust phase NLP at K = {k}"))

@@ -69,7 +69,7 @@ def _default_solve(problem: GaitOCP) -> dict:
         "nlp_constraints": int(res.nlp_size.get("constraints", -1)),
         "objective_value": float(res.objective_value), "ratio_vs_baseline": float(res.ratio_vs_baseline),
         "resimulation_error": res.resimulated.get("objective_error") if res.resimulated is not None else None,
-        "method": res.method.to_dict(), "nodes": problem.nodes,
+        "method": res.method.to_dict(), "method_name": type(res.method).__name__, "nodes": problem.nodes,
     }
 
 
@@ -102,6 +102,7 @@ def _bench(problem: GaitOCP, method: DirectCollocation, start: str) -> dict:
         "ratio_vs_baseline": float(res.ratio_vs_baseline),
         "resimulation_error": res.resimulated.get("objective_error"),
         "method": method.to_dict(),
+        "method_name": type(method).__name__,
         "nodes": problem.nodes,
     }
 

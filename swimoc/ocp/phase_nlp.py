@@ -41,8 +41,11 @@ __all__ = ["Scales", "PhaseNLP", "MIN_PHASE"]
 MIN_PHASE = 1e-3
 #: Wall-clock limit of one IPOPT run (seconds): a run that exceeds it fails with IPOPT's status.
 MAX_WALL_S = 240.0
-#: MUMPS fill-reducing ordering of the phase NLPs' KKT systems (5: METIS).
-MUMPS_PIVOT_ORDER = 5
+#: MUMPS settings of the phase NLPs' KKT solves: METIS ordering, and no MC64 permutation/scaling (the NLP is
+#: scaled already; the matching permutation breaks the interval-by-interval structure that METIS orders
+#: well).  Measured (CPU time per IPOPT iteration, default thrust NLP): 9.7 / 39 ms at K = 40 / 160, against
+#: 16-18 / 76 ms with MUMPS's defaults; the default thrust solve 2.0 s CPU against 2.7 s (METIS alone).
+MUMPS_OPTIONS = {"mumps_pivot_order": 5, "mumps_permuting_scaling": 0, "mumps_scaling": 0}
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,9 +103,8 @@ class PhaseNLP:
         opts = dict(ipopt.casadi_options(), **derivs)
         opts["ipopt"].setdefault("max_wall_time", MAX_WALL_S)  # a stuck solve is reported, never a hang
         if opts["ipopt"].get("linear_solver") == "mumps":
-            # METIS ordering: the phase durations couple whole phases (an arrow structure), which MUMPS's
-            # default ordering fills in; METIS halves the cost of an IPOPT iteration at K = 96 (measured)
-            opts["ipopt"].setdefault("mumps_pivot_order", MUMPS_PIVOT_ORDER)
+            for k, v in MUMPS_OPTIONS.items():
+                opts["ipopt"].setdefault(k, v)
         self.solver = ca.nlpsol("phase_ocp", "ipopt", nlp, opts)
         self.build_s = time.perf_counter() - t0
 
