@@ -22,10 +22,13 @@ def _g(v, fmt: str = ".4g") -> str:
     return "–" if v is None else format(v, fmt)
 
 
-def _solved(prob: dict) -> str:
+def _solved(prob: dict, summary: dict | None = None) -> str:
     tr = prob.get("torque_rate")
     if not tr or tr.get("ramp") is None and not tr.get("penalty"):
         return "physical: |tau~| <= bound only"
+    if "BANDWIDTH-LIMITED" in str((summary or {}).get("problem_solved", "")):
+        return (f"bandwidth limit (actuator): full swing >= {tr['ramp']:g} of the period; the bound alone has no "
+                "optimum (convergence table)")
     return f"rate limit: full swing >= {tr['ramp']:g} of the period (actuator)"
 
 
@@ -38,6 +41,12 @@ def table_row(summary: dict) -> list[str]:
     size = summary.get("nlp_size") or {}
     K = size.get("intervals", m.get("intervals"))
     kind = "phases" if m.get("kind") == "phase_collocation" else "rate-limited"
+    conv = summary.get("convergence") or []
+    tr = prob.get("torque_rate") or {}
+    if kind != "phases" and conv and tr.get("ramp") is None and all(r.get("regularisation") == "none" for r in conv):
+        # the mesh continuation of a smooth physical optimum (no rate limit)
+        kind = "unregularised"
+        K = ",".join(str(r["intervals"]) for r in conv)
     mesh = f"{kind} K={K} d={m['degree']} {m.get('scheme', 'radau')}, N={prob['nodes']}"
     return [summary.get("name", f"{prob['swimmer']}_{prob['objective']}"), prob["objective"],
             _g(summary.get("objective_value")), _g(base.get("objective")), _g(summary.get("ratio_vs_baseline"), ".3f"),
@@ -45,7 +54,7 @@ def table_row(summary: dict) -> list[str]:
             str(summary.get("iterations", "–")), _g(summary.get("wall_s"), ".1f"),
             f"{size.get('variables', '–')}/{size.get('constraints', '–')}",
             _g(rs.get("objective_error"), ".2e"), _g(summary.get("first_order_ratio"), ".3f"),
-            summary.get("start_used", ""), str(summary.get("stable", "–")), _solved(prob)]
+            summary.get("start_used", ""), str(summary.get("stable", "–")), _solved(prob, summary)]
 
 
 _PREAMBLE = [
@@ -60,10 +69,15 @@ _PREAMBLE = [
     "* *first-order ratio*: first-order prediction / re-simulated objective (external: on "
     "phi0 = phi_in + T0^-1 int tau~; internal: on alpha0 from the leading-order joint torque).",
     "* *problem solved*: `physical` = `|tau~| <= tau_max` and nothing else, by the switching-time "
-    "transcription (`PhaseCollocation`, re-simulated by the spectral orbit of the exact piecewise-constant "
-    "torque with 4 more modes; convergence table in `summary.json`); `rate limit` = an actuator torque-rate "
-    "limit stated as part of the problem (`TorqueRate(ramp=0.05)`: a full swing takes 5 % of the period), "
-    "not the physical optimum.  *stable*: Floquet stability of the optimum under its open-loop torque.",
+    "transcription (`PhaseCollocation`, mesh `phases`, re-simulated by the spectral orbit of the exact "
+    "piecewise-constant torque with 4 more modes; convergence table in `summary.json`) or, for a smooth "
+    "optimum (external efficiency), by the torque-rate collocation with the rate unbounded on the meshes "
+    "listed (mesh `unregularised K=...`, each warm-started, `swimoc.ocp.unregularised`); `rate limit` = an "
+    "actuator torque-rate limit stated as part of the problem (`TorqueRate(ramp=0.05)`: a full swing takes "
+    "5 % of the period), not the physical optimum; `bandwidth limit` = the same, for a problem whose torque "
+    "bound alone has no optimum (external lateral: its convergence table is the objective against the "
+    "limit, `results/external_lateral/bandwidth.json`).  *stable*: Floquet stability of the optimum's re-simulated "
+    "orbit under its open-loop torque (every row).",
 ]
 
 
