@@ -13,7 +13,7 @@ import pytest
 
 from swimoc import Params
 from swimoc.ocp import GaitOCP
-from swimoc.ocp.assembly import Block, assemble
+from swimoc.ocp.assembly import Block, Kernel, assemble
 
 
 def _reference(solver, n_w: int, n_g: int, n_p: int):
@@ -46,11 +46,11 @@ def test_toy_blocks_with_shared_unknowns():
     objective: the summed Hessian entries on the shared unknowns and the Jacobian are CasADi's."""
     n = 6
     xk, xn, c, p = ca.SX.sym("xk"), ca.SX.sym("xn"), ca.SX.sym("c"), ca.SX.sym("p", 2)
-    chain = Block(v=ca.vertcat(xk, xn), c=c, p=p, rows=ca.vertcat(xn - c * xk**2 * ca.sin(xk), xk * xn), f=None,
-                  index=np.vstack([np.arange(n), np.arange(1, n + 1)]), consts=np.linspace(0.5, 1.5, n)[None, :])
+    chain = Block(Kernel(ca.vertcat(xk, xn), c, p, ca.vertcat(xn - c * xk**2 * ca.sin(xk), xk * xn)),
+                  np.vstack([np.arange(n), np.arange(1, n + 1)]), np.linspace(0.5, 1.5, n)[None, :])
     a, b = ca.SX.sym("a"), ca.SX.sym("b")
-    ends = Block(v=ca.vertcat(a, b), c=ca.SX(0, 1), p=p, rows=a * b - p[0], f=p[1] * a**2 * b + ca.exp(a - b),
-                 index=np.array([[0], [n]]), consts=np.zeros((0, 1)))
+    ends = Block(Kernel(ca.vertcat(a, b), ca.SX(0, 1), p, a * b - p[0], p[1] * a**2 * b + ca.exp(a - b)),
+                 np.array([[0], [n]]), np.zeros((0, 1)))
     nlp, derivs = assemble([chain, ends], n + 1, 2)
     solver = ca.nlpsol("toy", "ipopt", nlp, dict(derivs, ipopt={"print_level": 0, "sb": "yes"}, print_time=False))
     rng = np.random.default_rng(1)
@@ -59,8 +59,7 @@ def test_toy_blocks_with_shared_unknowns():
 
 def test_block_index_must_be_distinct_per_column():
     x = ca.SX.sym("x", 2)
-    bad = Block(v=x, c=ca.SX(0, 1), p=ca.SX.sym("p", 0), rows=x[0] * x[1], f=None,
-                index=np.array([[0], [0]]), consts=np.zeros((0, 1)))
+    bad = Block(Kernel(x, ca.SX(0, 1), ca.SX.sym("p", 0), x[0] * x[1]), np.array([[0], [0]]), np.zeros((0, 1)))
     with pytest.raises(ValueError, match="distinct"):
         assemble([bad], 2, 0)
 

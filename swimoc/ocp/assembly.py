@@ -19,30 +19,53 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["Block", "assemble"]
+__all__ = ["Kernel", "Block", "assemble"]
+
+
+class Kernel:
+    """Rows ``r(v, c, p)`` and an objective term ``f(v, c, p)`` of one column, with their derivatives.
+
+    Built once and shared by every NLP whose blocks have the same rows (the phase NLPs of one search share
+    their interval kernel across phase counts and meshes: only the index maps differ).
+
+    Parameters
+    ----------
+    v, c, p : casadi.SX
+        Symbols: the column's unknowns, its constants and the NLP's parameters (shared by every column).
+    rows : casadi.SX
+    f : casadi.SX or None
+    """
+
+    def __init__(self, v: ca.SX, c: ca.SX, p: ca.SX, rows: ca.SX, f: ca.SX | None = None) -> None:
+        self.nv, self.nr, self.nc, self.np = int(v.numel()), int(rows.numel()), int(c.numel()), int(p.numel())
+        self.has_f = f is not None
+        fb = f if f is not None else ca.SX(0)
+        self.values = ca.Function("block", [v, c, p], [rows, fb])
+        J = ca.jacobian(rows, v)
+        rl, cl = J.sparsity().get_triplet()
+        self.jac_rows, self.jac_cols = np.asarray(rl, dtype=np.int64), np.asarray(cl, dtype=np.int64)
+        self.jac = ca.Function("block_jac", [v, c, p], [ca.vertcat(*J.nonzeros())]) if J.nnz() else None
+        lr, lf = ca.SX.sym("lam_r", self.nr), ca.SX.sym("lam_f")
+        Hl = ca.triu(ca.hessian(lf * fb + ca.dot(lr, rows), v)[0])
+        hr, hc = Hl.sparsity().get_triplet()
+        self.hess_rows, self.hess_cols = np.asarray(hr, dtype=np.int64), np.asarray(hc, dtype=np.int64)
+        self.hess = ca.Function("block_hess", [v, c, p, lf, lr], [ca.vertcat(*Hl.nonzeros())]) if Hl.nnz() else None
 
 
 @dataclass(frozen=True, eq=False)
 class Block:
-    """Rows ``r(v, c, p)`` (and an objective term ``f(v, c, p)``) repeated over ``n`` columns.
+    """A :class:`Kernel` repeated over ``n`` columns of the NLP.
 
     Attributes
     ----------
-    v, c, p : casadi.SX
-        Symbols: the block's unknowns (a column of ``index``), per-column constants (a column of
-        ``consts``) and the NLP's parameters (shared by every column).
-    rows, f : casadi.SX
-        The block's rows and objective term (``f`` may be ``None``).
-    index : (len(v), n) int array
-        Positions of every column's unknowns in the NLP's primal vector.
-    consts : (len(c), n) array
+    kernel : Kernel
+    index : (kernel.nv, n) int array
+        Positions of every column's unknowns in the NLP's primal vector (distinct within a column).
+    consts : (kernel.nc, n) array
+        Every column's constants.
     """
 
-    v: ca.SX
-    c: ca.SX
-    p: ca.SX
-    rows: ca.SX
-    f: ca.SX | None
+    kernel: Kernel
     index: np.ndarray
     consts: np.ndarray
 
@@ -65,47 +88,34 @@ def assemble(blocks: list[Block], n_w: int, n_p: int) -> tuple[dict, dict]:
     j_nz, j_rows, j_cols = [], [], []
     h_nz, h_rows, h_cols = [], [], []
     row0 = 0
-    # the Lagrange multipliers of every row, sliced per block below
-    n_g = sum(int(b.rows.numel()) * b.n for b in blocks)
-    lam_g = ca.MX.sym("lam_g", n_g)
+    n_g = sum(b.kernel.nr * b.n for b in blocks)
+    lam_g = ca.MX.sym("lam_g", n_g)  # the multipliers of every row, sliced per block below
     for b in blocks:
+        k, n = b.kernel, b.n
         idx = np.asarray(b.index, dtype=np.int64)
-        nv, nr, n = int(b.v.numel()), int(b.rows.numel()), b.n
+        nv, nr = k.nv, k.nr
+        if k.np != n_p:
+            raise ValueError(f"a block takes {k.np} parameters, the NLP has {n_p}")
         if idx.shape != (nv, n) or any(np.unique(idx[:, j]).size != nv for j in range(n)):
             raise ValueError("a block's index must be (len(v), n) with distinct entries per column")
-        V = ca.reshape(w[[int(i) for i in idx.ravel(order="F")]], nv, n)
-        C = ca.DM(np.asarray(b.consts, dtype=float).reshape(int(b.c.numel()), n))
-        fb = b.f if b.f is not None else ca.SX(0)
+        V = ca.reshape(w[idx.ravel(order="F").tolist()], nv, n)
+        C = ca.DM(np.asarray(b.consts, dtype=float).reshape(k.nc, n))
         shared = [False, False, True]
-        # values
-        F = ca.Function("block", [b.v, b.c, b.p], [b.rows, fb])
-        R, Fb = _mapped(F, n, shared)(V, C, par)
+        cols = np.arange(n)
+        R, Fb = _mapped(k.values, n, shared)(V, C, par)
         g_parts.append(ca.vec(R))
-        if b.f is not None:
+        if k.has_f:
             f = f + ca.sum2(Fb)
-        # constraint Jacobian: local nonzeros (column-major) per column
-        J = ca.jacobian(b.rows, b.v)
-        rl, cl = J.sparsity().get_triplet()
-        rl, cl = np.asarray(rl, dtype=np.int64), np.asarray(cl, dtype=np.int64)
-        if J.nnz():
-            FJ = ca.Function("block_jac", [b.v, b.c, b.p], [ca.vertcat(*J.nonzeros())])
-            j_nz.append(ca.vec(_mapped(FJ, n, shared)(V, C, par)))
-            cols = np.arange(n)
-            j_rows.append((row0 + cols[:, None] * nr + rl[None, :]).ravel())
-            j_cols.append(idx[cl[None, :], cols[:, None]].ravel())
-        # Hessian of the block's part of the Lagrangian (upper triangle, local numbering)
-        lr = ca.SX.sym("lam_r", nr)
-        lf = ca.SX.sym("lam_f")
-        Hl = ca.triu(ca.hessian(lf * fb + ca.dot(lr, b.rows), b.v)[0])
-        hr, hc = Hl.sparsity().get_triplet()
-        if Hl.nnz():
-            FH = ca.Function("block_hess", [b.v, b.c, b.p, lf, lr], [ca.vertcat(*Hl.nonzeros())])
+        if k.jac is not None:  # constraint Jacobian: the kernel's nonzeros (column-major), column by column
+            j_nz.append(ca.vec(_mapped(k.jac, n, shared)(V, C, par)))
+            j_rows.append((row0 + cols[:, None] * nr + k.jac_rows[None, :]).ravel())
+            j_cols.append(idx[k.jac_cols[None, :], cols[:, None]].ravel())
+        if k.hess is not None:  # the block's part of the Lagrangian Hessian (upper triangle, kernel numbering)
             LR = ca.reshape(lam_g[row0:row0 + nr * n], nr, n)
-            HN = FH if n == 1 else FH.map(n, [False, False, True, True, False], [False])
+            HN = k.hess if n == 1 else k.hess.map(n, [False, False, True, True, False], [False])
             h_nz.append(ca.vec(HN(V, C, par, lam_f, LR)))
-            cols = np.arange(n)
-            gi = idx[np.asarray(hr)[None, :], cols[:, None]].ravel()
-            gj = idx[np.asarray(hc)[None, :], cols[:, None]].ravel()
+            gi = idx[k.hess_rows[None, :], cols[:, None]].ravel()
+            gj = idx[k.hess_cols[None, :], cols[:, None]].ravel()
             h_rows.append(np.minimum(gi, gj))
             h_cols.append(np.maximum(gi, gj))
         row0 += nr * n
@@ -117,12 +127,12 @@ def assemble(blocks: list[Block], n_w: int, n_p: int) -> tuple[dict, dict]:
     if spJ.nnz() != r_all.size:
         raise ValueError("two blocks differentiate the same row")
     jnz = ca.vertcat(*j_nz)
-    jac = ca.MX(spJ, jnz[[int(i) for i in first]])
+    jac = ca.MX(spJ, jnz[list(first)])
     jac_g = ca.Function("jac_g", [w, par], [g, jac], ["x", "p"], ["g", "jac_g_x"])
     # Hessian: entries of different blocks on shared unknowns add up (a sparse 0/1 summation matrix)
     hr_all, hc_all = np.concatenate(h_rows), np.concatenate(h_cols)
     spH, where = ca.Sparsity.triplet(n_w, n_w, hr_all.tolist(), hc_all.tolist(), True)
-    S = ca.DM(ca.Sparsity.triplet(spH.nnz(), hr_all.size, list(where), list(range(hr_all.size))), 1.0)
+    S = ca.DM(ca.Sparsity.triplet(spH.nnz(), hr_all.size, list(where), np.arange(hr_all.size).tolist()), 1.0)
     hess = ca.MX(spH, ca.mtimes(S, ca.vertcat(*h_nz)))
     hess_lag = ca.Function("hess_lag", [w, par, lam_f, lam_g], [hess],
                            ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])

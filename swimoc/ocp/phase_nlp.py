@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from swimoc.ocp.assembly import Block, assemble
+from swimoc.ocp.assembly import Block, Kernel, assemble
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.layout import PhaseLayout, graded_fractions
 from swimoc.ocp.objectives import CycleValues, get_objective
@@ -78,10 +78,13 @@ class PhaseNLP:
         Ratio of consecutive interval lengths inside a phase.
     scales : Scales
     ipopt : IpoptOptions
+    kernels : dict, optional
+        Shared by the NLPs of one search: the interval kernel (its rows and their derivatives, which depend
+        on the formulation, the scales and the degree, not on the mesh) is built once per key and reused.
     """
 
     def __init__(self, problem, form: Formulation, phases: int, per_phase: int, degree: int, grading: float,
-                 scales: Scales, ipopt, phase_controls: bool = True) -> None:
+                 scales: Scales, ipopt, phase_controls: bool = True, kernels: dict | None = None) -> None:
         t0 = time.perf_counter()
         self.problem, self.form, self.scales = problem, form, scales
         self.scheme = CollocationScheme(degree, "radau")
@@ -94,7 +97,7 @@ class PhaseNLP:
         # Built from two row blocks (swimoc.ocp.assembly): one interval's rows, mapped over the K intervals,
         # and the rows and objective at the cycle's ends; each is differentiated once, on its own unknowns.
         # Rows and unknowns keep the layout's order (interval by interval, then the ends).
-        dyn, lb_dyn, ub_dyn = self._dynamics()
+        dyn, lb_dyn, ub_dyn = self._dynamics({} if kernels is None else kernels)
         end, lb_end, ub_end = self._ends()
         nlp, derivs = assemble([dyn, end], L.n, 3)  # par: objective scale, thrust floor, tie-break weight
         self.lbw, self.ubw = self._bounds()
@@ -138,21 +141,29 @@ class PhaseNLP:
         self._g, self._lbg, self._ubg = [], [], []
         return g, lb, ub
 
-    def _dynamics(self):
-        """The rows of every interval: one block (an SX function of one interval's unknowns), repeated over
-        the K intervals.  Returns the block and the rows' bounds."""
+    def _dynamics(self, kernels: dict):
+        """The rows of every interval: one kernel (an SX function of one interval's unknowns, from
+        :meth:`_interval`), repeated over the K intervals.  Returns the block and the rows' bounds."""
         ode_h, alg_h, tau_h = self._scaled_functions()
         self._tau_h = tau_h
         L, d, na, nz = self.layout, self.layout.degree, self.layout.na, self.layout.nz
         nz0 = nz if L.left_algebraic else 0
-        # one interval's unknowns: x_k, its stages X, Z, Z0, its control, its phase's duration, x_{k+1}
-        xk, Xv, Zv, Z0k = ca.SX.sym("xk", na), ca.SX.sym("X", na * d), ca.SX.sym("Z", nz * d), ca.SX.sym("Z0", nz0)
-        uk, Hp, x_next, fr = ca.SX.sym("u"), ca.SX.sym("Hp"), ca.SX.sym("xn", na), ca.SX.sym("frac")
-        Xk = [Xv[j * na:(j + 1) * na] for j in range(d)]
-        Zk = [Zv[j * nz:(j + 1) * nz] for j in range(d)]
-        self._g, self._lbg, self._ubg = [], [], []
-        self._interval(ode_h, alg_h, tau_h, xk, Xk, Zk, Z0k if nz0 else None, uk, Hp * fr, x_next)
-        rows, lb, ub = self._collect()
+        s = self.scales
+        key = ("interval", id(self.form), d, s.x.tobytes(), s.z.tobytes(), float(s.c), float(self.problem.tau_max))
+        hit = kernels.get(key)
+        if hit is None or hit[0] is not self.form:
+            # one interval's unknowns: x_k, its stages X, Z, Z0, its control, its phase's duration, x_{k+1}
+            xk, Xv, Zv = ca.SX.sym("xk", na), ca.SX.sym("X", na * d), ca.SX.sym("Z", nz * d)
+            Z0k, uk, Hp = ca.SX.sym("Z0", nz0), ca.SX.sym("u"), ca.SX.sym("Hp")
+            x_next, fr = ca.SX.sym("xn", na), ca.SX.sym("frac")
+            Xk = [Xv[j * na:(j + 1) * na] for j in range(d)]
+            Zk = [Zv[j * nz:(j + 1) * nz] for j in range(d)]
+            self._g, self._lbg, self._ubg = [], [], []
+            self._interval(ode_h, alg_h, tau_h, xk, Xk, Zk, Z0k if nz0 else None, uk, Hp * fr, x_next)
+            rows, lb, ub = self._collect()
+            kern = Kernel(ca.vertcat(xk, Xv, Zv, Z0k, uk, Hp, x_next), fr, ca.SX.sym("par", 3), rows)
+            hit = kernels[key] = (self.form, kern, lb, ub)
+        _, kern, lb, ub = hit
         K, o = L.K, L.offsets
         ks, ph = np.arange(K), L.phase_of()
         index = np.vstack([o["xs"] + ks[None, :] * na + np.arange(na)[:, None],
@@ -162,14 +173,13 @@ class PhaseNLP:
                            (o["U"] + (ph if L.phase_controls else ks))[None, :],
                            (o["H"] + ph)[None, :],
                            o["xs"] + (ks[None, :] + 1) * na + np.arange(na)[:, None]])
-        v = ca.vertcat(xk, Xv, Zv, Z0k, uk, Hp, x_next)
-        block = Block(v=v, c=fr, p=ca.SX.sym("par", 3), rows=rows, f=None, index=index,
-                      consts=np.tile(self.frac, L.phases)[None, :])
+        block = Block(kern, index, np.tile(self.frac, L.phases)[None, :])
         return block, np.tile(lb, K), np.tile(ub, K)
 
     def _interval(self, ode_h, alg_h, tau_h, xk, Xk, Zk, Z0k, uk, h, x_next) -> None:
         """The rows of one interval (collocation, continuity and, for the angle formulation, the torque
-        bounds), through :meth:`_eq`; the same for every interval (``h``: its length)."""
+        bounds), through :meth:`_eq`; the same for every interval (``h``: its length).  Rows only: the kernel
+        is shared by the NLPs of a search (per-NLP state belongs in :meth:`_scaled_functions`)."""
         d = self.layout.degree
         tb = self.problem.tau_max
         res, x_end = collocation_residuals(ode_h, alg_h, self.scheme, h, xk, Xk, Zk, [uk] * d)
@@ -197,8 +207,7 @@ class PhaseNLP:
         g, lb, ub = self._collect()
         index = np.concatenate([o["xs"] + np.arange(na), o["xs"] + K * na + np.arange(na),
                                 o["H"] + np.arange(L.phases)])[:, None]
-        block = Block(v=ca.vertcat(x0, xK, Hs), c=ca.SX(0, 1), p=ps, rows=g, f=f, index=index,
-                      consts=np.zeros((0, 1)))
+        block = Block(Kernel(ca.vertcat(x0, xK, Hs), ca.SX(0, 1), ps, g, f), index, np.zeros((0, 1)))
         return block, lb, ub
 
     def _anchors(self, xs, H) -> None:

@@ -71,6 +71,7 @@ class _Levels:
     def __init__(self, problem, method, ref_samples: dict, c_scale: float) -> None:
         self.problem, self.method, self.ref, self.c_scale = problem, method, ref_samples, c_scale
         self.cache: dict = {}
+        self.kernels: dict = {}  # interval kernels shared by the levels' NLPs (swimoc.ocp.assembly.Kernel)
         self.screen_max = method.strokes
 
     def nlp(self, modes: int, per_phase: int, phases: int) -> PhaseNLP:
@@ -84,7 +85,7 @@ class _Levels:
             strokes = phases // (4 if m.transitions and phases % 4 == 0 and phases > 2 * self.screen_max else 2)
             g = grading_for(1.0 / (2 * max(strokes, 1)), per_phase, m.grading)
             self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, m.ipopt,
-                                       phase_controls=m.phase_controls(self.problem))
+                                       phase_controls=m.phase_controls(self.problem), kernels=self.kernels)
         return self.cache[key]
 
 
