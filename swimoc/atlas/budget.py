@@ -22,7 +22,8 @@ constants are about twice the measured values, so the estimate errs high):
   spectral orbit 1.5e-2 s x (n_time/256) (nodes/10)^2 (measured 1.2-6.6 ms);
   collocation orbit 5e-2 s x (intervals/64) (degree/3) (nodes/10)^2
   (measured 24 ms); optimal control 10 s x (intervals/30) (degree/3)
-  (nodes/8)^2 (measured 6.4 s); divided by the workers.
+  (nodes/8)^2 (measured 6.4 s), the phase transcription 200 s x (strokes/2)^2
+  (per_phase/6) (degree/3) (nodes/8)^2 (measured 55-152 s); divided by the workers.
 
 Axis lengths are bounded before their values are generated
 (:func:`check_axis_length`, :data:`MAX_AXIS_VALUES`), so a typo in ``num``
@@ -156,8 +157,9 @@ def _time_per_point(defn) -> float:
     if "optimal" in ev:
         o = defn.ocp
         if getattr(o, "method", "collocation") == "phase":
-            # PhaseCollocation's global search (measured ~55 s/point at strokes 2, per_phase 6, 8 modes, loaded)
-            t += 80.0 * (o.strokes / 2) ** 2 * (o.per_phase / 6) * (_res(o.degree, 3) / 3) * (nodes / 8) ** 2
+            # PhaseCollocation's global search (measured ~55 s/point at strokes 2, per_phase 6, 8 modes, loaded;
+            # 152 s/point for the tau_max {0.5, 1, 2, 4} grid, niced on the shared 2-core machine: errs high)
+            t += 200.0 * (o.strokes / 2) ** 2 * (o.per_phase / 6) * (_res(o.degree, 3) / 3) * (nodes / 8) ** 2
         else:
             t += 10.0 * (_res(o.intervals, 30) / 30) * (_res(o.degree, 3) / 3) * (nodes / 8) ** 2
     return t
