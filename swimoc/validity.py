@@ -166,9 +166,7 @@ def linear_model_estimate(ind: Indicators) -> list[str]:
         out.append(W(f"eps = {ind.eps:g} > {T['eps_warn']:g}: the linear model's dQ may be off by 10-20 % "
                      "(eps in 1..5, phi = sin 2 pi t)", "eps"))
     if linear:  # the validity map against the nonlinear tail (issue #12), read by eps and tail deflection
-        from swimoc.physics.nonlinear.validity import map_warning
-
-        w = map_warning(ind)
+        w = _map_warning()(ind)
         if w:
             out.append(W(w, "validity_map"))
     if ind.rho > T["rho_warn"]:
@@ -183,6 +181,16 @@ def linear_model_estimate(ind: Indicators) -> list[str]:
     return out
 
 
+def _map_warning():
+    """:func:`swimoc.physics.nonlinear.validity.map_warning` (imported on first use)."""
+    if not _MAP:
+        from swimoc.physics.nonlinear.validity import map_warning
+
+        _MAP.append(map_warning)
+    return _MAP[0]
+
+
+_MAP: list = []
 _ESTIMATOR: list[Callable[[Indicators], list[str]]] = [linear_model_estimate]
 
 
@@ -246,7 +254,7 @@ def indicators(orbit, n_x: int = 41) -> Indicators:
     defl = angle = pen = None
     if getattr(orbit, "basis", None) is not None:
         y = np.asarray(orbit.tail_shape(x), dtype=float)
-        defl = float(np.max(np.abs(y))) if y.size else 0.0
+        defl = max(float(y.max()), -float(y.min())) if y.size else 0.0  # max |y| without the |y| temporary
         if fam is not None and fam.hinged and model == "linear":  # linear model's geometry R = b + x e + y e_perp
             pen = _penetration(orbit, x[1:], y[1:])
     if fam is not None and fam.angle_limit is not None:  # an angle past which the model is invalid

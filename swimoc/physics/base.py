@@ -36,6 +36,82 @@ class _SymbolicParams:
 DEFAULT_MODES = swimmer("external").default_modes
 
 
+def _sinusoid_class():
+    """:class:`swimoc.gaits.Sinusoid` (imported on first use)."""
+    if not _SINUSOID:
+        from swimoc.gaits.sinusoid import Sinusoid
+
+        _SINUSOID.append(Sinusoid)
+    return _SINUSOID[0]
+
+
+_SINUSOID: list = []
+
+
+def _gait_call():
+    """:meth:`swimoc.gaits.Gait.__call__` (gaits that keep it evaluate ``_eval`` on times wrapped to [0, 1))."""
+    if len(_SINUSOID) < 2:
+        from swimoc.gaits.base import Gait
+
+        _sinusoid_class()
+        _SINUSOID.append(Gait.__call__)
+    return _SINUSOID[1]
+
+
+#: Buffered mapped CasADi functions ``t -> (f, f')`` of expression gaits, keyed by (text, rows, samples).
+_EXPR: dict = {}
+
+
+def _expression_rows(gait, t: np.ndarray, rows: int) -> list | None:
+    """An expression gait (:class:`~swimoc.gaits.Expression`) and its rate at ``t`` in [0, 1) in one buffered call
+    of its CasADi functions (the same graphs as its ``_eval``, without two mapped calls and DM conversions)."""
+    if t.size < 16 or not (t[0] >= 0.0 and t[-1] < 1.0) or not isinstance(getattr(gait, "text", None), str):
+        return None
+    key = (gait.text, rows, t.size)
+    fn = _EXPR.get(key)
+    if fn is None:
+        if not (np.all(t >= 0.0) and np.all(t < 1.0)):
+            return None
+        from swimoc.physics.dae import _Buffered
+
+        ts = ca.SX.sym("t")
+        outs = [gait.casadi_function(k)(ts) for k in range(rows)]
+        fn = _Buffered(ca.Function("gait_rows", [ts], outs).map(t.size))
+        if len(_EXPR) >= 32:
+            _EXPR.pop(next(iter(_EXPR)))
+        _EXPR[key] = fn
+    return [r.ravel() for r in fn(t.reshape(1, -1))]
+
+
+#: ``(2 pi t, sin 2 pi t, cos 2 pi t)`` of recent sample grids, keyed by the grid's bytes.
+_TRIG: dict = {}
+
+
+def _sinusoid_rows(gait, t: np.ndarray, rows: int) -> tuple | None:
+    """A :class:`~swimoc.gaits.Sinusoid` and its rate at ``t`` in [0, 1), the same arithmetic as its ``_eval``,
+    with ``sin``/``cos`` of ``2 pi t`` cached per grid (reused when the phase is 0); None for other times."""
+    if t.size < 16 or not (t[0] >= 0.0 and t[-1] < 1.0):
+        return None
+    key = t.tobytes()
+    hit = _TRIG.get(key)
+    if hit is None:
+        if not (np.all(t >= 0.0) and np.all(t < 1.0)):  # (wrapping would change the times)
+            return None
+        x0 = (2.0 * math.pi) * t
+        hit = (x0, np.sin(x0), np.cos(x0))
+        if len(_TRIG) >= 16:
+            _TRIG.pop(next(iter(_TRIG)))
+        _TRIG[key] = hit
+    x0, s0, c0 = hit
+    a, phase = gait.amplitude, gait.phase
+    if phase == 0.0:  # x = 2 pi t + 0.0 is 2 pi t: the cached values
+        sn, cs = s0, (c0 if rows > 1 else None)
+    else:
+        x = x0 + phase
+        sn, cs = np.sin(x), (np.cos(x) if rows > 1 else None)
+    return (a * 1.0) * sn + gait.offset, (None if cs is None else (a * (2.0 * math.pi)) * cs)
+
+
 def unit_vectors(angle: ca.SX) -> tuple[ca.SX, ca.SX]:
     """``e_a = (cos a, sin a)`` and ``e_a_perp = (-sin a, cos a)``."""
     return ca.vertcat(ca.cos(angle), ca.sin(angle)), ca.vertcat(-ca.sin(angle), ca.cos(angle))
@@ -158,10 +234,22 @@ class SwimmerModel:
         """Drive inputs at times ``t``: ``(angle, angle rate)`` or ``(tau~,)``, shape (nu, nt)."""
         t = np.asarray(t, dtype=float).ravel()
         u = np.empty((2 if self.drive == "angle" else 1, t.size))
-        u[0] = gait(t)
-        if self.drive == "angle":
-            u[1] = gait(t, 1)
-        if not math.isfinite(float(np.sum(u))) and not np.all(np.isfinite(u)):  # (the sum: one cheap reduction)
+        if type(gait) is (_SINUSOID[0] if _SINUSOID else _sinusoid_class()):
+            rows = _sinusoid_rows(gait, t, u.shape[0])
+        elif hasattr(gait, "casadi_function") and getattr(type(gait), "__call__", None) is _gait_call() \
+                and u.shape[0] <= 2:
+            rows = _expression_rows(gait, t, u.shape[0])
+        else:
+            rows = None
+        if rows is not None:
+            u[0] = rows[0]
+            if self.drive == "angle":
+                u[1] = rows[1]
+        else:
+            u[0] = gait(t)
+            if self.drive == "angle":
+                u[1] = gait(t, 1)
+        if not math.isfinite(float(u.sum())) and not np.all(np.isfinite(u)):  # (the sum: one cheap reduction)
             raise ValueError("gait evaluates to NaN or inf")
         return u
 

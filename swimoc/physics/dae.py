@@ -157,17 +157,17 @@ class SwimmerDAE:
     @property
     def nx(self) -> int:
         """Number of differential states."""
-        return self.x.numel()
+        return len(self.x_names)  # (checked equal to x.numel() on construction)
 
     @property
     def nz(self) -> int:
         """Number of algebraic unknowns."""
-        return self.z.numel()
+        return len(self.z_names)  # (checked equal to z.numel() on construction)
 
     @property
     def nu(self) -> int:
         """Number of drive inputs."""
-        return self.u.numel()
+        return len(self.u_names)  # (checked equal to u.numel() on construction)
 
     def ix(self, name: str) -> int:
         """Index of a differential state by name."""

@@ -133,44 +133,63 @@ class ExternalSwimmer(SwimmerModel):
             cache["coef"] = {"Cz": Cz, "Dz": Dz, "F": F, "nzc": Cz.shape[0], "nm": float(n @ m),
                              "nn": float(n @ n), "T0": p.eta_rot + p.eta * p.rho**2 + 1.0 / 3.0,
                              "k_uy": 0.5 - p.eta * p.rho}
+            k = cache["coef"]
+            cols = [j for j in range(Dz.shape[1]) if np.any(Dz[:, j] != 0.0)]
+            k.update(gamma=float(p.gamma), gamma1=p.gamma - 1.0, eta_gamma=p.eta + p.gamma, rho=float(p.rho),
+                     T0_nn=k["T0"] - k["nn"], kuy_nm=k["k_uy"] - k["nm"],
+                     dz_col=cols[0] if len(cols) == 1 else None)
         return cache["coef"]
 
     def numpy_functionals(self) -> np.ndarray:
         """``F`` (nf, N): the linear functionals of the tail modes that :meth:`numpy_post` needs."""
         return self._numpy_coefficients()["F"]
 
-    def numpy_post(self, fc: np.ndarray, u: np.ndarray, phi: np.ndarray | None = None):
+    def numpy_post(self, fc: np.ndarray, u: np.ndarray, phi: np.ndarray | None = None, *, stacked: bool = False):
         """Algebraic unknowns and outputs from ``fc = F c`` (:meth:`numpy_functionals`) and the inputs.
 
         ``fc`` has shape ``(..., nf, M)``, ``u`` ``(..., nu, M)`` (optional leading
         batch axes); ``phi`` (..., M) is needed for the torque drive (the angle
         drive reads it from ``u``).  Returns ``(z, outputs)``: ``z`` (..., nz, M)
         in the order of :attr:`SwimmerDAE.z_names`, outputs named as
-        :attr:`SwimmerDAE.outputs` (``Qdot`` (..., 2, M)).  The same equations as
-        the symbolic DAE (``tests/test_accuracy.py`` checks they agree to round-off).
+        :attr:`SwimmerDAE.outputs` (``Qdot`` (..., 2, M)).  ``Qdot`` and ``torque``
+        are views of one (..., 3, M) array, returned third with ``stacked=True``
+        (one FFT takes both).  The same equations as the symbolic DAE
+        (``tests/test_accuracy.py`` checks they agree to round-off).
         """
         k = self._numpy_coefficients()
-        p = self.params
         nzc = k["nzc"]
-        zc = fc[..., :nzc, :] + k["Dz"] @ u  # (uy,) or (uy, phidot)
+        if k["dz_col"] is not None:  # Dz u = Dz[:, j] u_j: the same numbers as the matrix product
+            j = k["dz_col"]
+            zc = fc[..., :nzc, :] + k["Dz"][:, j:j + 1] * u[..., j:j + 1, :]
+        else:
+            zc = fc[..., :nzc, :] + k["Dz"] @ u  # (uy,) or (uy, phidot)
         mc, tip, nlc = fc[..., nzc, :], fc[..., nzc + 1, :], fc[..., nzc + 2, :]
         uy = zc[..., 0, :]
         if self.drive == "angle":
             phi, phidot = u[..., 0, :], u[..., 1, :]
         else:
             phidot = zc[..., 1, :]
-        ux = (p.gamma * phidot * mc - (p.gamma - 1.0) * (uy * tip + phidot * (tip - mc))) / (p.eta + p.gamma)
+        g, g1 = k["gamma"], k["gamma1"]
+        ux = (g * phidot * mc - g1 * (uy * tip + phidot * (tip - mc))) / k["eta_gamma"]
         z = np.empty(zc.shape[:-2] + (nzc + 1, zc.shape[-1]))  # (ux, zc): preallocated, no concatenate
         z[..., 0, :] = ux
         z[..., 1:, :] = zc
+        buf = np.empty(ux.shape[:-1] + (3, ux.shape[-1]))  # [Qdot; torque]
         # tau~ = T0 phidot + (1/2 - eta rho) uy + n.c',  c' = -(lam/eps) c - m uy - n phidot
-        torque = (k["T0"] - k["nn"]) * phidot + (k["k_uy"] - k["nm"]) * uy - nlc
+        torque = buf[..., 2, :]
+        np.multiply(k["T0_nn"], phidot, out=torque)
+        torque += k["kuy_nm"] * uy
+        torque -= nlc
         cs, sn = np.cos(phi), np.sin(phi)
-        v = uy - p.rho * phidot
-        qdot = np.empty(ux.shape[:-1] + (2, ux.shape[-1]))
-        qdot[..., 0, :] = ux * cs - v * sn
-        qdot[..., 1, :] = ux * sn + v * cs
-        return z, {"Qdot": qdot, "torque": torque, "phi": phi, "phidot": phidot, "ux": ux, "uy": uy, "tip": tip}
+        v = uy - k["rho"] * phidot
+        qdot = buf[..., :2, :]
+        qx, qy = buf[..., 0, :], buf[..., 1, :]
+        np.multiply(ux, cs, out=qx)
+        qx -= v * sn
+        np.multiply(ux, sn, out=qy)
+        qy += v * cs
+        out = {"Qdot": qdot, "torque": torque, "phi": phi, "phidot": phidot, "ux": ux, "uy": uy, "tip": tip}
+        return (z, out, buf) if stacked else (z, out)
 
     def numpy_angle_rate(self, fc: np.ndarray, u: np.ndarray) -> np.ndarray:
         """phidot from ``fc`` and ``u`` (linear: works on samples or on their Fourier coefficients)."""

@@ -71,10 +71,20 @@ def periodic_orbit(model, gait, method: str = "auto", *, n_time: int | str = "au
                                    max_intervals=max_intervals)
     model.check_orbit(result)
     if isinstance(getattr(result, "warnings", None), list):
+        _attach_warnings()(result)  # model-validity warnings (eps, rho, tail deflection), never errors
+    return result
+
+
+def _attach_warnings():
+    """:func:`swimoc.validity.attach_warnings` (imported on first use)."""
+    if not _ATTACH:
         from swimoc.validity import attach_warnings
 
-        attach_warnings(result)  # model-validity warnings (eps, rho, tail deflection), never errors
-    return result
+        _ATTACH.append(attach_warnings)
+    return _ATTACH[0]
+
+
+_ATTACH: list = []
 
 
 def periodic_orbits(model, gaits, *, n_time: int | str = "auto", phi_mean: float = 0.0, rtol: float = DEFAULT_RTOL,

@@ -24,7 +24,9 @@ meets the tolerance, up to ``max_n_time``; past it the result has status
 
 For the external swimmer the transfer matrices ``(2 pi i k - A)^-1 B`` are
 computed once per (model, n_time) and the outputs are assembled in numpy
-(:meth:`ExternalSwimmer.numpy_algebraic`, :meth:`~ExternalSwimmer.numpy_outputs`);
+(:meth:`ExternalSwimmer.numpy_post`): one orbit by
+:func:`swimoc.solvers.spectral_single.core_single` (few numpy calls), the peak torque by
+:func:`swimoc.solvers.spectral_peak.interpolant_peak`;
 :func:`swimoc.solvers.spectral_batch.spectral_orbits` runs a batch of gaits through the same arrays.
 Models without these numpy hooks go through one mapped CasADi call.
 """
@@ -42,6 +44,8 @@ from swimoc.solvers.accuracy import (DEFAULT_RTOL, ROUNDOFF, check_rtol, needed_
                                      not_converged_message, verdict)
 from swimoc.solvers.floquet import floquet_linear_core
 from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
+from swimoc.solvers.spectral_peak import interpolant_peak
+from swimoc.solvers.spectral_single import core_single, finite
 
 __all__ = ["spectral_orbit", "DEFAULT_TIME_SAMPLES", "MAX_TIME_SAMPLES"]
 
@@ -129,18 +133,6 @@ def _transfer(model, M: int) -> dict:
 
 def _fast(model) -> bool:
     return all(hasattr(model, k) for k in ("numpy_functionals", "numpy_post", "numpy_angle_rate"))
-
-
-def _peaks(f: np.ndarray, upsample: int = 8) -> np.ndarray:
-    """max |f| over the trigonometric interpolant of periodic samples (last axis), batched."""
-    M = f.shape[-1]
-    F = np.fft.rfft(f, axis=-1)
-    F[..., -1] *= 0.5  # split the Nyquist term
-    fine = np.fft.irfft(F, n=M * upsample, axis=-1)  # (zero-padded to the finer grid) / upsample
-    if f.ndim == 1:  # one signal: float maxima (ndarray methods, no numpy dispatch)
-        return np.float64(max(max(fine.max(), -fine.min()) * upsample, f.max(), -f.min()))
-    peak = np.maximum(np.max(fine, axis=-1), -np.min(fine, axis=-1)) * upsample
-    return np.maximum(peak, np.maximum(np.max(f, axis=-1), -np.min(f, axis=-1)))
 
 
 def _tail(F: np.ndarray, M: int) -> np.ndarray:
@@ -233,70 +225,6 @@ def _max_abs_modal(phi_x: np.ndarray, c: np.ndarray, step: int = 16) -> np.ndarr
     return out
 
 
-def _core_single(model, u: np.ndarray, M: int, phi_mean: float) -> dict:
-    """:func:`_core_batch` of one drive ``u (nu, M)`` with ``full=True``: the same arithmetic, without the
-    batch axis (fewer and smaller numpy calls: this is the cost of one :func:`spectral_orbit`)."""
-    dae = model.dae
-    tr = _transfer(model, M)
-    t = tr["t"]
-    U = np.fft.rfft(u, axis=-1)  # (nu, M/2+1)
-    TT = tr["TT"]  # (nu, N, M/2+1): X_k = sum_j T_k[:, j] U_j,k
-    Xc = TT[0] * U[0]
-    for j in range(1, TT.shape[0]):
-        Xc += TT[j] * U[j]
-    c = np.fft.irfft(Xc, n=M, axis=-1)
-    fc = tr["F"] @ c
-    torque_drive = "phi" in dae.x_names
-    prim = _primitive_factors(tr, M)
-    if torque_drive:
-        Pd = np.fft.rfft(model.numpy_angle_rate(fc, u), axis=-1)
-        dphi = Pd[0].real / M
-        phi = phi_mean + dphi * (t - t.mean()) + np.fft.irfft(Pd * prim, n=M)
-    else:
-        Pd = U[dae.u_names.index("phidot")] if "phidot" in dae.u_names else None
-        dphi, phi = 0.0, None
-    z, out = model.numpy_post(fc, u, phi)
-    qdot = out["Qdot"]  # (2, M)
-    Fq = np.fft.rfft(qdot, axis=-1)
-    dQ = Fq[:, 0].real / M
-    Q = np.fft.irfft(Fq * prim, n=M, axis=-1)  # _periodic_primitive(Fq, M)
-    Q -= Q[:, :1]
-    Q += dQ[:, None] * t
-    # the error estimate and residual of _core_batch (ndarray methods: no numpy dispatch wrappers)
-    aU = np.abs(U[:, :-1])
-    q = M // 4
-    drive_rel = 0.0
-    for row in aU:
-        umax = row.max()
-        if umax > 0:
-            drive_rel = max(drive_rel, float(row[q:].max() / umax))
-    qpeak = float(np.hypot(qdot[0], qdot[1]).max())
-    aFq = np.abs(Fq)
-    qtail = 2.0 * float(aFq[:, q:].max()) / M
-    e_dq = qtail + drive_rel * qpeak
-    ppeak = float(np.abs(out["phidot"]).max())
-    e_dphi = (float(_tail(Pd, M)) + drive_rel * ppeak) if torque_drive else 0.0
-    Bm = tr["B"]
-    BU = float(np.abs(Bm @ U[:, -1]).max()) / M
-    fmax = float(np.abs(Bm @ u).max())
-    res = BU / (fmax if fmax > 0 else 1.0)
-    return {"c": c, "Q": Q, "phi": out["phi"], "z": z, "u": u, "out": out, "dQ": dQ, "dphi": float(dphi),
-            "e_dq": e_dq, "e_dphi": e_dphi, "floor": ROUNDOFF * (qpeak + ppeak), "res": res, "ppeak": ppeak,
-            "tail": qtail / max(2.0 * float(aFq.max()) / M, 1e-300)}
-
-
-def _primitive_factors(tr: dict, M: int) -> np.ndarray:
-    """``1 / (2 pi i k)`` for k = 1 .. M/2-1, 0 at k = 0 and at the Nyquist harmonic (cached with ``tr``):
-    the multipliers of :func:`_periodic_primitive`."""
-    f = tr.get("prim")
-    if f is None:
-        k = np.arange(M // 2 + 1)
-        f = np.zeros(k.size, dtype=complex)
-        f[1:-1] = 1.0 / (2j * np.pi * k[1:-1])
-        tr["prim"] = f
-    return f
-
-
 def _periodic_primitive(F: np.ndarray, M: int) -> np.ndarray:
     """Periodic part of the primitive from rfft coefficients (zero cycle mean dropped; value at t=0 free)."""
     k = np.arange(F.shape[-1])
@@ -309,11 +237,6 @@ def _periodic_primitive(F: np.ndarray, M: int) -> np.ndarray:
 def _needed_by_rate(ppeak: float) -> int:
     """Samples per period that resolve e^{i phi} at a peak angular rate ``ppeak`` (tail criterion)."""
     return next_pow2(4.0 * (1.25 * ppeak / (2.0 * math.pi) + 16.0))
-
-
-def _drives(model, gait, M: int) -> np.ndarray:
-    t = _transfer(model, M)["t"] if _fast(model) else np.arange(M) / M
-    return model.inputs(gait, t)
 
 
 def spectral_orbit(model, gait, n_time: int | str = "auto", phi_mean: float = 0.0, *, rtol: float = DEFAULT_RTOL,
@@ -346,7 +269,7 @@ def spectral_orbit(model, gait, n_time: int | str = "auto", phi_mean: float = 0.
     dae: SwimmerDAE = model.dae
     if dae.core is None:
         raise ValueError(f"{dae.name} has no linear core; use the collocation orbit solver")
-    if not np.isfinite(phi_mean):
+    if not (math.isfinite(phi_mean) if isinstance(phi_mean, float) else np.isfinite(phi_mean)):
         raise ValueError(f"phi_mean must be finite, got {phi_mean!r}")
     rtol = check_rtol(rtol)
     auto = isinstance(n_time, str)
@@ -355,9 +278,11 @@ def spectral_orbit(model, gait, n_time: int | str = "auto", phi_mean: float = 0.
     cap = _check_n_time(max_n_time, "max_n_time") if auto else _check_n_time(n_time)
     M = min(DEFAULT_TIME_SAMPLES, cap) if auto else cap
     history = []
+    fast = _fast(model)
     while True:
-        if _fast(model):
-            r = _core_single(model, _drives(model, gait, M), M, phi_mean)
+        if fast:
+            tr = _transfer(model, M)
+            r = core_single(model, tr, model.inputs(gait, tr["t"]), M, phi_mean)
         else:
             r = _generic(model, gait, M, phi_mean)
         ok, rel = verdict(r["e_dq"], r["e_dphi"], r["dQ"], r["dphi"], r["floor"], rtol)
@@ -401,12 +326,16 @@ def _result(model, r: dict, M: int, phi_mean: float, t0: float) -> dict:
     x = np.zeros((dae.nx, M))
     N = model.modes
     x[:N] = r["x_core"] if "x_core" in r else r["c"]
-    if "phi" in dae.x_names:
-        x[dae.x_names.index("phi")] = r["phi"]
-    iq = [dae.x_names.index("Qx"), dae.x_names.index("Qy")]
-    x[iq] = r["Q"]
+    names = dae.x_names
+    if "phi" in names:
+        x[names.index("phi")] = r["phi"]
+    iq = names.index("Qx")
+    if names[iq + 1:iq + 2] == ("Qy",):
+        x[iq:iq + 2] = r["Q"]
+    else:
+        x[[iq, names.index("Qy")]] = r["Q"]
     # a NaN or inf anywhere makes the sums non-finite (one reduction each instead of isfinite + all)
-    if not (math.isfinite(float(x.sum())) and math.isfinite(float(r["z"].sum()))):
+    if not finite(x, r["z"]):
         raise SolverError("spectral orbit produced non-finite values", status="nonfinite")
     outputs = r["out"]
     traj = Trajectory(t=t, x=x, z=r["z"], u=r["u"], outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
@@ -414,7 +343,7 @@ def _result(model, r: dict, M: int, phi_mean: float, t0: float) -> dict:
     torque = outputs["torque"]
     return dict(
         dQ=np.asarray(r["dQ"], dtype=float), dphi=float(r["dphi"]), trajectory=traj, torque=torque,
-        torque_max=float(_peaks(torque)), method="spectral",
+        torque_max=r["torque_max"] if "torque_max" in r else interpolant_peak(torque), method="spectral",
         discretisation={"modes": model.modes, "nodes": model.modes, "n_time": M},
         residual=float(r["res"]), convergence={"spectral_tail": float(r["tail"])}, model=model.describe(),
         basis=model.basis, wall_s=time.perf_counter() - t0,

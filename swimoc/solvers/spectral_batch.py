@@ -16,8 +16,8 @@ import numpy as np
 from swimoc.solvers.accuracy import DEFAULT_RTOL, check_rtol
 from swimoc.solvers.floquet import floquet_linear_core
 from swimoc.solvers.result import SolverError
-from swimoc.solvers.spectral import (DEFAULT_TIME_SAMPLES, MAX_TIME_SAMPLES, _check_n_time, _core_batch, _fast,
-                                     _peaks)
+from swimoc.solvers.spectral import DEFAULT_TIME_SAMPLES, MAX_TIME_SAMPLES, _check_n_time, _core_batch, _fast
+from swimoc.solvers.spectral_peak import interpolant_peaks
 
 __all__ = ["spectral_orbits", "OrbitBatch"]
 
@@ -148,7 +148,7 @@ def spectral_orbits(model, gaits, n_time: int | str = "auto", phi_mean: float = 
             ok = np.isfinite(e) & (e <= rtol * scale + r["floor"])
             with np.errstate(divide="ignore", invalid="ignore"):
                 rel = np.where(scale > 0, e / np.where(scale > 0, scale, 1.0), np.where(e == 0, 0.0, np.inf))
-            dQ[idx], dphi[idx], tmax[idx], res[idx] = r["dQ"], r["dphi"], _peaks(r["out"]["torque"]), r["res"]
+            dQ[idx], dphi[idx], tmax[idx], res[idx] = r["dQ"], r["dphi"], interpolant_peaks(r["out"]["torque"]), r["res"]
             rel_all[idx], nt[idx], ok_all[idx] = np.where(np.isfinite(e), rel, np.inf), M, ok
             nxt.extend(idx[~ok].tolist())
         if not auto or M >= cap:

@@ -8,7 +8,7 @@ transfer matrix as :func:`swimoc.solvers.spectral.spectral_orbit`, the same norm
 as its FFTs), and so are the functionals the outputs need, the torque and the tail
 deflection.  :func:`sinusoid_orbits` therefore samples them from one complex number each
 instead of an inverse FFT, and takes the maxima over the sampling grids (``torque_max``
-over the 8x finer grid of :func:`~swimoc.solvers.spectral._peaks`, ``max_deflection``
+over the 8x finer grid of :func:`~swimoc.solvers.spectral_peak.interpolant_peaks`, ``max_deflection``
 over the samples) in closed form: ``max_j |cos(2 pi j / L + arg)|`` is the cosine of the
 distance to the nearest grid point.  What is nonlinear (``u^x``, the rotation of the
 cargo velocity by phi, the mean dQ and the spectral error estimate of Qdot) goes through
@@ -121,7 +121,7 @@ def sinusoid_orbits(model, amplitude, offset=0.0, phase=0.0, n_time: int = 256, 
         ok = np.isfinite(err) & (err <= rtol * scale + ROUNDOFF * (qpeak + ppeak))
         with np.errstate(divide="ignore", invalid="ignore"):
             rel = np.where(scale > 0, err / np.where(scale > 0, scale, 1.0), np.where(err == 0, 0.0, np.inf))
-        # torque (one harmonic): its k = 1 coefficient, and the max over the 8x finer grid of _peaks
+        # torque (one harmonic): its k = 1 coefficient, and the max over the 8x finer grid of interpolant_peaks
         uy1 = W[:, 0] + k["Dz"][0, 1] * U1rate
         tq1 = (k["T0"] - k["nn"]) * U1rate + (k["k_uy"] - k["nm"]) * uy1 - W[:, k["nzc"] + 2]
         tmax[sl] = (2.0 / M) * np.abs(tq1) * _cos_max(8 * M, np.angle(tq1))

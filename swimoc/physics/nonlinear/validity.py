@@ -23,6 +23,7 @@ linear longitudinal balance drops the O(A^2) drag term (gamma-1) y_t y_x
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 
 import numpy as np
 
@@ -132,6 +133,86 @@ def linear_model_error_from_deflection(swimmer: str, eps: float, deflection: flo
     return linear_model_error(swimmer, eps, math.exp(la_eq), quantity)
 
 
+def _lists(swimmer: str, key: str, floor: float) -> list:
+    """:func:`_logs` as (nested) Python lists: scalar reads without numpy scalar overhead."""
+    k = ("list", swimmer, key, floor)
+    if k not in _LOGS:
+        _LOGS[k] = _logs(swimmer, key, floor).tolist()
+    return _LOGS[k]
+
+
+def _cell(x: list, xq: float) -> tuple[int, float]:
+    """:func:`_interp` on a Python list (``bisect_left`` is ``np.searchsorted``: the same cell and weight)."""
+    xq = min(max(xq, x[0]), x[-1])
+    i = min(max(bisect_left(x, xq) - 1, 0), len(x) - 2)
+    return i, (xq - x[i]) / (x[i + 1] - x[i])
+
+
+def _np_interp(xq: float, xp: list, fp: list) -> float:
+    """``np.interp(xq, xp, fp, left=nan, right=nan)`` of one point, the same floating-point operations."""
+    if xq != xq or xq > xp[-1] or xq < xp[0]:
+        return math.nan
+    if xq == xp[-1]:
+        return fp[-1]
+    j = bisect_right(xp, xq) - 1
+    if xp[j] == xq:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    v = slope * (xq - xp[j]) + fp[j]
+    if v != v:
+        v = slope * (xq - xp[j + 1]) + fp[j + 1]
+        if v != v and fp[j] == fp[j + 1]:
+            v = fp[j]
+    return v
+
+
+_EPS_CELLS: dict = {}
+
+
+def _map_error(swimmer: str, eps: float, deflection: float) -> float:
+    """:func:`linear_model_error_from_deflection` for validated ``eps > 0``, ``deflection > 0`` (dQ), fast.
+
+    The same floating-point operations on Python floats, with what depends on
+    ``eps`` alone (its cell and the deflection column) cached per (swimmer, eps):
+    :func:`map_warning` reads the map once per result.  ``tests/test_validity.py``
+    checks it equals the public function.
+    """
+    key = (swimmer, eps)
+    hit = _EPS_CELLS.get(key)
+    if hit is None:
+        le = _lists(swimmer, "eps", 0.0)
+        i, wi = _cell(le, math.log(eps))
+        ld = _lists(swimmer, "deflection", 1e-300)
+        col = [(1 - wi) * row[i] + wi * row[i + 1] for row in ld]
+        z = _lists(swimmer, "dQ", 1e-12)
+        e0 = float(_table(swimmer)["eps"][0])
+        hit = (i, wi, col, [(row[i], row[i + 1]) for row in z], (eps / e0) ** 2 if eps < e0 else None)
+        if len(_EPS_CELLS) >= 256:
+            _EPS_CELLS.clear()
+        _EPS_CELLS[key] = hit
+    i, wi, col, zi, small = hit
+    la = _lists(swimmer, "amplitude", 0.0)
+    ldf = math.log(deflection)
+    la_eq = _np_interp(ldf, col, la)
+    if not math.isfinite(la_eq):
+        k = 0 if ldf < col[0] else -1
+        la_eq = la[k] + ldf - col[k]
+    # linear_model_error(swimmer, eps, exp(la_eq)): its cell in amplitude, bilinear in the logs
+    try:
+        amplitude = math.exp(la_eq)
+    except OverflowError:
+        amplitude = math.inf
+    if not 0.0 < amplitude < math.inf:  # the public function's error (amplitude zero or not finite)
+        return linear_model_error_from_deflection(swimmer, eps, deflection)
+    j, wj = _cell(la, math.log(amplitude))
+    (z00, z01), (z10, z11) = zi[j], zi[j + 1]
+    v = (1 - wi) * (1 - wj) * z00 + wi * (1 - wj) * z01 + (1 - wi) * wj * z10 + wi * wj * z11
+    out = float(np.exp(v))
+    if small is not None:
+        out *= small
+    return out
+
+
 def map_warning(ind) -> str | None:
     """A warning sentence if the validity map puts the linear model's error past :data:`VALIDITY_THRESHOLD`.
 
@@ -143,7 +224,7 @@ def map_warning(ind) -> str | None:
         return None
     if ind.max_deflection is None or not ind.max_deflection > 0:
         return None
-    err = linear_model_error_from_deflection(ind.swimmer, ind.eps, ind.max_deflection)
+    err = _map_error(ind.swimmer, float(ind.eps), float(ind.max_deflection))  # (the same arithmetic, cached per eps)
     if not err > VALIDITY_THRESHOLD:
         return None
     from swimoc.registry import swimmer as swimmer_family
