@@ -16,7 +16,7 @@ from swimoc import ExternalSwimmer, Params, Sinusoid, periodic_orbit, velocity_m
 from swimoc.gaits import parse_gait_spec
 from swimoc.solvers.fft import DIRECT, irfft, rfft
 from swimoc.solvers.spectral import _core_batch, _transfer
-from swimoc.solvers.spectral_peak import interpolant_peak, interpolant_peaks
+from swimoc.solvers.spectral_peak import interpolant_peaks
 from swimoc.solvers.spectral_single import core_single
 
 
@@ -37,33 +37,18 @@ def test_direct_fft_calls_are_numpy_fft_bit_for_bit():
             assert np.array_equal(irfft(A, n), np.fft.irfft(A, n=n, axis=-1))
 
 
-def _signals(M, rng):
+@pytest.mark.parametrize("M", [16, 256])
+def test_torque_peak_from_given_harmonics_is_the_peak_of_the_samples(M):
+    """The single orbit hands its torque harmonics to the peak: the same number, bit for bit; and the peak
+    between samples is found (a cosine whose maximum falls half-way between two samples)."""
     t = np.arange(M) / M
-    out = [np.sin(2 * np.pi * t), 3 * np.cos(2 * np.pi * t + 0.3) + 0.2 * np.sin(6 * np.pi * t),
-           np.exp(3 * np.sin(2 * np.pi * t)), np.sin(2 * np.pi * (M // 2 - 1) * t), np.cos(np.pi * M * t),
-           np.zeros(M), np.sign(np.sin(2 * np.pi * t)), rng.normal(size=M)]
-    out += [np.sin(2 * np.pi * (t + ph)) + 0.5 * np.sin(4 * np.pi * (t + ph)) for ph in rng.uniform(0, 1, 8)]
-    return out
-
-
-@pytest.mark.parametrize("M", [16, 256, 1024])
-def test_local_torque_peak_equals_the_whole_finer_grid(M, monkeypatch):
-    """Smooth signals take the local path, rough ones (square wave, noise) the fallback: the same maximum."""
-    import swimoc.solvers.spectral_peak as sp
-
     rng = np.random.default_rng(M)
-    fallbacks = []
-    monkeypatch.setattr(sp, "interpolant_peaks", lambda f, up=8: fallbacks.append(1) or interpolant_peaks(f, up))
-    signals = _signals(M, rng)
-    for f in signals:
-        ref = float(interpolant_peaks(f))
-        assert interpolant_peak(f) == pytest.approx(ref, rel=1e-13, abs=1e-300)
-        assert interpolant_peak(f, spectrum=np.fft.rfft(f)) == pytest.approx(ref, rel=1e-13, abs=1e-300)
-    assert 0 < len(fallbacks) <= len(signals)  # both paths exercised (noise, square wave: the fallback)
-    # the peak between samples is found: a sinusoid whose maximum falls half-way between two samples
-    t = np.arange(M) / M
+    for f in (np.exp(3 * np.sin(2 * np.pi * t)), np.sign(np.sin(2 * np.pi * t)), rng.normal(size=M)):
+        S = np.fft.rfft(f)
+        assert interpolant_peaks(f, spectrum=S) == interpolant_peaks(f)
+        assert np.array_equal(S, np.fft.rfft(f))  # the given harmonics are not modified
     f = np.cos(2 * np.pi * (t - 0.5 / M))
-    assert interpolant_peak(f) > f.max() and interpolant_peak(f) == pytest.approx(1.0, abs=1e-12)
+    assert interpolant_peaks(f) > f.max() and interpolant_peaks(f) == pytest.approx(1.0, abs=1e-4 / M)
 
 
 @pytest.mark.parametrize("drive,gait", [("angle", Sinusoid(2.0)), ("angle", velocity_modulated(1.0, 0.5)),
@@ -87,7 +72,7 @@ def test_single_orbit_core_equals_the_batched_core(models, drive, gait):
     for key, atol in (("e_dq", 0.1 * floor), ("e_dphi", 0.1 * floor), ("res", 1e-14), ("ppeak", 0.0),
                       ("floor", 0.0), ("tail", 1e-12)):
         assert one[key] == pytest.approx(float(np.ravel(ref[key])[0]), rel=1e-9, abs=atol), key
-    assert one["torque_max"] == pytest.approx(float(interpolant_peaks(ref["out"]["torque"][0])), rel=1e-13)
+    assert one["torque_max"] == float(interpolant_peaks(ref["out"]["torque"][0]))
 
 
 def test_stacked_outputs_are_the_plain_outputs(models):

@@ -26,7 +26,7 @@ For the external swimmer the transfer matrices ``(2 pi i k - A)^-1 B`` are
 computed once per (model, n_time) and the outputs are assembled in numpy
 (:meth:`ExternalSwimmer.numpy_post`): one orbit by
 :func:`swimoc.solvers.spectral_single.core_single` (few numpy calls), the peak torque by
-:func:`swimoc.solvers.spectral_peak.interpolant_peak`;
+:func:`swimoc.solvers.spectral_peak.interpolant_peaks`;
 :func:`swimoc.solvers.spectral_batch.spectral_orbits` runs a batch of gaits through the same arrays.
 Models without these numpy hooks go through one mapped CasADi call.
 """
@@ -44,7 +44,7 @@ from swimoc.solvers.accuracy import (DEFAULT_RTOL, ROUNDOFF, check_rtol, needed_
                                      not_converged_message, verdict)
 from swimoc.solvers.floquet import floquet_linear_core
 from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
-from swimoc.solvers.spectral_peak import interpolant_peak
+from swimoc.solvers.spectral_peak import interpolant_peaks
 from swimoc.solvers.spectral_single import core_single, finite
 
 __all__ = ["spectral_orbit", "DEFAULT_TIME_SAMPLES", "MAX_TIME_SAMPLES"]
@@ -343,7 +343,7 @@ def _result(model, r: dict, M: int, phi_mean: float, t0: float) -> dict:
     torque = outputs["torque"]
     return dict(
         dQ=np.asarray(r["dQ"], dtype=float), dphi=float(r["dphi"]), trajectory=traj, torque=torque,
-        torque_max=r["torque_max"] if "torque_max" in r else interpolant_peak(torque), method="spectral",
+        torque_max=r["torque_max"] if "torque_max" in r else float(interpolant_peaks(torque)), method="spectral",
         discretisation={"modes": model.modes, "nodes": model.modes, "n_time": M},
         residual=float(r["res"]), convergence={"spectral_tail": float(r["tail"])}, model=model.describe(),
         basis=model.basis, wall_s=time.perf_counter() - t0,

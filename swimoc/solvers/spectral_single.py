@@ -4,11 +4,10 @@ The same arithmetic as the batched :func:`swimoc.solvers.spectral._core_batch`
 (``full=True``) for one drive, arranged for few numpy calls, since one orbit of
 256 samples costs far more in call overhead than in floating-point work:
 
-* the tail modes ``c`` and the functionals ``F c`` the outputs need come from one
-  inverse FFT of the stacked transfer matrices ``[T_k; F T_k]`` applied to the
-  drive's harmonics (only the input columns that enter the core; the angle
-  drive's phi does not);
-* the torque drive's phidot spectrum is read from the same harmonics (linear);
+* the transfer matrices are applied only for the input columns that enter the
+  core (the angle drive's phi does not: ``0 * U + X`` is ``X``);
+* ``Qdot`` and the torque are transformed by one FFT (:meth:`ExternalSwimmer.numpy_post`
+  with ``stacked=True``), whose torque harmonics give the peak torque;
 * the error estimate's peaks of ``|B u|`` use the single nonzero input column of
   ``B`` when there is one (``max |b_i u_j| = max|b| max|u|`` exactly).
 
@@ -23,7 +22,7 @@ import numpy as np
 
 from swimoc.solvers.accuracy import ROUNDOFF
 from swimoc.solvers.fft import irfft, rfft
-from swimoc.solvers.spectral_peak import interpolant_peak
+from swimoc.solvers.spectral_peak import interpolant_peaks
 
 __all__ = ["core_single", "plan_single"]
 
@@ -33,10 +32,9 @@ def plan_single(model, tr: dict, M: int) -> dict:
     sp = tr.get("single")
     if sp is None:
         dae = model.dae
-        T, F, B = tr["T"], tr["F"], tr["B"]
-        S = np.concatenate([T, np.einsum("fn,knu->kfu", F, T)], axis=1)  # (K1, N + nf, nu)
-        cols = [j for j in range(S.shape[2]) if np.any(S[:, :, j] != 0.0)]
-        G = [(j, np.ascontiguousarray(S[:, :, j].T)) for j in cols]  # (N + nf, K1) per input used
+        T, B = tr["T"], tr["B"]
+        cols = [j for j in range(T.shape[2]) if np.any(T[:, :, j] != 0.0)]
+        G = [(j, tr["TT"][j]) for j in cols]  # (N, K1) per input that enters the core
         bcols = [j for j in range(B.shape[1]) if np.any(B[:, j] != 0.0)]
         torque_drive = "phi" in dae.x_names
         N = model.modes
@@ -78,11 +76,11 @@ def core_single(model, tr: dict, u: np.ndarray, M: int, phi_mean: float) -> dict
     Xs = Gj * U[j]
     for j, Gj in G[1:]:
         Xs += Gj * U[j]
-    lin = irfft(Xs, M)  # [c; F c]
-    c, fc = lin[:N], lin[N:]
+    c = irfft(Xs, M)
+    fc = tr["F"] @ c
     prim = _primitive_factors(tr, M)
     if sp["torque_drive"]:
-        Pd = model.numpy_angle_rate(Xs[N:], U)  # phidot is linear: its spectrum from the harmonics
+        Pd = rfft(model.numpy_angle_rate(fc, u))
         dphi = float(Pd[0].real) / M
         phi = phi_mean + dphi * sp["t_centred"] + irfft(Pd * prim, M)
     else:
@@ -124,7 +122,7 @@ def core_single(model, tr: dict, u: np.ndarray, M: int, phi_mean: float) -> dict
         BU = float(np.abs(Bm @ U[:, -1]).max()) / M
         fmax = float(np.abs(Bm @ u).max())
     res = BU / (fmax if fmax > 0 else 1.0)
-    return {"torque_max": interpolant_peak(out["torque"], spectrum=Fqt[2]), "c": c, "Q": Q, "phi": out["phi"],
+    return {"torque_max": float(interpolant_peaks(out["torque"], spectrum=Fqt[2])), "c": c, "Q": Q, "phi": out["phi"],
             "z": z, "u": u, "out": out, "dQ": dQ, "dphi": dphi, "e_dq": e_dq, "e_dphi": e_dphi, "floor": ROUNDOFF * (qpeak + ppeak), "res": res, "ppeak": ppeak,
             "tail": qtail / max(2.0 * float(aFq.max()) / M, 1e-300)}
 
