@@ -40,12 +40,18 @@ trip, the pursuit law's give-up limit).  Steps:
 Run (from the project root; ``bound`` + ``convergence`` + ``sweep`` ~40 min on
 a shared core, ``policy`` with 20 full-model seeds ~30 min; run them side by side)::
 
-    nice python problems/plan_reachability.py --only bound convergence sweep
-    nice python problems/plan_reachability.py --only policy --full-seeds 20
-    python problems/plan_reachability.py --plot-only
+    nice python problems/plan_reachability.py --only bound,sweep
+    nice python problems/plan_reachability.py --only convergence
+    nice python problems/plan_reachability.py --only policy --policy-set sine --full-seeds 20
+    nice python problems/plan_reachability.py --only policy --policy-set union --steps-per-period 128 --full-seeds 20
+    python problems/plan_reachability.py --only summary,bound --plot-only   # then: --only summary
 
-Writes ``results/planning/reachability/{bound.npz,bound.json,convergence.json,
-sweep.json,policy.json,reachability.png}``.
+The OCP gaits need 128 time steps per period in the full model (at 16 the
+thrust optimum swims backwards and the turn optimum turns 25x too fast the
+wrong way: ``time_step_check`` in ``policy_union.json`` holds the check).
+
+Writes ``results/planning/reachability/{bound.npz,bound.json,convergence.json,summary.json,
+sweep.json,policy_{sine,union}.json,reachability.png}`` (``summary`` reads the others).
 
 Expect: see ``results/planning/reachability/*.json`` and results/README.md; the
 bound at 2540 cycles is far below 90 % for every set.
@@ -132,27 +138,32 @@ def compute_convergence(args) -> Path:
              "h=0.04,rot_nodes=5": replace(MAIN, h=0.04, rot_nodes=5),
              "h=0.04,radius=3.0": replace(MAIN, h=0.04, radius=3.0),
              "h=0.04,boundary=1": replace(MAIN, h=0.04, boundary=1.0)}
-    if args.quick_convergence:
-        cases = {k: v for k, v in cases.items() if "0.01" not in k and "step=4" not in k}
     out = {}
     for name, o in cases.items():
         R = solve_reachability(ctl, noise, o)
         out[name] = {"probability": _p(R, R.budgets[-1]), "options": o.to_dict(), "wall_s": R.wall_s}
         log(f"convergence {name}: {out[name]['probability']:.4f} ({R.wall_s:.0f} s)")
-    c = {k: v["probability"] for k, v in out.items()}
-    est = {"grid_h": abs(c.get("h=0.01", c["main"]) - c["main"]),
-           "step": abs(c.get("step=4", c["main"]) - c["main"]),
-           "rot_nodes": abs(c["h=0.04,rot_nodes=5"] - c["h=0.04"]),
-           "radius": abs(c["h=0.04,radius=3.0"] - c["h=0.04"]),
+    return write_json(args.out / "convergence.json", {"set": "relaxed", "budget": BUDGET, "cases": out})
+
+
+def bound_with_error(cases: dict) -> dict:
+    """The relaxed bound and its discretisation error from the convergence cases.
+
+    The value grows as decisions get more frequent: from steps 16, 8, 4 (changes
+    a, b, ratio q = b / a) two more halvings to one cycle add ``b (q + q^2)``
+    (``2 b`` if q >= 1).  Every other measured change (h halved, 5 instead of
+    3 quadrature nodes, radius 3 instead of 2.4, boundary value 1 instead of 0)
+    is added in the unfavourable sense (its absolute value).
+    """
+    c = {k: v["probability"] for k, v in cases.items()}
+    a, b = c["step=8"] - c["step=16"], c["step=4"] - c["step=8"]
+    q = b / a if a > 0 else math.inf
+    tail = b * (q + q**2) if 0 <= q < 1 else 2 * abs(b)
+    err = {"step_to_4": b, "step_4_to_1_extrapolated": tail, "grid_h": abs(c["h=0.01"] - c["main"]),
+           "rot_nodes": abs(c["h=0.04,rot_nodes=5"] - c["h=0.04"]), "radius": abs(c["h=0.04,radius=3.0"] - c["h=0.04"]),
            "boundary": abs(c["h=0.04,boundary=1"] - c["h=0.04"])}
-    # the bound: the main value plus every measured change (each taken in the unfavourable sense)
-    # plus the decision-interval trend extrapolated to one cycle (the step halving's change once more)
-    bound = c["main"] + sum(est.values()) + est["step"]
-    return write_json(args.out / "convergence.json",
-                      {"set": "relaxed", "budget": BUDGET, "cases": out, "changes": est,
-                       "bound_with_error": bound,
-                       "note": "bound_with_error = main + the sum of every measured change (unfavourable sense) "
-                               "+ the step-halving change once more (decisions every cycle)"})
+    return {"main": c["main"], "step=4": c["step=4"], "errors": err, "bound": c["step=4"] + sum(
+        v for k, v in err.items() if k != "step_to_4"), "ratio_q": q}
 
 
 def compute_sweep(args) -> Path:
@@ -161,7 +172,8 @@ def compute_sweep(args) -> Path:
     ctl = sets["relaxed"]
     o = replace(MAIN, h=0.04, step=16)
     kappas = (0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1.0)
-    out = {"kappa": list(kappas), "options": o.to_dict(), "set": "relaxed", "budget": BUDGET}
+    out = {"kappa": list(kappas), "options": o.to_dict(), "set": "relaxed", "budget": BUDGET,
+           "note": "both: D_r and D_t times kappa; D_r_only: D_r times kappa, D_t as is; D_t_only: D_t times kappa"}
     for label in ("both", "D_r_only", "D_t_only"):
         vals = []
         for k in kappas:
@@ -173,15 +185,43 @@ def compute_sweep(args) -> Path:
     return write_json(args.out / "sweep.json", out)
 
 
+def _time_step_check(P, ctl, steps_per_period: int, cycles: int = 24) -> dict:
+    """Per-cycle motion of each control by the time stepper (last cycle of ``cycles``) vs its periodic orbit."""
+    from swimoc.planning.execute import ScheduleState, run_schedule
+
+    class _Piece:
+        def __init__(self, spec, n):
+            self.spec, self.cycles = spec, n
+
+    out = {}
+    for name, spec, q, dp in zip(ctl.names, ctl.specs, ctl.dQ, ctl.dphi):
+        st = ScheduleState(c=None, pose=np.zeros(3), rng=None)
+        cp = run_schedule("internal", P, [_Piece(spec, cycles)], st, None, steps_per_period, (), steps_per_period)
+        a, b = cp["cycle_poses"][-2], cp["cycle_poses"][-1]
+        c, s = math.cos(a[2]), math.sin(a[2])
+        d = b - a
+        body = [c * d[0] + s * d[1], -s * d[0] + c * d[1]]
+        out[name] = {"stepper_dQ": body, "stepper_dphi": float(d[2]), "orbit_dQ": q.tolist(), "orbit_dphi": float(dp),
+                     "dQ_rel_error": float(np.hypot(*(np.array(body) - q)) / max(np.hypot(*q), 1e-300))}
+    return out
+
+
 def compute_policy(args) -> Path:
-    """The union set's DP policy: Monte Carlo on the cycle-map plant, and on the full model (``--full-seeds``)."""
+    """A set's DP policy: Monte Carlo on the cycle-map plant, and on the full model (``--full-seeds``)."""
     P, noise, sets, _ = _setup()
-    ctl = sets["union"]
+    name = args.policy_set
+    ctl = sets[name]
+    if name == "relaxed":
+        raise ValueError("policy-set: the relaxed set has fictitious controls that cannot be played")
+    path = args.out / f"policy_{name}.json"
     R = solve_reachability(ctl, noise, replace(MAIN, keep_policy=True))
-    out = {"set": "union", "dp_value": _p(R), "options": R.options.to_dict(), "noise": noise.to_dict(),
+    out = {"set": name, "dp_value": _p(R), "options": R.options.to_dict(), "noise": noise.to_dict(),
            **ctl.to_dict()}
     out["cycle_map_plant"] = policy_monte_carlo(R, TARGET, trials=2000, seed=0)
-    log(f"policy: DP {out['dp_value']:.3f}, cycle-map plant {out['cycle_map_plant']}")
+    log(f"policy {name}: DP {out['dp_value']:.3f}, cycle-map plant {out['cycle_map_plant']}")
+    out["time_step_check"] = _time_step_check(P, ctl, args.steps_per_period)
+    log(f"time stepper at {args.steps_per_period} steps/period vs orbits: "
+        f"{ {k: round(v['dQ_rel_error'], 4) for k, v in out['time_step_check'].items()} }")
     runs = []
     for s in range(args.full_seeds):
         t0 = time.perf_counter()
@@ -189,10 +229,65 @@ def compute_policy(args) -> Path:
         runs.append(r.summary())
         log(f"full model seed {s}: success {r.success}, error {r.pose_error['position']:.3f} L, "
             f"{r.cycles} cycles ({time.perf_counter() - t0:.0f} s)")
+        pos = np.array([q["pose_error"]["position"] for q in runs])
         out["full_model"] = {"success_rate": float(np.mean([q["success"] for q in runs])), "trials": len(runs),
-                             "steps_per_period": args.steps_per_period, "runs": runs}
-        write_json(args.out / "policy.json", out)  # after every seed: a long run can be inspected
-    return write_json(args.out / "policy.json", out)
+                             "steps_per_period": args.steps_per_period, "position_error_median": float(np.median(pos)),
+                             "runs": runs}
+        write_json(path, out)  # after every seed: a long run can be inspected
+    return write_json(path, out)
+
+
+def _crossing(x, y, level=0.9):
+    """The first x (log-interpolated) where y falls below ``level`` going up in x (None if never)."""
+    for i in range(1, len(x)):
+        if y[i - 1] >= level > y[i]:
+            t = (y[i - 1] - level) / (y[i - 1] - y[i])
+            return float(math.exp(math.log(x[i - 1]) + t * (math.log(x[i]) - math.log(x[i - 1]))))
+    return None
+
+
+def compute_summary(args) -> Path:
+    """Headline numbers from the stored products (no solves): bound with error, 90 % thresholds, policy rates."""
+    def read(name):
+        f = args.out / name
+        return json.loads(f.read_text()) if f.exists() else None
+
+    bound, conv, sweep = read("bound.json"), read("convergence.json"), read("sweep.json")
+    out = {"target": TARGET, "budget": BUDGET, "tol": MAIN.tol}
+    if bound:
+        first = {k: int(np.flatnonzero(np.array(v["budgets"]) >= BUDGET)[0]) for k, v in bound["sets"].items()}
+        out["dp_value"] = {k: v["probability"][first[k]] for k, v in bound["sets"].items()}
+        out["dp_budget"] = {k: v["budgets"][first[k]] for k, v in bound["sets"].items()}
+        out["dp_value_at_5080"] = {k: v["probability"][-1] for k, v in bound["sets"].items()}
+    if (args.out / "bound.npz").exists():
+        arrays, _ = load_arrays(args.out / "bound.npz")
+        d = arrays["dist"]
+        out["distance_for_90_ahead"] = {}
+        for name in ("sine", "union", "relaxed"):
+            p = arrays[f"{name}_dist_0"]
+            below = np.flatnonzero(p < 0.9)
+            out["distance_for_90_ahead"][name] = float(np.interp(0.9, [p[below[0]], p[below[0] - 1]],
+                                                                 [d[below[0]], d[below[0] - 1]])) if below.size and below[0] > 0 else None
+    if conv:
+        out["relaxed_bound"] = bound_with_error(conv["cases"])
+    if sweep:
+        k = sweep["kappa"]
+        out["kappa_for_90"] = {lab: _crossing(k, sweep[lab]) for lab in ("both", "D_r_only", "D_t_only")}
+        kb = out["kappa_for_90"]["both"]
+        out["torque_factor_for_90_first_order"] = 1.0 / math.sqrt(kb) if kb else None
+        out["sweep_options"] = sweep["options"]
+    for name in ("sine", "union"):
+        pol = read(f"policy_{name}.json")
+        if pol:
+            out[f"policy_{name}"] = {"dp_value": pol["dp_value"], "cycle_map_plant": pol["cycle_map_plant"],
+                                     "full_model": {k: v for k, v in pol.get("full_model", {}).items() if k != "runs"}}
+    sur = read("../closed_loop/surrogate.json")
+    cl = read("../closed_loop/closed_loop.json")
+    if sur and cl:
+        out["pursuit"] = {"cycle_map_plant": sur["both"], "cycle_map_plant_seeds": sur["seeds"],
+                          "full_model": cl["results"]["success_rate"], "full_model_seeds": cl["results"]["trials"],
+                          "ocp_library_cycle_map_plant": sur.get("ocp_optimal", {}).get("both")}
+    return write_json(args.out / "summary.json", out)
 
 
 def plot(args) -> Path:
@@ -205,6 +300,16 @@ def plot(args) -> Path:
     ax = fig.subplots(2, 2)
     for name, s in meta["sets"].items():
         ax[0, 0].plot(s["budgets"], s["probability"], "o-", ms=3, label=name)
+    summ = json.loads((args.out / "summary.json").read_text()) if (args.out / "summary.json").exists() else {}
+    marks = [("pursuit (sine), full model", summ.get("pursuit", {}).get("full_model"),
+              summ.get("pursuit", {}).get("full_model_seeds"), "C0", "s")]
+    for name, col in (("sine", "C0"), ("union", "C1")):
+        fm = summ.get(f"policy_{name}", {}).get("full_model", {})
+        marks.append((f"DP policy ({name}), full model", fm.get("success_rate"), fm.get("trials"), col, "D"))
+    for i, (lab, p, n, col, mk) in enumerate(marks):
+        if p is not None and n:
+            se = math.sqrt(max(p * (1 - p), 0.25 / n) / n)
+            ax[0, 0].errorbar(BUDGET + 150 * (i - 1), p, yerr=se, fmt=mk, color=col, mfc="none", ms=6, label=f"{lab}, {n} seeds")
     ax[0, 0].axhline(0.9, color="k", ls=":", lw=1)
     ax[0, 0].axvline(BUDGET, color="0.6", lw=1)
     ax[0, 0].set(xlabel="cycle budget", ylabel="max P(reach 0.05 L disc)", ylim=(0, 1),
@@ -226,8 +331,9 @@ def plot(args) -> Path:
     ax[1, 0].legend(fontsize=6, ncol=2)
     if sweep:
         k = np.array(sweep["kappa"])
-        for label in ("both", "D_r_only", "D_t_only"):
-            ax[1, 1].semilogx(k, sweep[label], "o-", ms=3, label=label)
+        for label, text in (("both", "D_r and D_t scaled"), ("D_r_only", "D_r scaled, D_t as is"),
+                            ("D_t_only", "D_t scaled, D_r as is")):
+            ax[1, 1].semilogx(k, sweep[label], "o-", ms=3, label=text)
         ax[1, 1].axhline(0.9, color="k", ls=":", lw=1)
         ax[1, 1].set(xlabel="noise scale kappa (1 = 5 um cargo, 298 K)", ylabel="relaxed bound, 2540 cycles",
                      ylim=(0, 1.02), title="torque factor for kappa (first order): 1/sqrt(kappa)")
@@ -237,14 +343,16 @@ def plot(args) -> Path:
 
 def _add_arguments(ap) -> None:
     ap.add_argument("--full-seeds", type=int, default=0, help="full-model seeds of the DP policy (step 'policy')")
-    ap.add_argument("--steps-per-period", type=int, default=16)
-    ap.add_argument("--quick-convergence", action="store_true", help="skip the h = 0.01 and step = 4 cases")
+    ap.add_argument("--steps-per-period", type=int, default=16,
+                    help="time steps per period of the full model (the OCP gaits need 128: see time_step_check)")
+    ap.add_argument("--policy-set", default="sine", choices=("sine", "union"), help="control set of step 'policy'")
 
 
 #: The script's steps (the plot reads bound.npz and, when present, sweep.json).
 SCRIPT = ProblemScript(name="plan_reachability", description="DP upper bound on closed-loop success under noise.",
                        steps=(Step("bound", compute_bound, plot), Step("convergence", compute_convergence, None),
-                              Step("sweep", compute_sweep, None), Step("policy", compute_policy, None)),
+                              Step("sweep", compute_sweep, None), Step("policy", compute_policy, None),
+                              Step("summary", compute_summary, None)),
                        default_out=ROOT / "results" / "planning" / "reachability", add_arguments=_add_arguments)
 
 
