@@ -32,19 +32,24 @@ trip, the pursuit law's give-up limit).  Steps:
   D_t alone): where 90 % becomes reachable.  At first order the internal
   swimmer's per-cycle motion scales with torque^2, and (time rescaling)
   scaling the motion by s is the same as scaling the noise by 1/s at a budget
-  of the same nominal trips: the top axis gives the torque factor 1/sqrt(kappa);
-* ``policy``: the union set's DP policy on the cycle-map plant (Monte Carlo)
-  and, with ``--full-seeds N``, on the full model (Euler-Maruyama, 16 steps per
-  period) over N seeds.
+  of the same nominal trips: the torque factor is 1/sqrt(kappa);
+* ``policy``: the DP policy of ``--policy-set`` (sine or union) on the cycle-map
+  plant (Monte Carlo) and, with ``--full-seeds N``, on the full model
+  (Euler-Maruyama, ``--steps-per-period``) over N seeds;
+* ``radius``: the relaxed bound for computational discs of radius 2.4 ... 4.2;
+* ``budget``: union and relaxed values up to 20320 cycles (where 90 % is reached);
+* ``summary``: the headline numbers from the stored files (bound with error,
+  90 % thresholds, the policies' and the pursuit law's rates).
 
 Run (from the project root; ``bound`` + ``convergence`` + ``sweep`` ~40 min on
 a shared core, ``policy`` with 20 full-model seeds ~30 min; run them side by side)::
 
     nice python problems/plan_reachability.py --only bound,sweep
     nice python problems/plan_reachability.py --only convergence
+    nice python problems/plan_reachability.py --only radius,budget
     nice python problems/plan_reachability.py --only policy --policy-set sine --full-seeds 20
     nice python problems/plan_reachability.py --only policy --policy-set union --steps-per-period 128 --full-seeds 20
-    python problems/plan_reachability.py --only summary,bound --plot-only   # then: --only summary
+    python problems/plan_reachability.py --only summary && python problems/plan_reachability.py --only bound --plot-only
 
 The OCP gaits need 128 time steps per period in the full model (at 16 the
 thrust optimum swims backwards and the turn optimum turns 25x too fast the
@@ -53,8 +58,9 @@ wrong way: ``time_step_check`` in ``policy_union.json`` holds the check).
 Writes ``results/planning/reachability/{bound.npz,bound.json,convergence.json,summary.json,
 sweep.json,policy_{sine,union}.json,reachability.png}`` (``summary`` reads the others).
 
-Expect: see ``results/planning/reachability/*.json`` and results/README.md; the
-bound at 2540 cycles is far below 90 % for every set.
+Expect (measured; ``summary.json``): within 2540 cycles the DP value is 0.42 (sine), 0.65 (union),
+0.725 (relaxed; bound with its discretisation error 0.735); 90 % needs noise x <= 0.38, or ~15000
+cycles (union); the DP policy in the full model ends within 0.05 L in 11/20 (sine) and 13/20 (union).
 """
 
 from __future__ import annotations
@@ -146,24 +152,40 @@ def compute_convergence(args) -> Path:
     return write_json(args.out / "convergence.json", {"set": "relaxed", "budget": BUDGET, "cases": out})
 
 
-def bound_with_error(cases: dict) -> dict:
-    """The relaxed bound and its discretisation error from the convergence cases.
+def _geometric_tail(values) -> float:
+    """What a converging sequence still adds after its last value: ``d q / (1 - q)``, ``q`` the ratio of its last two changes.
 
-    The value grows as decisions get more frequent: from steps 16, 8, 4 (changes
-    a, b, ratio q = b / a) two more halvings to one cycle add ``b (q + q^2)``
-    (``2 b`` if q >= 1).  Every other measured change (h halved, 5 instead of
-    3 quadrature nodes, radius 3 instead of 2.4, boundary value 1 instead of 0)
-    is added in the unfavourable sense (its absolute value).
+    ``2 |d|`` when the changes do not shrink (q >= 1 or of mixed sign).
+    """
+    d1, d2 = values[-2] - values[-3], values[-1] - values[-2]
+    q = d2 / d1 if d1 != 0 else math.inf
+    return d2 * q / (1 - q) if 0 <= q < 1 else 2 * abs(d2)
+
+
+def bound_with_error(cases: dict, radius: dict | None = None) -> dict:
+    """The relaxed bound and its discretisation error from the convergence cases (and the radius study).
+
+    Decisions every 16, 8, 4 cycles: the value grows as they get more frequent;
+    the geometric continuation of the changes is added (two more halvings reach one
+    cycle; the whole geometric tail is added).  The domain radius (2.4 ... 4.2,
+    ``radius.json``): the value grows with it; the change from 2.4 to the largest
+    radius plus its geometric tail is added.  Grid spacing (h halved) and
+    quadrature (5 instead of 3 nodes) changes are added in absolute value.  The
+    boundary value 1 is not used: with it the controller "succeeds" by leaving
+    the domain (the value is ~1), so it brackets nothing.
     """
     c = {k: v["probability"] for k, v in cases.items()}
-    a, b = c["step=8"] - c["step=16"], c["step=4"] - c["step=8"]
-    q = b / a if a > 0 else math.inf
-    tail = b * (q + q**2) if 0 <= q < 1 else 2 * abs(b)
-    err = {"step_to_4": b, "step_4_to_1_extrapolated": tail, "grid_h": abs(c["h=0.01"] - c["main"]),
-           "rot_nodes": abs(c["h=0.04,rot_nodes=5"] - c["h=0.04"]), "radius": abs(c["h=0.04,radius=3.0"] - c["h=0.04"]),
-           "boundary": abs(c["h=0.04,boundary=1"] - c["h=0.04"])}
-    return {"main": c["main"], "step=4": c["step=4"], "errors": err, "bound": c["step=4"] + sum(
-        v for k, v in err.items() if k != "step_to_4"), "ratio_q": q}
+    steps = [c["step=16"], c["main"], c["step=4"]]
+    err = {"step_4_to_1_extrapolated": _geometric_tail(steps), "grid_h": abs(c["h=0.01"] - c["main"]),
+           "rot_nodes": abs(c["h=0.04,rot_nodes=5"] - c["h=0.04"])}
+    if radius:
+        p = radius["probability"]
+        err["radius"] = abs(p[-1] - p[0]) + abs(_geometric_tail(p))
+    else:
+        err["radius"] = abs(c["h=0.04,radius=3.0"] - c["h=0.04"])
+    return {"main": c["main"], "step=4": c["step=4"], "errors": err, "bound": c["step=4"] + sum(err.values()),
+            "boundary_1_value_h0.04": c.get("h=0.04,boundary=1"),
+            "note": "bound = value at decisions every 4 cycles + the listed errors (each in the unfavourable sense)"}
 
 
 def compute_sweep(args) -> Path:
@@ -204,6 +226,30 @@ def _time_step_check(P, ctl, steps_per_period: int, cycles: int = 24) -> dict:
         out[name] = {"stepper_dQ": body, "stepper_dphi": float(d[2]), "orbit_dQ": q.tolist(), "orbit_dphi": float(dp),
                      "dQ_rel_error": float(np.hypot(*(np.array(body) - q)) / max(np.hypot(*q), 1e-300))}
     return out
+
+
+def compute_budget(args) -> Path:
+    """How long a budget 90 % would need: union and relaxed sets to 8 nominal trips (h = 0.04, step 16, radius 3.6)."""
+    _, noise, sets, _ = _setup()
+    budgets = tuple(range(1270, 20321, 1270))
+    o = replace(MAIN, h=0.04, step=16, budget=20320, radius=3.6, record=budgets)
+    out = {"budgets": list(budgets), "options": o.to_dict()}
+    for name in ("union", "relaxed"):
+        R = solve_reachability(sets[name], noise, o)
+        out[name] = [_p(R, b) for b in budgets]
+        log(f"budget {name}: {np.round(out[name], 3).tolist()} ({R.wall_s:.0f} s)")
+    return write_json(args.out / "budget.json", out)
+
+
+def compute_radius(args) -> Path:
+    """Truncation of the domain: the relaxed bound at 2540 cycles for radius 2.4 ... 4.2 (h = 0.04, step 8)."""
+    _, noise, sets, _ = _setup()
+    out = {"radius": [2.4, 3.0, 3.6, 4.2], "options": replace(MAIN, h=0.04).to_dict(), "probability": []}
+    for rad in out["radius"]:
+        R = solve_reachability(sets["relaxed"], noise, replace(MAIN, h=0.04, radius=rad))
+        out["probability"].append(_p(R))
+        log(f"radius {rad}: {out['probability'][-1]:.4f} ({R.wall_s:.0f} s)")
+    return write_json(args.out / "radius.json", out)
 
 
 def compute_policy(args) -> Path:
@@ -268,8 +314,13 @@ def compute_summary(args) -> Path:
             below = np.flatnonzero(p < 0.9)
             out["distance_for_90_ahead"][name] = float(np.interp(0.9, [p[below[0]], p[below[0] - 1]],
                                                                  [d[below[0]], d[below[0] - 1]])) if below.size and below[0] > 0 else None
-    if conv:
-        out["relaxed_bound"] = bound_with_error(conv["cases"])
+    if conv and all(k in conv["cases"] for k in ("step=4", "h=0.01", "step=16")):
+        out["relaxed_bound"] = bound_with_error(conv["cases"], read("radius.json"))
+    budget = read("budget.json")
+    if budget:
+        out["budget_for_90"] = {k: next((b for b, p in zip(budget["budgets"], budget[k]) if p >= 0.9), None)
+                                for k in ("union", "relaxed")}
+        out["budget_options"] = budget["options"]
     if sweep:
         k = sweep["kappa"]
         out["kappa_for_90"] = {lab: _crossing(k, sweep[lab]) for lab in ("both", "D_r_only", "D_t_only")}
@@ -300,6 +351,11 @@ def plot(args) -> Path:
     ax = fig.subplots(2, 2)
     for name, s in meta["sets"].items():
         ax[0, 0].plot(s["budgets"], s["probability"], "o-", ms=3, label=name)
+    if (args.out / "budget.json").exists():  # long budgets (coarser grid, radius 3.6)
+        long = json.loads((args.out / "budget.json").read_text())
+        for name, col in (("union", "C1"), ("relaxed", "C2")):
+            ax[0, 0].plot(long["budgets"], long[name], "--", color=col, lw=1, label=f"{name}, h = 0.04, step 16")
+        ax[0, 0].set_xscale("log")
     summ = json.loads((args.out / "summary.json").read_text()) if (args.out / "summary.json").exists() else {}
     marks = [("pursuit (sine), full model", summ.get("pursuit", {}).get("full_model"),
               summ.get("pursuit", {}).get("full_model_seeds"), "C0", "s")]
@@ -352,6 +408,7 @@ def _add_arguments(ap) -> None:
 SCRIPT = ProblemScript(name="plan_reachability", description="DP upper bound on closed-loop success under noise.",
                        steps=(Step("bound", compute_bound, plot), Step("convergence", compute_convergence, None),
                               Step("sweep", compute_sweep, None), Step("policy", compute_policy, None),
+                              Step("budget", compute_budget, None), Step("radius", compute_radius, None),
                               Step("summary", compute_summary, None)),
                        default_out=ROOT / "results" / "planning" / "reachability", add_arguments=_add_arguments)
 
