@@ -82,3 +82,34 @@ def test_phase_nlp_derivatives_match_casadi(swimmer, objective, formulation):
     x0 = rng.standard_normal(nlp.n_w)
     x0[nlp.layout.offsets["H"]:] = 0.25
     _compare(nlp.solver, nlp.n_w, nlp.n_g, 3, x0, np.array([0.02, 1.0, 1e-3]), rng)
+
+
+def test_shared_interval_kernel_gives_the_fresh_build():
+    """A phase NLP whose interval kernel comes from another NLP of the search (another mesh and phase
+    count, the same formulation and scales) has the values and derivatives of a fresh build."""
+    from swimoc.ocp.formulation import Formulation
+    from swimoc.ocp.options import IpoptOptions
+    from swimoc.ocp.phase_nlp import PhaseNLP, Scales
+
+    problem = GaitOCP("external", Params.paper(0.15, 0.4), "thrust", tau_max=0.05, nodes=3)
+    form = Formulation.build(problem, "torque", 3)
+    rng = np.random.default_rng(3)
+    scales = Scales.from_samples(form, {n: 0.1 + rng.random(8) for n in form.names + form.z_names}, 0.05)
+    kernels: dict = {}
+    PhaseNLP(problem, form, 2, 2, 3, 1.5, scales, IpoptOptions(), kernels=kernels)
+    assert len(kernels) == 1
+    shared = PhaseNLP(problem, form, 4, 3, 3, 1.2, scales, IpoptOptions(), kernels=kernels)
+    fresh = PhaseNLP(problem, form, 4, 3, 3, 1.2, scales, IpoptOptions())
+    assert len(kernels) == 1 and shared.n_g == fresh.n_g
+    x0 = rng.standard_normal(fresh.n_w)
+    x0[fresh.layout.offsets["H"]:] = 0.25
+    p0, lg = np.array([0.02, 1.0, 1e-3]), rng.standard_normal(fresh.n_g)
+    for name, args in (("nlp_g", (x0, p0)), ("nlp_jac_g", (x0, p0)), ("nlp_hess_l", (x0, p0, 0.7, lg))):
+        a = shared.solver.get_function(name)(*args)
+        b = fresh.solver.get_function(name)(*args)
+        a, b = (a if isinstance(a, (list, tuple)) else [a]), (b if isinstance(b, (list, tuple)) else [b])
+        for u, v in zip(a, b):
+            assert u.sparsity() == v.sparsity()
+            assert np.array_equal(np.array(ca.densify(u)), np.array(ca.densify(v)))
+    np.testing.assert_array_equal(shared.lbg, fresh.lbg)
+    np.testing.assert_array_equal(shared.ubg, fresh.ubg)
