@@ -113,3 +113,31 @@ def test_shared_interval_kernel_gives_the_fresh_build():
             assert np.array_equal(np.array(ca.densify(u)), np.array(ca.densify(v)))
     np.testing.assert_array_equal(shared.lbg, fresh.lbg)
     np.testing.assert_array_equal(shared.ubg, fresh.ubg)
+
+
+def test_search_integrates_each_control_once_per_modes():
+    """The search's shooting cache (swimoc.ocp.search._shot): the same control at the same modes is
+    integrated once; a tighter tolerance continues Newton from the stored orbit's start; another control or
+    other modes integrate anew."""
+    from types import SimpleNamespace
+
+    from swimoc.ocp.search import _shot
+
+    calls = []
+
+    class FakeShooting:
+        def orbit(self, edges, controls, x0, max_newton, tol):
+            calls.append((tuple(controls), dict(x0), tol))
+            return SimpleNamespace(periodicity_residual=tol / 10, samples={"a": np.array([len(calls), 0.0])})
+
+    nlp = SimpleNamespace(form=SimpleNamespace(kind="angle"))
+    shooters = {("angle", 4): FakeShooting(), ("angle", 8): FakeShooting()}
+    u = {"edges": np.array([0.0, 0.5, 1.0]), "controls": np.array([1.0, -1.0]), "samples": {"a": np.array([7.0])}}
+    first = _shot(shooters, None, nlp, 4, u, tol=1e-9)
+    assert _shot(shooters, None, nlp, 4, u, tol=1e-9) is first and len(calls) == 1
+    tight = _shot(shooters, None, nlp, 4, u, tol=1e-12)
+    assert len(calls) == 2 and calls[-1][1] == {"a": 1.0} and tight is not first  # from the stored start
+    assert _shot(shooters, None, nlp, 4, u, tol=1e-11) is tight and len(calls) == 2
+    _shot(shooters, None, nlp, 8, u, tol=1e-9)
+    _shot(shooters, None, nlp, 4, dict(u, controls=np.array([1.0, -0.5])), tol=1e-9)
+    assert len(calls) == 4 and calls[-1][1] == {"a": 7.0}

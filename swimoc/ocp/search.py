@@ -20,6 +20,9 @@
    the re-simulated orbit, and its Floquet multipliers give ``stable``.  If
    the objective disagrees by more than :data:`RESIM_TOL`, the mesh is
    refined ``max_refinements`` times (warm-started) and checked again.
+
+Every periodic shooting orbit of the search is kept by its control and modes (:func:`_shot`): the ranking,
+the warm starts and the validation integrate the same control at the same modes once.
 """
 
 from __future__ import annotations
@@ -185,15 +188,35 @@ def _shoot(nlp_to, cand: Candidate, shooters: dict):
             return None
         return orb
     try:
-        if key not in shooters:
-            xscale = {n: float(s) for n, s in zip(nlp_to.form.names, nlp_to.scales.x)}
-            shooters[key] = Shooting(nlp_to.problem, key[0], key[1], xscale, nlp_to.scales.c)
-        u = cand.nlp.unscaled(cand.w)
-        orb = shooters[key].orbit(u["edges"], u["controls"], {n: float(v[0]) for n, v in u["samples"].items()},
-                                  max_newton=8, tol=1e-10)
+        orb = _shot(shooters, nlp_to.problem, nlp_to, key[1], cand.nlp.unscaled(cand.w), max_newton=8, tol=1e-10)
     except Exception:  # noqa: BLE001 - fall back to interpolating the candidate itself
         return None
     return orb if orb.periodicity_residual < 1e-6 else None
+
+
+def _shot(shooters: dict, problem, nlp, modes: int, u: dict, max_newton: int = 12, tol: float = 1e-11):
+    """The shooting orbit of a candidate's control ``u`` (``nlp.unscaled``) with ``modes`` tail modes.
+
+    ``shooters`` is the search's: one :class:`~swimoc.ocp.shooting.Shooting` per (formulation, modes), built
+    with the first NLP's scales (every level shares them), and every orbit found, by its control: the
+    ranking, the warm starts and the validation ask for the same control at the same modes, and an orbit
+    already periodic to ``tol`` is returned instead of integrated again (a looser one is the next Newton
+    start)."""
+    key = (nlp.form.kind, int(modes))
+    if key not in shooters:
+        xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
+        shooters[key] = Shooting(problem, key[0], key[1], xscale, nlp.scales.c)
+    e, v = np.asarray(u["edges"], float), np.asarray(u["controls"], float)
+    okey = ("orbit",) + key + (e.tobytes(), v.tobytes())
+    hit = shooters.get(okey)
+    if hit is not None and hit.periodicity_residual < tol:
+        return hit
+    src = hit.samples if hit is not None else u["samples"]
+    orb = shooters[key].orbit(e, v, {n: float(np.asarray(val)[0]) for n, val in src.items()},
+                              max_newton=max_newton, tol=tol)
+    if hit is None or orb.periodicity_residual < hit.periodicity_residual:
+        shooters[okey] = orb
+    return orb
 
 
 def _validation_modes(nlp) -> int:
@@ -201,10 +224,9 @@ def _validation_modes(nlp) -> int:
     return min(int(nlp.form.model.nodes) + 4, 40)
 
 
-def _validate(problem, method, nlp, w, reference: float) -> Validation:
+def _validate(problem, method, nlp, w, reference: float, shooters: dict | None = None) -> Validation:
     u = nlp.unscaled(w)
     modes = _validation_modes(nlp)
-    xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
     t0 = time.perf_counter()
     try:
         if _spectral(problem):
@@ -212,9 +234,7 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
         elif uses_switched_check(problem, nlp.form.kind):
             orb = switched_check(problem, u["edges"], u["controls"], modes)
         else:
-            sh = Shooting(problem, nlp.form.kind, modes, xscale, nlp.scales.c)
-            x0 = {n: float(v[0]) for n, v in u["samples"].items()}
-            orb = sh.orbit(u["edges"], u["controls"], x0)
+            orb = _shot({} if shooters is None else shooters, problem, nlp, modes, u)
     except Exception as exc:  # noqa: BLE001 - any solver failure is reported, never returned as an answer
         return Validation(objective=float("nan"), dQ=(float("nan"),) * 2, dphi=float("nan"), energy=float("nan"),
                           objective_error=float("inf"), torque_peak=float("nan"), bound_excess=float("nan"),
@@ -268,12 +288,7 @@ def _exact(problem, nlp, w, shooters: dict, modes: int | None = None) -> float:
         except (ValueError, SolverError):
             return float("nan")
     try:
-        if key not in shooters:
-            xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
-            shooters[key] = Shooting(problem, key[0], key[1], xscale, nlp.scales.c)
-        u = nlp.unscaled(w)
-        orb = shooters[key].orbit(u["edges"], u["controls"], {n: float(v[0]) for n, v in u["samples"].items()},
-                                  max_newton=6, tol=1e-9)
+        orb = _shot(shooters, problem, nlp, key[1], nlp.unscaled(w), max_newton=6, tol=1e-9)
     except Exception:  # noqa: BLE001 - an unverifiable candidate simply ranks by its NLP objective
         return float("nan")
     return float(orb.objective) if orb.periodicity_residual < 1e-6 else float("nan")
@@ -425,7 +440,7 @@ def solve_phases(problem, method, verbose: bool = False):
             table.append(ConvergenceRow("none", problem.nodes, 2 * method.per_phase, nlp_r.layout.K, cr.objective,
                                         cr.iterations))
             best = cr
-    val = _validate(problem, method, best.nlp, best.w, best.objective)
+    val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
     _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), stable {val.stable}")
     m_cur = best.nlp.layout.per_phase
     for _ in range(method.max_refinements):
@@ -447,7 +462,7 @@ def solve_phases(problem, method, verbose: bool = False):
             break
         table.append(ConvergenceRow("none", problem.nodes, m_cur, nlp_r.layout.K, cr.objective, cr.iterations))
         best = cr
-        val = _validate(problem, method, best.nlp, best.w, best.objective)
+        val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
         _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e})")
     return assemble(problem, method, best, baseline, cands, table, val, scale, t_all)
 
