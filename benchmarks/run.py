@@ -298,6 +298,13 @@ def bench_ocp(quick: bool) -> list[Figure]:
                             f"default external-thrust phase NLP at K = {k}"))
         out.append(_fig("ocp.external_thrust_iteration_cost_ratio", [c["ratio"]], "x",
                         f"per-iteration cost K = {c['K'][1]} over K = {c['K'][0]}, same run (aim <= 4.5)"))
+        if "cpu_ratio" in c:
+            for k, t in zip(c["K"], c["cpu_per_iteration_s"]):
+                out.append(_fig(f"ocp.external_thrust_iteration_K{k}_cpu_s", [t], "s", f"process CPU time per "
+                                f"IPOPT iteration, default external-thrust phase NLP at K = {k}"))
+            out.append(_fig("ocp.external_thrust_iteration_cost_cpu_ratio", [c["cpu_ratio"]], "x",
+                            f"per-iteration CPU time K = {c['K'][1]} over K = {c['K'][0]}, same run (the "
+                            f"steadier measure on a shared machine; aim <= 4.5)"))
     return out
 
 

@@ -120,7 +120,9 @@ def benchmark_iteration_cost(per_phase: tuple[int, int] = (5, 20), phases: int =
     """Wall time per IPOPT iteration of the default external-thrust phase NLP at K = phases * per_phase
     intervals (default K = 40 and 160), from the same two-stroke start, ``iterations`` iterations each.
 
-    Returns ``{"K": (K1, K2), "per_iteration_s": (t1, t2), "ratio": t2 / t1}`` (best of ``repeats``).
+    Returns ``{"K": (K1, K2), "per_iteration_s": (t1, t2), "ratio": t2 / t1}`` (wall time, best of
+    ``repeats``) and the same in process CPU time (``cpu_per_iteration_s``, ``cpu_ratio``: on a shared
+    machine the steadier measure of the work).
     """
     from swimoc.ocp.formulation import Formulation
     from swimoc.ocp.options import IpoptOptions, PhaseCollocation
@@ -135,17 +137,21 @@ def benchmark_iteration_cost(per_phase: tuple[int, int] = (5, 20), phases: int =
     levels = _Levels(problem, method, with_quadratures(form, t, smp), problem.tau_max)
     st = stroke_pattern("square2", transitions=True)
     _, t, smp = orbit_of_pattern(problem, st, modes, "torque")
-    per_it, ks = [], []
+    per_it, cpu_it, ks = [], [], []
     for m in per_phase:
         nlp = levels.nlp(modes, m, phases)
         w0 = guess_from_samples(nlp, st, t, with_quadratures(nlp.form, t, smp))
-        best = float("inf")
+        best, best_cpu = float("inf"), float("inf")
         for _ in range(max(1, repeats)):
+            c0 = time.process_time()
             raw = nlp.solve(w0, 0.0045 * problem.tau_max**2, 1.0, 0.0)
-            best = min(best, raw.wall_s / max(raw.iterations, 1))
+            n = max(raw.iterations, 1)
+            best, best_cpu = min(best, raw.wall_s / n), min(best_cpu, (time.process_time() - c0) / n)
         per_it.append(best)
+        cpu_it.append(best_cpu)
         ks.append(nlp.layout.K)
-    return {"K": tuple(ks), "per_iteration_s": tuple(per_it), "ratio": per_it[1] / per_it[0]}
+    return {"K": tuple(ks), "per_iteration_s": tuple(per_it), "ratio": per_it[1] / per_it[0],
+            "cpu_per_iteration_s": tuple(cpu_it), "cpu_ratio": cpu_it[1] / cpu_it[0]}
 
 
 def benchmark_internal_turn(start: str = "auto") -> dict:

@@ -41,11 +41,12 @@ __all__ = ["Scales", "PhaseNLP", "MIN_PHASE"]
 MIN_PHASE = 1e-3
 #: Wall-clock limit of one IPOPT run (seconds): a run that exceeds it fails with IPOPT's status.
 MAX_WALL_S = 240.0
-#: MUMPS settings of the phase NLPs' KKT solves: METIS ordering, and no MC64 permutation/scaling (the NLP is
+#: MUMPS settings of the phase NLPs' KKT solves: METIS ordering, no MC64 permutation/scaling (the NLP is
 #: scaled already; the matching permutation breaks the interval-by-interval structure that METIS orders
-#: well).  Measured (CPU time per IPOPT iteration, default thrust NLP): 9.7 / 39 ms at K = 40 / 160, against
-#: 16-18 / 76 ms with MUMPS's defaults; the default thrust solve 2.0 s CPU against 2.7 s (METIS alone).
-MUMPS_OPTIONS = {"mumps_pivot_order": 5, "mumps_permuting_scaling": 0, "mumps_scaling": 0}
+#: well) and pivot tolerance 1e-4 (fewer iterative-refinement back-solves on the large meshes).  Measured
+#: (CPU time per IPOPT iteration, default thrust NLP, same run): 8.8 / 34 ms at K = 40 / 160, against
+#: 16-18 / 76 ms with MUMPS's defaults (IPOPT's pivot tolerance 1e-6: 8.8 / 43 ms).
+MUMPS_OPTIONS = {"mumps_pivot_order": 5, "mumps_permuting_scaling": 0, "mumps_scaling": 0, "mumps_pivtol": 1e-4}
 
 
 @dataclass(frozen=True, eq=False)
