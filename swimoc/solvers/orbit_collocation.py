@@ -152,6 +152,7 @@ def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: flo
     tk = np.arange(K) / K
     t_st = (tk[:, None] + scheme.tau[None, 1:] / K).ravel()
     u = model.inputs(gait, t_st)
+    w0_given = w0  # a cold start (zeros) gets the algebraic projection after its first step
     w0 = np.zeros(K * nx + K * d * (nx + nz)) if w0 is None else np.asarray(w0, dtype=float)
     xs0 = w0[: K * nx].reshape(K, nx).T
     X0 = w0[K * nx: K * nx + K * d * nx].reshape(K * d, nx).T
@@ -160,7 +161,8 @@ def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: flo
     if "phi" in dae.x_names:
         targets[dae.x_names.index("phi")] = anchor
     try:
-        sol = solver.solve(xs0, X0, Z0, u, None if psym is None else model.param_values(), targets, tol, max_iter)
+        sol = solver.solve(xs0, X0, Z0, u, None if psym is None else model.param_values(), targets, tol, max_iter,
+                           project=dae.algebraic_solution() if w0_given is None else None)
     except NewtonFailure as exc:
         raise SolverError(f"periodic collocation did not converge at intervals={K}: residual {exc.res:.3g} after "
                           f"{exc.iters} Newton iterations", status=exc.status,
@@ -187,14 +189,20 @@ def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
     old interval of the same period.
     """
     Ko, d = lv["K"], scheme.degree
-    tau = np.asarray(scheme.tau, dtype=float)  # (d + 1,): 0 and the Radau points
-    tk = np.arange(K) / K
-    t_st = (tk[:, None] + tau[None, 1:] / K).ravel()
-    t_all = np.concatenate([tk, t_st])
-    cell = np.minimum((t_all * Ko).astype(int), Ko - 1)
-    s = t_all * Ko - cell  # local time in the old interval, in [0, 1]
-    wx = _lagrange(tau, s)  # (npts, d + 1)
-    wz = _lagrange(tau[1:], s)  # (npts, d)
+    key = (Ko, K, d, tuple(np.asarray(scheme.tau, dtype=float).tolist()))
+    hit = _REFINE.get(key)
+    if hit is None:  # the interpolation weights depend on the grids alone
+        tau = np.asarray(scheme.tau, dtype=float)  # (d + 1,): 0 and the Radau points
+        tk = np.arange(K) / K
+        t_st = (tk[:, None] + tau[None, 1:] / K).ravel()
+        t_all = np.concatenate([tk, t_st])
+        cell = np.minimum((t_all * Ko).astype(int), Ko - 1)
+        s = t_all * Ko - cell  # local time in the old interval, in [0, 1]
+        hit = (cell, _lagrange(tau, s), _lagrange(tau[1:], s))  # weights (npts, d + 1) and (npts, d)
+        if len(_REFINE) >= 32:
+            _REFINE.pop(next(iter(_REFINE)))
+        _REFINE[key] = hit
+    cell, wx, wz = hit
     nx = lv["xs"].shape[0]
     xx = np.concatenate([lv["xs"][:, :, None], lv["Xst"].reshape(nx, Ko, d)], axis=2)  # (nx, Ko, d + 1)
     zz = lv["Zst"].reshape(lv["Zst"].shape[0], Ko, d)
@@ -202,6 +210,9 @@ def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
     z_new = np.einsum("npj,pj->np", zz[:, cell], wz)[:, K:]
     xs, Xst = x_new[:, :K], x_new[:, K:]
     return np.concatenate([xs.T.ravel(), Xst.T.ravel(), z_new.T.ravel()])
+
+
+_REFINE: dict = {}
 
 
 def _lagrange(nodes: np.ndarray, s: np.ndarray) -> np.ndarray:
