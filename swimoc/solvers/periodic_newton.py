@@ -48,8 +48,9 @@ import numpy as np
 __all__ = ["CondensedNewton", "NewtonFailure", "MONODROMY_RESIDUAL"]
 
 #: The Floquet monodromy may come from the interval maps of the last Newton step when that step started
-#: from a residual at most this (they differ from the maps at the solution by about that, relative).
-MONODROMY_RESIDUAL = 1e-8
+#: from a residual at most this (they differ from the maps at the solution by about that relative at most;
+#: 4e-10 or less for the benchmark gaits of benchmarks/run.py).
+MONODROMY_RESIDUAL = 1e-7
 #: Safety factor on the quadratic prediction of the next residual (residual-only convergence check).
 PREDICT_SAFETY = 100.0
 
