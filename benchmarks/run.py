@@ -118,8 +118,10 @@ def bench_external(quick: bool) -> list[Figure]:
             refs_unf.append(np.mean([_times(lambda g=g: ref.dQ_unfactored(g), 1, number, warm=False)[0]
                                      for g in gaits]))
     f_orbit = _fig("external.orbit_ms_per_gait", orbit, "ms", "one periodic_orbit after set-up (model built, "
-                   "transfer matrices cached): n_time auto (256 here), error estimate, Floquet multipliers, "
-                   "OrbitResult with trajectory, model-validity warnings; mean over 6 gaits", 1e3)
+                   "transfer matrices cached): drive sampled from the gait, n_time auto (256 here), error estimate, "
+                   "peak torque on the 8x grid, Floquet multipliers, OrbitResult with trajectory, model-validity "
+                   "warnings (tail deflection, validity map); mean over 6 gaits (5 sinusoids, 1 expression gait)",
+                   1e3)
     f_ref = _fig("external.reference_orbit_ms_per_gait", refs, "ms", "benchmarks/reference_external.py: plain "
                  "numpy per-harmonic solve of the same orbits (dQ only; transfer matrices (2 pi i k - A)^-1 B "
                  "factored once per model, as swimoc caches them), same run", 1e3)
@@ -192,8 +194,9 @@ def bench_internal(quick: bool) -> list[Figure]:
     steps = 100
     step = _times(lambda: simulate(model, Sinusoid(1.0), periods=2, steps_per_period=steps), 3)
     f_orbit = _fig("internal.orbit_ms_per_gait", orbit, "ms", "collocation orbit at K=32 after the first build: "
-                   "solves at K=16 (error estimate) and K=32, Floquet multipliers, validity warnings; mean over "
-                   "3 gaits", 1e3)
+                   "solves at K=16 (cold start, error estimate) and K=32 (warm), each Newton to residual 1e-10, "
+                   "Floquet multipliers (the monodromy from the Newton maps), trajectory outputs, validity "
+                   "warnings; mean over 3 gaits", 1e3)
     refs = []
     if whole:
         f_whole = _fig("internal.orbit_whole_system_newton_ms_per_gait", whole, "ms", "the same orbits with "
