@@ -38,6 +38,13 @@ trip, the pursuit law's give-up limit).  Steps:
   (Euler-Maruyama, ``--steps-per-period``) over N seeds;
 * ``radius``: the relaxed bound for computational discs of radius 2.4 ... 4.2;
 * ``budget``: union and relaxed values up to 20320 cycles (where 90 % is reached);
+* ``long``: a set's DP (``--long-set``, h = 0.04, step 16, radius 3.6) to 50800
+  (sine) / 20320 (union) cycles, its budget for 90 % ``B90`` and the policy at
+  ``B`` = the first recorded budget >= (1 + ``--long-margin``) B90, played on the
+  cycle-map plant and on the full model for ``--full-seeds`` seeds, split over
+  processes by ``--part K/N``, stored after every seed; ``long_merge`` joins the
+  parts into ``policy_long.json`` (sine) / ``policy_long_union.json``, with
+  ``complete`` false while seeds are missing;
 * ``summary``: the headline numbers from the stored files (bound with error,
   90 % thresholds, the policies' and the pursuit law's rates).
 
@@ -49,6 +56,9 @@ a shared core, ``policy`` with 20 full-model seeds ~30 min; run them side by sid
     nice python problems/plan_reachability.py --only radius,budget
     nice python problems/plan_reachability.py --only policy --policy-set sine --full-seeds 20
     nice python problems/plan_reachability.py --only policy --policy-set union --steps-per-period 128 --full-seeds 20
+    nice python problems/plan_reachability.py --only long --no-plot --full-seeds 20 --part 0/2   # and --part 1/2 beside it
+    nice python problems/plan_reachability.py --only long --no-plot --long-set union --steps-per-period 128 --full-seeds 20 --part 0/2
+    python problems/plan_reachability.py --only long_merge --full-seeds 20 [--long-set union]
     python problems/plan_reachability.py --only summary && python problems/plan_reachability.py --only bound --plot-only
 
 The OCP gaits need 128 time steps per period in the full model (at 16 the
@@ -56,11 +66,14 @@ thrust optimum swims backwards and the turn optimum turns 25x too fast the
 wrong way: ``time_step_check`` in ``policy_union.json`` holds the check).
 
 Writes ``results/planning/reachability/{bound.npz,bound.json,convergence.json,summary.json,
-sweep.json,policy_{sine,union}.json,reachability.png}`` (``summary`` reads the others).
+sweep.json,policy_{sine,union}.json,policy_long[_union][.partKofN].json,reachability.png}``
+(``summary`` reads the others).
 
 Expect (measured; ``summary.json``): within 2540 cycles the DP value is 0.42 (sine), 0.65 (union),
 0.725 (relaxed; bound with its discretisation error 0.735); 90 % needs noise x <= 0.38, or ~15000
-cycles (union); the DP policy in the full model ends within 0.05 L in 11/20 (sine) and 13/20 (union).
+cycles (union), 33024 (sine); the DP policy in the full model ends within 0.05 L in 11/20 (sine) and
+13/20 (union) at 2540 cycles, and in 20/20 (sine, 16 steps/period) at 40640 cycles (B90 + 23 %; ~6 min on
+two processes; arrival median 4062 cycles, max 22425).
 """
 
 from __future__ import annotations
@@ -283,6 +296,108 @@ def compute_policy(args) -> Path:
     return write_json(path, out)
 
 
+LONG_MAX = {"sine": 50800, "union": 20320}
+
+
+def _long_dp(sets, noise, name: str):
+    """The set's DP (h = 0.04, step 16, radius 3.6) to ``LONG_MAX`` cycles with its policy, and the budget for 90 %."""
+    budgets = tuple(range(1270, LONG_MAX[name] + 1, 1270))
+    o = replace(MAIN, h=0.04, step=16, radius=3.6, budget=LONG_MAX[name], record=budgets, keep_policy=True)
+    R = solve_reachability(sets[name], noise, o)
+    curve = [(int(b), _p(R, int(b))) for b in R.budgets]
+    b90 = next((b for b, p in curve if p >= 0.9), None)
+    return R, curve, b90
+
+
+def _truncate(R, budget: int):
+    """The time-dependent DP policy restricted to ``budget`` cycles (a whole number of steps): its first steps."""
+    m = R.options.step
+    if budget % m:
+        raise ValueError(f"budget {budget!r} must be a multiple of the DP step {m}")
+    return replace(R, options=replace(R.options, budget=int(budget)), policy=R.policy[: budget // m])
+
+
+def _long_stem(name: str) -> str:
+    """File stem of step 'long' for a control set: ``policy_long`` (sine), ``policy_long_union``."""
+    return "policy_long" if name == "sine" else f"policy_long_{name}"
+
+
+def _part(arg: str) -> tuple[int, int]:
+    k, n = (int(v) for v in arg.split("/"))
+    if not (n >= 1 and 0 <= k < n):
+        raise ValueError(f"part must be K/N with 0 <= K < N, got {arg!r}")
+    return k, n
+
+
+def compute_long(args) -> Path:
+    """The DP policy of ``--long-set`` at the budget where its DP value first reaches 0.9, plus ``--long-margin``.
+
+    The DP (h = 0.04, step 16, radius 3.6) is solved to ``LONG_MAX`` cycles; its
+    value vs budget is stored; the budget ``B`` is the first recorded budget at or
+    above ``(1 + margin) B90``; the policy (time-dependent on the remaining budget)
+    is played on the cycle-map plant (2000 trials) and on the full model for the
+    seeds ``s < --full-seeds`` with ``s % N == K`` (``--part K/N``), written after
+    every seed to ``policy_long.partKofN.json`` (``long_merge`` joins the parts).
+    """
+    P, noise, sets, _ = _setup()
+    name = args.long_set
+    k, n = _part(args.part)
+    path = args.out / f"{_long_stem(name)}.part{k}of{n}.json"
+    t0 = time.perf_counter()
+    R, curve, b90 = _long_dp(sets, noise, name)
+    if b90 is None:
+        raise ValueError(f"long: the {name} DP value stays below 0.9 up to {LONG_MAX[name]} cycles")
+    B = next(b for b, _ in curve if b >= (1 + args.long_margin) * b90)
+    Rt = _truncate(R, B)
+    out = {"set": name, "budget_for_90": b90, "margin": args.long_margin, "budget": B, "dp_value": _p(R, B),
+           "dp_value_vs_budget": {"budgets": [b for b, _ in curve], "probability": [p for _, p in curve]},
+           "dp_wall_s": R.wall_s, "options": R.options.to_dict(), "noise": noise.to_dict(), **sets[name].to_dict(),
+           "part": [k, n], "seeds": [s for s in range(args.full_seeds) if s % n == k]}
+    out["cycle_map_plant"] = policy_monte_carlo(Rt, TARGET, trials=2000, seed=0)
+    log(f"long {name}: B90 {b90}, budget {B}, DP {out['dp_value']:.3f}, cycle-map plant {out['cycle_map_plant']}")
+    out["time_step_check"] = _time_step_check(P, sets[name], args.steps_per_period)
+    runs = []
+    for s in out["seeds"]:
+        t1 = time.perf_counter()
+        r = policy_run(Rt, P, Target(*TARGET), noise, seed=s, steps_per_period=args.steps_per_period)
+        runs.append(r.summary())
+        log(f"long seed {s}: success {r.success}, error {r.pose_error['position']:.3f} L, "
+            f"{r.cycles} cycles ({time.perf_counter() - t1:.0f} s)")
+        out["full_model"] = {"steps_per_period": args.steps_per_period, "runs": runs,
+                             "wall_s": time.perf_counter() - t0}
+        write_json(path, out)  # after every seed: partial results survive
+    return write_json(path, out)
+
+
+def long_result(parts: list[dict], seeds: int) -> dict:
+    """Join the parts of ``long``: success count, arrival cycles (median, max) of the successes, wall time."""
+    runs = sorted((r for p in parts for r in p.get("full_model", {}).get("runs", [])), key=lambda r: r["seed"])
+    ok = [r["cycles"] for r in runs if r["success"]]
+    walls = [p.get("full_model", {}).get("wall_s", 0.0) for p in parts]
+    return {"successes": len(ok), "finished": len(runs), "seeds": seeds, "complete": len(runs) == seeds,
+            "success_rate": len(ok) / len(runs) if runs else None,
+            "arrival_cycles_median": float(np.median(ok)) if ok else None,
+            "arrival_cycles_max": int(max(ok)) if ok else None,
+            "failed_cycles": [r["cycles"] for r in runs if not r["success"]],
+            "position_error_median": float(np.median([r["pose_error"]["position"] for r in runs])) if runs else None,
+            "wall_s_parts": walls, "wall_s_cpu_total": float(sum(r["wall_s"] for r in runs)), "runs": runs}
+
+
+def compute_long_merge(args) -> Path:
+    """``policy_long[_SET].json`` from the stored parts of ``long`` (whatever has finished: ``complete`` says if all)."""
+    stem = _long_stem(args.long_set)
+    files = sorted(args.out.glob(f"{stem}.part*of*.json"))
+    if not files:
+        raise ValueError(f"long_merge: no {stem}.part*.json files (run step 'long' with --long-set {args.long_set} first)")
+    parts = [json.loads(f.read_text()) for f in files]
+    head = {k: v for k, v in parts[0].items() if k not in ("full_model", "part", "seeds", "provenance")}
+    head["parts"] = [str(f.name) for f in files]
+    head["part_provenance"] = [p.get("provenance") for p in parts]
+    head["full_model"] = {"steps_per_period": parts[0].get("full_model", {}).get("steps_per_period"),
+                          **long_result(parts, args.full_seeds)}
+    return write_json(args.out / f"{stem}.json", head)
+
+
 def _crossing(x, y, level=0.9):
     """The first x (log-interpolated) where y falls below ``level`` going up in x (None if never)."""
     for i in range(1, len(x)):
@@ -332,6 +447,15 @@ def compute_summary(args) -> Path:
         if pol:
             out[f"policy_{name}"] = {"dp_value": pol["dp_value"], "cycle_map_plant": pol["cycle_map_plant"],
                                      "full_model": {k: v for k, v in pol.get("full_model", {}).items() if k != "runs"}}
+    lg = read("policy_long.json")
+    if lg:
+        out["budget_for_90_sine"] = {"cycles": lg["budget_for_90"], "options": lg["options"]}
+    for name in ("sine", "union"):
+        lg = read(f"{_long_stem(name)}.json")
+        if lg:
+            out[_long_stem(name)] = {"set": lg["set"], "budget_for_90": lg["budget_for_90"], "budget": lg["budget"],
+                                     "dp_value": lg["dp_value"], "cycle_map_plant": lg["cycle_map_plant"],
+                                     "full_model": {k: v for k, v in lg["full_model"].items() if k != "runs"}}
     sur = read("../closed_loop/surrogate.json")
     cl = read("../closed_loop/closed_loop.json")
     if sur and cl:
@@ -402,6 +526,9 @@ def _add_arguments(ap) -> None:
     ap.add_argument("--steps-per-period", type=int, default=16,
                     help="time steps per period of the full model (the OCP gaits need 128: see time_step_check)")
     ap.add_argument("--policy-set", default="sine", choices=("sine", "union"), help="control set of step 'policy'")
+    ap.add_argument("--long-set", default="sine", choices=("sine", "union"), help="control set of step 'long'")
+    ap.add_argument("--long-margin", type=float, default=0.2, help="step 'long': budget = (1 + margin) x budget for 90 %%")
+    ap.add_argument("--part", default="0/1", help="step 'long': run the seeds s with s %% N == K (K/N)")
 
 
 #: The script's steps (the plot reads bound.npz and, when present, sweep.json).
@@ -409,6 +536,7 @@ SCRIPT = ProblemScript(name="plan_reachability", description="DP upper bound on 
                        steps=(Step("bound", compute_bound, plot), Step("convergence", compute_convergence, None),
                               Step("sweep", compute_sweep, None), Step("policy", compute_policy, None),
                               Step("budget", compute_budget, None), Step("radius", compute_radius, None),
+                              Step("long", compute_long, None), Step("long_merge", compute_long_merge, None),
                               Step("summary", compute_summary, None)),
                        default_out=ROOT / "results" / "planning" / "reachability", add_arguments=_add_arguments)
 
