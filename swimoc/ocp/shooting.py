@@ -6,8 +6,9 @@ orbit is integrated *exactly across* the switches: one adaptive stiff
 integration (CVODES, BDF, tolerances 1e-10 on the scaled states) per piece,
 with more tail modes than the optimiser used and the algebraic unknowns
 eliminated in closed form (the balances are affine in them).  Newton on the
-periodic states (``x(1) = x(0)``) with the exact monodromy matrix from the
-integrator's forward sensitivities gives the orbit, its cycle quantities and
+periodic states (``x(1) = x(0)``) with the exact monodromy matrix (the
+variational equation integrated with the state, under the same tolerances)
+gives the orbit, its cycle quantities and
 its **Floquet multipliers** (eigenvalues of the monodromy on the periodic
 states).  Neutral directions are named: the external swimmer's orientation
 ``phi`` (multiplier 1 exactly: the dynamics do not depend on it).
@@ -171,11 +172,17 @@ class Shooting:
         self.tau_of = ca.Function("tau_of", [xh, ch], [ca.substitute(form.torque(x, zs, c), zs, z_expr)])
         grid = list(np.linspace(0.0, 1.0, SAMPLES_PER_PIECE + 1)[1:])
         opts = {"abstol": 1e-10, "reltol": 1e-10, "max_num_steps": 200000}
-        F = ca.integrator("piece", "cvodes", {"x": xh, "p": ca.vertcat(ch, h), "ode": h * rhs},
+        # the state and its variational equation Phi' = (df/dx) Phi, Phi(0) = I, as one ODE: Phi at the
+        # piece's end is the piece's exact Jacobian (a third of the cost of the integrator's own forward
+        # sensitivities, measured; both under the same tolerances)
+        f = h * rhs
+        Phi = ca.SX.sym("Phi", na, na)
+        F = ca.integrator("piece", "cvodes", {"x": ca.vertcat(xh, ca.vec(Phi)), "p": ca.vertcat(ch, h),
+                                              "ode": ca.vertcat(f, ca.vec(ca.mtimes(ca.jacobian(f, xh), Phi)))},
                           0.0, grid, opts)
         X0, P = ca.MX.sym("x0", na), ca.MX.sym("p", 2)
-        xf = F(x0=X0, p=P)["xf"]
-        self.step = ca.Function("step", [X0, P], [xf, ca.jacobian(xf[:, -1], X0)])
+        out = F(x0=ca.vertcat(X0, ca.vec(ca.DM.eye(na))), p=P)["xf"]
+        self.step = ca.Function("step", [X0, P], [out[:na, :], ca.reshape(out[na:, -1], na, na)])
         self.c_scale = float(c_scale)
         per = [i for i, p in enumerate(form.periodic) if p]
         # a periodic phi (the clamped tail's beat angle): a rotation of the swimmer is a neutral direction
