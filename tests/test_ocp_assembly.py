@@ -141,3 +141,22 @@ def test_search_integrates_each_control_once_per_modes():
     _shot(shooters, None, nlp, 8, u, tol=1e-9)
     _shot(shooters, None, nlp, 4, dict(u, controls=np.array([1.0, -0.5])), tol=1e-9)
     assert len(calls) == 4 and calls[-1][1] == {"a": 7.0}
+
+
+def test_refinement_skips_screened_optima_that_cannot_catch_up():
+    """A screened optimum more than PRUNE_GAP below the best, even with its own mesh error
+    (|objective - exact|) added, is not refined; one within reach is; the best always is."""
+    from types import SimpleNamespace
+
+    from swimoc.ocp.search import PRUNE_GAP, _worth_refining
+
+    def cand(J, Jx):
+        return SimpleNamespace(objective=J, exact_objective=Jx, score=Jx)
+
+    best = cand(1.02, 1.0)
+    near = cand(0.95, 0.93)              # reach 0.97 >= 0.9
+    far = cand(0.85, 0.84)               # reach 0.86 < 0.9
+    rough = cand(0.87, 0.80)             # reach 0.94: its mesh error keeps it in
+    assert PRUNE_GAP == 0.10
+    assert _worth_refining([best, near, far, rough]) == [best, near, rough]
+    assert _worth_refining([far]) == [far]

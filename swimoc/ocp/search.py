@@ -7,7 +7,8 @@
    objectives within :data:`SAME_RTOL` count as the same optimum and the one
    found by the earlier start (fixed order) stands for it.  Nothing depends on
    timing, thread count or the order in which starts finish.
-3. **Refinement.** The best ``keep`` distinct optima are re-solved at the
+3. **Refinement.** The best ``keep`` distinct optima (minus those more than
+   :data:`PRUNE_GAP` below the best even with their screening mesh error) are re-solved at the
    problem's modes and ``per_phase`` intervals, warm-started; the best wins
    (same rule: by the exact objective of its control, then the tie rule); then, with ``refine``, at ``2 * per_phase``.  The last
    level runs with the tie-break weight 0 (the polish): it solves exactly
@@ -54,6 +55,8 @@ TRIVIAL_FRACTION = 1e-2
 RESIM_TOL = 5e-3
 #: A bound exceeded by more than this (relative) on the re-simulated orbit is a failure.
 BOUND_RTOL = 1e-3
+#: A screened optimum that stays this far (relative) below the best, even with its mesh error, is not refined.
+PRUNE_GAP = 0.10
 #: Angle formulation: a torque excess up to this (relative) between the collocation points is refined away.
 REFINABLE_EXCESS = 0.05
 
@@ -217,6 +220,23 @@ def _shot(shooters: dict, problem, nlp, modes: int, u: dict, max_newton: int = 1
     if hit is None or orb.periodicity_residual < hit.periodicity_residual:
         shooters[okey] = orb
     return orb
+
+
+def _worth_refining(kept: list) -> list:
+    """The kept screened optima minus those that cannot catch up with the best: a candidate whose NLP
+    objective plus its own discretisation error (``|objective - exact|``, the screening mesh's) stays more
+    than :data:`PRUNE_GAP` below the best's exact objective is not refined (a heuristic, not a bound: the
+    screening-to-fine changes measured on the default problems are below 4 %)."""
+    if not kept or not kept[0].score > 0:
+        return kept
+    top = kept[0].score
+    out = [kept[0]]
+    for c in kept[1:]:
+        J, Jx = c.objective, c.exact_objective
+        reach = max(J, Jx) + abs(J - Jx) if np.isfinite(Jx) else J
+        if reach >= (1.0 - PRUNE_GAP) * top:
+            out.append(c)
+    return out
 
 
 def _validation_modes(nlp) -> int:
@@ -406,7 +426,7 @@ def solve_phases(problem, method, verbose: bool = False):
     table = [ConvergenceRow("none", modes_s, m_s, ranked[0].intervals, ranked[0].objective, ranked[0].iterations)]
     last = method.tie_break if method.refine else 0.0
     fine = []
-    for c in ranked[: method.keep]:
+    for c in _worth_refining(ranked[: method.keep]):
         P = c.nlp.layout.phases * (2 if method.transitions else 1)
         nlp_f = levels.nlp(problem.nodes, method.per_phase, P)
         raw = nlp_f.solve(_warm(nlp_f, c, shooters), scale, min_thrust, last, settle=True)
