@@ -219,6 +219,9 @@ class SwimmerFamily:
     torque_name : str
         What the actuation torque is ('external torque', 'joint torque'), for
         the one-sentence problem statements.
+    ocp_physical_method : mapping
+        Keyword arguments of the :class:`~swimoc.ocp.options.PhaseCollocation`
+        that solves the physical problem by default (empty: its defaults).
     """
 
     name: str
@@ -246,6 +249,7 @@ class SwimmerFamily:
     rotation_objectives: tuple[str, ...] = ()
     ocp_angle_max: float | None = None
     torque_name: str = "torque"
+    ocp_physical_method: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for d in self.drives:
@@ -452,8 +456,13 @@ register_swimmer(SwimmerFamily(
                 "efficiency": ("sine", "square1")},
     objectives=("turn", "thrust", "efficiency"), paper_params=(0.2, 0.7), ocp_modes=4,
     angle_limit=0.5 * math.pi, turns=True, hinged=True, first_order_drives=("angle",),
-    orbit_method="collocation", atlas_chunk_points=8, ocp_formulations=("torque", "angle"), physical_objectives=(),
+    orbit_method="collocation", atlas_chunk_points=8, ocp_formulations=("torque", "angle"),
+    physical_objectives=("turn", "thrust"),
     rotation_objectives=("turn",), ocp_angle_max=1.2, torque_name="joint torque",
+    # the physical problem in the angle formulation (a servo on alpha realises it): the joint-angle rate
+    # piecewise constant on 8 pieces of free duration (refined to 16 in the convergence tables of results/)
+    ocp_physical_method={"formulation": "angle", "strokes": 1, "pieces": 8, "per_phase": 3, "screen_per_phase": 2,
+                         "keep": 1, "transitions": False, "max_refinements": 0},
 ))
 
 

@@ -297,6 +297,14 @@ class PhaseCollocation:
         (default 1: at small torque bounds the stroke families lie within the
         default mesh's discretisation error of each other).
     ipopt : IpoptOptions
+    pieces : int or None
+        Phases (pieces of constant control, each of free duration) of every
+        family's NLP; default ``2 n`` for the family of ``n`` strokes.  The
+        internal swimmer's angle formulation uses many (``2 n`` pieces make
+        the joint-angle rate constant on each half stroke, a restricted control
+        space; with ``pieces`` phases it is any piecewise-constant rate with
+        that many pieces, which converges to the physical optimum as
+        ``pieces`` grows: the convergence table).
     """
 
     strokes: int = 4
@@ -313,6 +321,7 @@ class PhaseCollocation:
     transitions: bool = True
     max_refinements: int = 1
     ipopt: IpoptOptions = IpoptOptions(max_iter=300)
+    pieces: int | None = None
 
     def phase_controls(self, problem) -> bool:
         """True if the control is constant on each phase for ``problem``."""
@@ -340,11 +349,13 @@ class PhaseCollocation:
         object.__setattr__(self, "tie_break", tb)
         if not isinstance(self.ipopt, IpoptOptions):
             raise ValueError(f"ipopt must be an IpoptOptions, got {type(self.ipopt).__name__}")
+        if self.pieces is not None:
+            object.__setattr__(self, "pieces", _positive_int("pieces", self.pieces, 2 * self.strokes))
 
     @property
     def phases(self) -> int:
-        """Number of phases ``2 * strokes``."""
-        return 2 * self.strokes
+        """Number of phases of the largest family: ``pieces``, or ``2 * strokes``."""
+        return self.pieces if self.pieces is not None else 2 * self.strokes
 
     @property
     def intervals(self) -> int:
@@ -364,5 +375,5 @@ class PhaseCollocation:
                 "screen_per_phase": self.screen_per_phase, "keep": self.keep, "refine": self.refine,
                 "formulation": self.formulation, "tie_break": self.tie_break, "scheme": "radau",
                 "controls": self.controls, "transitions": self.transitions,
-                "max_refinements": self.max_refinements,
+                "max_refinements": self.max_refinements, "pieces": self.pieces,
                 "ipopt": self.ipopt.to_dict()}

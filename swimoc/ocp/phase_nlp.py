@@ -40,6 +40,8 @@ __all__ = ["Scales", "PhaseNLP", "MIN_PHASE"]
 MIN_PHASE = 1e-3
 #: Wall-clock limit of one IPOPT run (seconds): a run that exceeds it fails with IPOPT's status.
 MAX_WALL_S = 240.0
+#: Angle formulation: extra points per gap between collocation nodes where the joint torque is bounded.
+DENSE_POINTS = 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,6 +90,7 @@ class PhaseNLP:
         w = ca.SX.sym("w", L.n)
         par = ca.SX.sym("par", 3)  # objective scale, thrust floor, tie-break weight
         self._g, self._lbg, self._ubg = [], [], []
+        self._tau_rows: list[int] = []
         xs, X, Z, Z0, U, H = L.split(w)
         self._dynamics(xs, X, Z, Z0, U, H)
         self._anchors(xs, H)
@@ -99,6 +102,10 @@ class PhaseNLP:
         opts = ipopt.casadi_options()
         opts["ipopt"].setdefault("max_wall_time", MAX_WALL_S)  # a stuck solve is reported, never a hang
         self.solver = ca.nlpsol("phase_ocp", "ipopt", {"x": w, "p": par, "f": f, "g": G}, opts)
+        self._nlp_def, self._opts = {"x": w, "p": par, "f": f, "g": G}, opts
+        self._warm_solver = None
+        #: multipliers of every solution returned (keyed by its primal vector), for warm re-solves
+        self._multipliers: dict = {}
         self.build_s = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ pieces
@@ -107,6 +114,12 @@ class PhaseNLP:
         self._g.append(expr)
         self._lbg.append(np.full(n, lo))
         self._ubg.append(np.full(n, hi))
+
+    def _torque_row(self, expr) -> None:
+        """A bound ``|expr| <= 1`` on the scaled joint torque (its rows remembered: :meth:`solve` can back
+        the bound off)."""
+        self._tau_rows.append(sum(len(v) for v in self._lbg))
+        self._eq(expr, -1.0, 1.0)
 
     def _scaled_functions(self):
         f, s = self.form, self.scales
@@ -121,6 +134,11 @@ class PhaseNLP:
         ode_h = ca.Function("ode_h", [xh, zh, ch], [f.ode(x, z, c) / Sx])
         alg_h = ca.Function("alg_h", [xh, zh, ch], [g / ca.DM(row)])
         tau_h = ca.Function("tau_h", [xh, zh, ch], [f.torque(x, z, c)])
+        if f.kind == "angle":
+            # the joint torque as a function of the state and the rate alone (the balances are affine in z):
+            # the bound between the collocation points, on the collocation polynomial
+            z_of = -ca.solve(ca.jacobian(g, zh), ca.substitute(g, zh, ca.DM.zeros(f.nz)))
+            self._tau_x = ca.Function("tau_x", [xh, ch], [ca.substitute(f.torque(x, z, c), zh, z_of)])
         return ode_h, alg_h, tau_h
 
     def _dynamics(self, xs, X, Z, Z0, U, H) -> None:
@@ -130,6 +148,10 @@ class PhaseNLP:
         ph = L.phase_of()
         m = L.per_phase
         tb = self.problem.tau_max
+        tn = self.scheme.tau
+        gaps = [tn[j] + (tn[j + 1] - tn[j]) * (i + 1) / (DENSE_POINTS + 1)
+                for j in range(d) for i in range(DENSE_POINTS)]
+        self._between = self.scheme.lagrange(np.array(gaps))  # (d+1, points) basis values
         for k in range(L.K):
             h = H[ph[k]] * float(self.frac[k % m])
             uk = U[ph[k]] if L.phase_controls else U[k]
@@ -138,10 +160,15 @@ class PhaseNLP:
                 self._eq(r)
             self._eq(xs[k + 1] - x_end)
             if self.form.kind == "angle":
-                # the joint torque at the stages and right after the interval's start (rate jump)
+                # the joint torque at the stages and right after the interval's start (rate jump), and
+                # between them on the collocation polynomial (DENSE_POINTS per gap): a path constraint
                 self._eq(alg_h(xs[k], Z0[k], uk))
                 for tq in [tau_h(xs[k], Z0[k], uk)] + [tau_h(X[k][j], Z[k][j], uk) for j in range(d)]:
-                    self._eq(tq / tb, -1.0, 1.0)
+                    self._torque_row(tq / tb)
+                nodes = [xs[k]] + list(X[k])
+                for lj in self._between.T:
+                    xm = sum(float(lj[r]) * nodes[r] for r in range(d + 1))
+                    self._torque_row(self._tau_x(xm, uk) / tb)
 
     def _anchors(self, xs, H) -> None:
         f, K = self.form, self.layout.K
@@ -211,17 +238,27 @@ class PhaseNLP:
 
     # ------------------------------------------------------------------ solve
     def solve(self, w0: np.ndarray, obj_scale: float, min_thrust: float = 1.0, tie_break: float = 0.0,
-              settle: bool = False) -> RawSolution:
+              settle: bool = False, torque_factor: float = 1.0, warm: bool = False) -> RawSolution:
         """Run IPOPT from ``w0`` (clipped into the bounds); console output to stderr.
 
         ``settle``: first solve with the controls held at their guessed values
         (only the states and switch times move), then optimise everything
         from there; makes a
         warm start from another mesh consistent before IPOPT moves the
-        controls.
+        controls.  ``torque_factor``: the joint-torque rows bounded by that
+        fraction of the bound.  ``warm``: ``w0`` is a solution this NLP
+        returned; re-solve from it and its multipliers (:meth:`_warm`).
         """
+        lam = self._multipliers.get(hash(np.asarray(w0, dtype=float).ravel().tobytes())) if warm else None
         w0 = np.clip(np.asarray(w0, dtype=float).ravel(), self.lbw, self.ubw)
         par = np.array([obj_scale, min_thrust, tie_break], dtype=float)
+        lbg, ubg = self.lbg, self.ubg
+        if torque_factor != 1.0 and self._tau_rows:
+            # the joint-torque rows bounded by torque_factor * tau_bound (angle formulation: backed off by
+            # the excess the re-simulation found between the collocation points)
+            rows = np.asarray(self._tau_rows)
+            lbg, ubg = lbg.copy(), ubg.copy()
+            lbg[rows], ubg[rows] = -float(torque_factor), float(torque_factor)
         t0 = time.perf_counter()
         iters = 0
         if settle:
@@ -229,23 +266,43 @@ class PhaseNLP:
             lb, ub = self.lbw.copy(), self.ubw.copy()
             lb[o["U"]:o["H"]] = ub[o["U"]:o["H"]] = w0[o["U"]:o["H"]]
             with stdout_to_stderr():
-                sol = self.solver(x0=w0, p=par, lbx=lb, ubx=ub, lbg=self.lbg, ubg=self.ubg)
+                sol = self.solver(x0=w0, p=par, lbx=lb, ubx=ub, lbg=lbg, ubg=ubg)
             iters += int(self.solver.stats().get("iter_count", 0))
             if str(self.solver.stats().get("return_status")) in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
                 w0 = np.clip(np.array(sol["x"], dtype=float).ravel(), self.lbw, self.ubw)
+        solver = self.solver
         with stdout_to_stderr():
-            sol = self.solver(x0=w0, p=par, lbx=self.lbw, ubx=self.ubw, lbg=self.lbg, ubg=self.ubg)
+            if lam is not None:
+                solver = self._warm()
+                sol = solver(x0=w0, p=par, lbx=self.lbw, ubx=self.ubw, lbg=lbg, ubg=ubg, lam_x0=lam[0], lam_g0=lam[1])
+            else:
+                sol = solver(x0=w0, p=par, lbx=self.lbw, ubx=self.ubw, lbg=lbg, ubg=ubg)
         wall = time.perf_counter() - t0
-        st = dict(self.solver.stats())
+        st = dict(solver.stats())
         st["iter_count"] = int(st.get("iter_count", -1)) + iters
         w = np.array(sol["x"], dtype=float).ravel()
         g = np.array(sol["g"], dtype=float).ravel()
-        viol = float(max(np.max(np.maximum(self.lbg - g, 0.0), initial=0.0),
-                         np.max(np.maximum(g - self.ubg, 0.0), initial=0.0)))
+        viol = float(max(np.max(np.maximum(lbg - g, 0.0), initial=0.0),
+                         np.max(np.maximum(g - ubg, 0.0), initial=0.0)))
         status = str(st.get("return_status", "unknown"))
         ok = status in ("Solve_Succeeded", "Solved_To_Acceptable_Level") and bool(np.all(np.isfinite(w)))
+        if len(self._multipliers) > 32:
+            self._multipliers.clear()
+        self._multipliers[hash(w.tobytes())] = (np.array(sol["lam_x"]).ravel(), np.array(sol["lam_g"]).ravel())
         return RawSolution(w=w, f=float(sol["f"]), g=g, success=ok, return_status=status,
                            iterations=int(st.get("iter_count", -1)), wall_s=wall, max_violation=viol)
+
+    def _warm(self):
+        """The same NLP with IPOPT set up for a warm start from a solution and its multipliers (small barrier
+        parameter, no push into the interior): a re-solve after a small change of the bounds stays with
+        that optimum instead of wandering to another one."""
+        if self._warm_solver is None:
+            opts = {**self._opts, "ipopt": {**self._opts["ipopt"], "warm_start_init_point": "yes", "mu_init": 1e-7,
+                                            "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
+                                            "warm_start_slack_bound_push": 1e-9, "bound_push": 1e-9,
+                                            "bound_frac": 1e-9}}
+            self._warm_solver = ca.nlpsol("phase_ocp_warm", "ipopt", self._nlp_def, opts)
+        return self._warm_solver
 
     # ------------------------------------------------------------------ read-out
     def grid(self, H: np.ndarray) -> np.ndarray:

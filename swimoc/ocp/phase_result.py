@@ -28,10 +28,17 @@ def problem_statement(problem, method, nlp=None) -> str:
         cons.append(f"mean alpha = {pr.alpha_mean:.4g}")
     if pr.objective == "efficiency":
         cons.append("thrust >= the thrust floor")
-    drive = ("open-loop torque, piecewise constant" if method.formulation == "torque"
-             else "joint angle driven through its rate (piecewise constant), joint torque computed and bounded "
-                  "at every collocation point (a restricted control space: alpha(t) is piecewise linear with at most "
-                  "one piece per phase where the controls are per phase)")
+    P = method.phases
+    if method.formulation == "torque":
+        drive = "open-loop torque, piecewise constant"
+    elif method.phase_controls(problem):
+        drive = (f"joint angle driven through its rate, piecewise constant on {P} pieces of free duration (a "
+                 f"restricted control space: alpha(t) piecewise linear with at most {P} pieces; the convergence "
+                 f"table over the pieces measures what it costs), joint torque computed and bounded at the "
+                 f"collocation points and between them")
+    else:
+        drive = ("joint angle driven through its rate, piecewise constant on every interval, joint torque "
+                 "computed and bounded at the collocation points and between them")
     modes = pr.nodes
     return (f"{pr.swimmer} swimmer{model_phrase(pr)}, rho={pr.params.rho:g}, eps={pr.params.eps:g}: maximise the "
             f"{what} subject to "
@@ -44,7 +51,7 @@ def problem_statement(problem, method, nlp=None) -> str:
                f"{method.strokes} strokes, itself a bandwidth limit." if pr.objective == "lateral" else ""))
 
 
-def realisation(problem, method, val) -> str:
+def realisation(problem, method, val, open_loop=None) -> str:
     """How the stored optimum must be realised (and whether it is stable that way)."""
     mu = np.abs(np.asarray(val.floquet_multipliers)) if len(val.floquet_multipliers) else np.zeros(1)
     lead = float(np.max(mu)) if mu.size else 0.0
@@ -55,11 +62,69 @@ def realisation(problem, method, val) -> str:
         s += ")." if val.stable else ("): open loop it drifts away; realise it with feedback, e.g. a servo on the "
                                      "joint angle alpha(t) (the angle formulation).")
         return s
-    return (f"drive the joint angle alpha(t) of `gait` with a servo (position control); the joint torque it then "
-            f"needs stays within the bound. With an ideal servo (alpha prescribed exactly) the tail and cargo are "
-            f"{'stable' if val.stable else 'UNSTABLE'} (largest Floquet multiplier of the tail modes |mu| = {lead:.4g}; "
-            f"alpha itself is prescribed, multiplier 1 by construction). A finite-gain servo's loop is not analysed "
-            f"here; under the open-loop joint torque the same orbit need not be stable.")
+    s = (f"drive the joint angle alpha(t) of `gait` with a servo (position control); the joint torque it then "
+         f"needs stays within the bound. With an ideal servo (alpha prescribed exactly) the tail and cargo are "
+         f"{'stable' if val.stable else 'UNSTABLE'} (largest Floquet multiplier of the tail modes |mu| = {lead:.4g}; "
+         f"alpha itself is prescribed, multiplier 1 by construction). A finite-gain servo's loop is not analysed "
+         f"here.")
+    if open_loop is None or open_loop.get("stable") is None:
+        return s + " Under the open-loop joint torque the same orbit need not be stable (not analysed)."
+    ol = open_loop
+    return s + (f" Under the open-loop joint torque (the re-simulated tau~(t) applied without feedback) the orbit is "
+                f"{'stable' if ol['stable'] else 'UNSTABLE'} (largest Floquet multiplier |mu| = {ol['leading']:.4g}"
+                + (")." if ol["stable"] else "): it must be realised with the servo."))
+
+
+#: Re-simulated torque samples averaged into one piece of the open-loop torque (cost against fidelity).
+OPEN_LOOP_GROUP = 6
+
+
+def open_loop_stability(problem, val) -> dict | None:
+    """Floquet stability of an angle-formulation optimum under its open-loop joint torque.
+
+    The servo orbit is also a periodic orbit of the torque drive under the joint torque it needs; its
+    multipliers under that open-loop torque are the eigenvalues of the torque drive's monodromy along it.
+    One period of the torque drive is integrated from the servo orbit's state (CVODES with sensitivities)
+    under the re-simulated joint torque (exact averages over groups of :data:`OPEN_LOOP_GROUP` samples,
+    piecewise constant); ``periodicity_residual`` and ``dphi_difference`` (relative) say how closely that
+    period reproduces the servo orbit.  None if the re-simulation has no orbit.
+    """
+    from swimoc.ocp.shooting import Shooting
+
+    orb = getattr(val, "orbit", None)
+    if orb is None:
+        return None
+    tr = orb.trajectory
+    t = np.asarray(tr.t, float)
+    tau = np.asarray(orb.torque, float)
+    te = np.concatenate([t, [1.0]])
+    cell = 0.5 * (tau + np.roll(tau, -1)) * np.diff(te)  # trapezoid integral over each sample interval
+    k = OPEN_LOOP_GROUP
+    edges = np.concatenate([te[:-1:k], [1.0]])
+    ctrl = np.add.reduceat(cell, np.arange(0, cell.size, k)) / np.diff(edges)  # exact averages of groups
+    x0 = {n: float(tr.x[i, 0]) for i, n in enumerate(tr.x_names)}
+    x0.update({n: float(tr.u[i, 0]) for i, n in enumerate(tr.u_names)})
+    scale = {n: max(float(np.max(np.abs(tr.x[i]))), 1e-12) for i, n in enumerate(tr.x_names)}
+    scale["alpha"] = max(float(np.max(np.abs(tr.u[list(tr.u_names).index("alpha")]))), 1e-12)
+    try:
+        sh = Shooting(problem, "torque", val.modes, scale, problem.tau_max)
+        res = sh.orbit(edges, ctrl, x0, max_newton=1, tol=np.inf)  # one period from the servo orbit's state
+    except Exception as exc:  # noqa: BLE001 - reported, never an answer
+        return {"stable": None, "floquet_multipliers": [], "leading": None, "status": f"failed: {exc}"}
+    mu = np.asarray(res.floquet_multipliers, complex)
+    ref = abs(val.dphi) if abs(val.dphi) > 0 else 1.0
+    a = np.asarray(res.samples["alpha"])
+    return {"stable": bool(res.stable), "leading": float(np.max(np.abs(mu))) if mu.size else None,
+            "floquet_multipliers": [[float(m.real), float(m.imag)] for m in mu],
+            "dphi": float(res.dphi), "dphi_difference": float(abs(res.dphi - val.dphi) / ref),
+            "alpha_drift": float(abs(a[-1] - a[0])), "periodicity_residual": float(res.periodicity_residual),
+            "note": "the sampled torque does not resolve the tail's fast response right after each rate switch, "
+                    "so this open-loop period drifts from the servo orbit (alpha_drift, dphi_difference: the "
+                    "mean joint angle is nearly neutral open loop); the multipliers, of the linearisation along "
+                    "it, change by < 1e-3 when the torque's sampling is refined 6x",
+            "method": f"monodromy of the torque drive along the servo orbit (one period, CVODES with sensitivities, "
+                      f"{val.modes} modes) under its re-simulated joint torque ({edges.size - 1} piecewise-constant "
+                      f"averages per period)"}
 
 
 def _first_order(problem, gait, samples, t):
@@ -73,13 +138,18 @@ def _first_order(problem, gait, samples, t):
         return FirstOrderCheck(status=f"first-order theory not applicable: {exc}")
 
 
-def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -> OCPResult:
-    """The result of a solved phase NLP (success requires the re-simulation checks)."""
+def assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor: float = 1.0) -> OCPResult:
+    """The result of a solved phase NLP (success requires the re-simulation checks).
+
+    ``torque_factor`` < 1: the NLP's joint-torque rows were backed off to that fraction of the bound so that
+    the re-simulated torque holds the bound between the collocation points (said in ``problem_solved``).
+    """
     nlp, w = best.nlp, best.w
     v = nlp.values(w)
     u = nlp.unscaled(w)
     t, smp = u["t"], u["samples"]
     e, c = merge_pieces(u["edges"], u["controls"])
+    open_loop = None
     if method.formulation == "torque":
         gait = PiecewiseConstant(e, c)
         fo = _first_order(problem, gait, smp, t)
@@ -88,6 +158,7 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -
         ag = np.interp(tg, t, smp["alpha"])
         gait = PeriodicSpline(tg[:-1], ag[:-1], degree=1)
         fo = FirstOrderCheck(status="angle formulation: see the torque formulation's first-order check")
+        open_loop = open_loop_stability(problem, val) if np.isfinite(val.objective) else None
     warns, status, success = [], best.return_status, True
     if val.status:
         warns.append(val.status)
@@ -121,9 +192,11 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all) -
         start_used=best.start, starts=tuple(cands), nlp_size={"variables": nlp.n_w, "constraints": nlp.n_g,
                                                              "intervals": nlp.layout.K, "phases": nlp.layout.phases},
         warnings=tuple(warns), objective_scale=scale, torque_gait=gait, convergence=tuple(table),
-        formulation=method.formulation, problem_solved=problem_statement(problem, method),
-        realisation=realisation(problem, method, val), stable=val.stable,
-        floquet_multipliers=tuple(val.floquet_multipliers))
+        formulation=method.formulation, problem_solved=problem_statement(problem, method) + (
+            f" The NLP's joint-torque rows were held to {torque_factor:.5f} x the bound so that the re-simulated "
+            f"torque holds the bound between the collocation points." if torque_factor != 1.0 else ""),
+        realisation=realisation(problem, method, val, open_loop), stable=val.stable,
+        floquet_multipliers=tuple(val.floquet_multipliers), open_loop=open_loop)
     object.__setattr__(res, "_mesh_error", mesh_err)
     return res
 

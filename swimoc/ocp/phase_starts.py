@@ -26,7 +26,8 @@ from swimoc.ocp.starts import orbit_samples
 from swimoc.ocp.model_orbit import is_nonlinear, orbit_on
 from swimoc.solvers import periodic_orbit
 
-__all__ = ["TRANSITION", "PhaseStart", "stroke_pattern", "start_names", "orbit_of_pattern", "guess_from_samples", "with_quadratures"]
+__all__ = ["TRANSITION", "PhaseStart", "stroke_pattern", "start_names", "orbit_of_pattern", "guess_from_samples", "with_quadratures",
+           "sine_start"]
 
 
 @dataclass(frozen=True)
@@ -117,6 +118,12 @@ def orbit_of_pattern(problem, start: PhaseStart, modes: int, kind: str):
         if abs(new - amp) < 0.02 * amp:
             break
         amp = new
+    return _angle_samples(problem, amodel, g, orbit)
+
+
+def _angle_samples(problem, amodel, g, orbit):
+    """Samples of an angle-drive orbit of the gait ``g``, in the problem's frame (``alpha``, ``alphadot``
+    exact from the gait)."""
     names = list(amodel.dae.x_names) + list(amodel.dae.z_names) + ["tau"]
     t, smp = orbit_samples(orbit, names)
     smp["alpha"] = np.asarray(g(t), dtype=float)
@@ -129,6 +136,32 @@ def orbit_of_pattern(problem, start: PhaseStart, modes: int, kind: str):
         smp["Qx"], smp["Qy"] = c * qx - si * qy, si * qx + c * qy
         smp["phi"] = phi + rot
     return orbit, t, smp
+
+
+#: Samples per period of the sinusoidal start's angle (a cubic spline through them).
+SINE_SAMPLES = 256
+
+
+def sine_start(problem, baseline, modes: int, phases: int = 2):
+    """The internal swimmer's start from the best offset sinusoid ``alpha = o + a sin(2 pi t)`` (the
+    baseline), shifted in time so that ``alpha`` is lowest at ``t = 0`` (the transcription's time anchor:
+    the rate turns upwards there), on ``phases`` equal phases.
+
+    Returns
+    -------
+    (PhaseStart, t, samples)
+    """
+    par = baseline.parameters
+    a, o = float(par["amplitude"]), float(par["offset"])
+    ts = np.arange(SINE_SAMPLES) / SINE_SAMPLES
+    g = PeriodicSpline(ts, o - a * np.cos(2.0 * np.pi * ts), degree=3)
+    amodel = problem.make_model("angle", modes)
+    orbit = orbit_on(amodel, g, method="collocation", intervals=64, estimate_error=False)
+    _, t, smp = _angle_samples(problem, amodel, g, orbit)
+    H = np.full(phases, 1.0 / phases)
+    signs = np.where(np.arange(phases) < phases // 2, 1.0, -1.0)
+    st = PhaseStart("sine", H, signs, f"the best offset sinusoid alpha = {o:.4g} - {a:.4g} cos(2 pi t)")
+    return st, t, smp
 
 
 def _cumulative(t, f):

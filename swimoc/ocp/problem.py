@@ -240,10 +240,17 @@ class GaitOCP:
 
     @property
     def physical_default(self) -> bool:
-        """True where the default method solves the physical problem (external thrust so far); elsewhere
-        the default states the actuator rate limit ``TorqueRate()`` (the phase transcription is not yet
-        validated there)."""
+        """True where the default method solves the physical problem (external thrust, internal turn and
+        thrust: :meth:`physical_method`); elsewhere the default states the actuator rate limit
+        ``TorqueRate()`` (the phase transcription is not yet validated there)."""
         return self.objective in self.family.physical_objectives
+
+    def physical_method(self):
+        """The :class:`~swimoc.ocp.options.PhaseCollocation` that solves the physical problem by default:
+        the family's ``ocp_physical_method`` (internal swimmer: the angle formulation)."""
+        from swimoc.ocp.options import PhaseCollocation
+
+        return PhaseCollocation(**dict(self.family.ocp_physical_method))
 
     @property
     def tau_bound(self) -> float:
@@ -336,11 +343,11 @@ class GaitOCP:
 
         problem = self
         if method is None and self.torque_rate is None and not self.physical_default:
-            # the physical problem by the phase transcription (external thrust); elsewhere the phase
-            # transcription is not validated yet, so the default keeps the stated rate limit DEFAULT_RAMP
+            # the physical problem by the phase transcription (external thrust, internal turn and thrust);
+            # elsewhere it is not validated yet, so the default keeps the stated rate limit DEFAULT_RAMP
             method = DirectCollocation()
         if method is None:
-            method = PhaseCollocation() if self.torque_rate is None else DirectCollocation()
+            method = self.physical_method() if self.torque_rate is None else DirectCollocation()
         if isinstance(method, DirectCollocation) and self.torque_rate is None:
             # the torque-rate transcription needs a rate limit: the documented TorqueRate() (ramp 0.05), stated
             # in the result's problem (TorqueRate(ramp=None) asks for the unregularised, chattering problem)

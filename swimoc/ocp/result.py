@@ -114,6 +114,10 @@ class OCPResult:
         Variables, constraints, Jacobian nonzeros.
     warnings : tuple of str
         Validation flags (e.g. re-simulation error above 1 %).
+    open_loop : mapping or None
+        Angle formulation (servo-realised optimum): the Floquet stability of the same gait under its
+        open-loop joint torque (``stable``, ``leading``, ``floquet_multipliers``, ``dphi_difference``);
+        JSON key ``open_loop_stability``.
     """
 
     problem: Any
@@ -151,6 +155,7 @@ class OCPResult:
     stable: bool | None = None
     floquet_multipliers: tuple = field(repr=False, default=())
     other_formulation: Mapping[str, Any] | None = field(repr=False, default=None)
+    open_loop: Mapping[str, Any] | None = field(repr=False, default=None)
 
     @property
     def status(self) -> int:
@@ -263,6 +268,7 @@ class OCPResult:
             "realisation": self.realisation,
             "convergence": [r.to_dict() if hasattr(r, "to_dict") else dict(r) for r in self.convergence],
             "other_formulation": _clean(dict(self.other_formulation)) if self.other_formulation else None,
+            "open_loop_stability": _clean(dict(self.open_loop)) if self.open_loop else None,
         }
         for key in ("resimulated", "first_order"):
             d[key].setdefault("dQ", None)

@@ -34,7 +34,7 @@ from swimoc.ocp.baseline import best_sinusoid
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.options import DirectCollocation
 from swimoc.ocp.phase_nlp import PhaseNLP, Scales
-from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern,
+from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, sine_start,
                                      start_names, stroke_pattern, with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
 from swimoc.ocp.shooting import Shooting, ShootingOrbit, cell_averaged, merge_pieces, orbit_stability
@@ -53,6 +53,10 @@ RESIM_TOL = 5e-3
 BOUND_RTOL = 1e-3
 #: Angle formulation: a torque excess up to this (relative) between the collocation points is refined away.
 REFINABLE_EXCESS = 0.05
+#: Angle formulation: re-solves with the NLP's torque rows backed off by the re-simulated excess (at most).
+MAX_BACKOFFS = 2
+#: ... and the extra margin of each back-off (relative).
+BACKOFF_MARGIN = 2e-4
 
 
 def nlp_kind(cand) -> str:
@@ -222,7 +226,10 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
                           periodicity_residual=float("nan"), modes=modes, method="shooting (CVODES)",
                           wall_s=time.perf_counter() - t0, status=f"re-simulation failed: {exc}")
     tb = problem.tau_max
-    excess = max(orb.torque_peak / tb - 1.0, 0.0)
+    peak = orb.torque_peak
+    if nlp.form.kind == "angle" and not (_spectral(problem) or uses_switched_check(problem, nlp.form.kind)):
+        peak = max(peak, _switch_torque_peak(sh, orb, u))
+    excess = max(peak / tb - 1.0, 0.0)
     ang_peak, ang_excess = None, 0.0
     if problem.angle_bound is not None:
         ang_peak = float(np.max(np.abs(orb.samples[problem.family.angle])))
@@ -248,6 +255,18 @@ def _validate(problem, method, nlp, w, reference: float) -> Validation:
                       neutral_multipliers=orb.neutral, newton_iterations=orb.newton_iterations,
                       periodicity_residual=orb.periodicity_residual, modes=modes,
                       method=method_text, wall_s=orb.wall_s, status=status, orbit=orb.result)
+
+
+def _switch_torque_peak(sh, orb, u) -> float:
+    """Angle formulation: the joint torque right after every switch of the rate (the re-simulation samples
+    each piece at SAMPLES_PER_PIECE points after its start; the torque jumps at the start itself)."""
+    from swimoc.ocp.shooting import SAMPLES_PER_PIECE
+
+    e, v = merge_pieces(u["edges"], u["controls"])
+    names = sh.form.names
+    X = np.array([[orb.samples[n][k * SAMPLES_PER_PIECE] for n in names] for k in range(v.size)]) / sh.S
+    tau = np.array(sh.tau_of.map(v.size)(X.T, (v / sh.c_scale)[None, :])).ravel()
+    return float(np.max(np.abs(tau)))
 
 
 def _exact(problem, nlp, w, shooters: dict, modes: int | None = None) -> float:
@@ -367,11 +386,14 @@ def solve_phases(problem, method, verbose: bool = False):
     cands: list[Candidate] = []
     shooters: dict = {}
     m_s, modes_s = method.screen_per_phase, min(method.screen_modes, problem.nodes)
-    for order, name in enumerate(start_names(method.strokes)):
-        st = stroke_pattern(name)
-        nlp_s = levels.nlp(modes_s, m_s, st.H.size)
+    for order, name in enumerate(phase_start_names(problem, method)):
         try:
-            _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
+            if name == "sine":
+                st, t, smp = sine_start(problem, baseline, modes_s, method.pieces or 2)
+            else:
+                st = stroke_pattern(name, phases=method.pieces)
+                _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
+            nlp_s = levels.nlp(modes_s, m_s, st.H.size)
             w0 = guess_from_samples(nlp_s, st, t, with_quadratures(nlp_s.form, t, smp))
         except (ValueError, RuntimeError) as exc:
             _log(verbose, f"start {name}: could not be built ({exc})")
@@ -426,6 +448,28 @@ def solve_phases(problem, method, verbose: bool = False):
             best = cr
     val = _validate(problem, method, best.nlp, best.w, best.objective)
     _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), stable {val.stable}")
+    factor = 1.0
+    for _ in range(MAX_BACKOFFS if nlp_kind(best) == "angle" else 0):
+        # the angle formulation bounds the joint torque at the collocation points and between them on the
+        # collocation polynomial; where the re-simulated torque still exceeds the bound, the NLP's torque rows
+        # are backed off by that excess and the same NLP re-solved (warm): the gait then holds the bound
+        if not np.isfinite(val.objective) or val.bound_excess <= BOUND_RTOL or val.bound_excess > REFINABLE_EXCESS:
+            break
+        factor = factor / (1.0 + val.bound_excess) * (1.0 - BACKOFF_MARGIN)
+        raw = best.nlp.solve(best.w, scale, min_thrust, 0.0, torque_factor=factor, warm=True)
+        cb = _candidate(best.nlp, raw, PhaseStart(best.start, np.zeros(1), np.zeros(1), best.description),
+                        "backed_off", best.order, scale)
+        cands.append(cb)
+        _log(verbose, f"torque rows backed off to {factor:.5f} x the bound: {cb.return_status}, objective "
+                      f"{cb.objective:.6g}, {cb.iterations} it")
+        if not cb.success:
+            break
+        table.append(ConvergenceRow(f"NLP torque rows at {factor:.5f} x bound", problem.nodes,
+                                    best.nlp.layout.per_phase, best.nlp.layout.K, cb.objective, cb.iterations))
+        best = cb
+        val = _validate(problem, method, best.nlp, best.w, best.objective)
+        _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), torque excess "
+                      f"{val.bound_excess:.2e}")
     m_cur = best.nlp.layout.per_phase
     for _ in range(method.max_refinements):
         # the re-simulation disagrees: refine the mesh (warm-started) until it agrees.  The angle
@@ -448,7 +492,16 @@ def solve_phases(problem, method, verbose: bool = False):
         best = cr
         val = _validate(problem, method, best.nlp, best.w, best.objective)
         _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e})")
-    return assemble(problem, method, best, baseline, cands, table, val, scale, t_all)
+    return assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor=factor)
+
+
+def phase_start_names(problem, method) -> tuple[str, ...]:
+    """The starts of the global search: the stroke families, and first the best offset sinusoid where the
+    joint angle's rate has ``pieces`` pieces (angle formulation)."""
+    names = start_names(method.strokes)
+    if method.formulation == "angle" and method.pieces is not None:
+        names = ("sine",) + names
+    return names
 
 
 def _failed_status(cands) -> str:

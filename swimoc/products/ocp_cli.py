@@ -4,7 +4,7 @@
 
     swimoc optimize {external,internal} [--objective {thrust,lateral,turn,efficiency}]
         [--rho R] [--eps E] [--tau-bound T] [--phi-max P] [--alpha-max A]
-        [--per-phase m] [--strokes M] [--formulation {torque,angle}] [--ramp R --intervals K]
+        [--per-phase m] [--strokes M] [--pieces P] [--formulation {torque,angle}] [--ramp R --intervals K]
         [--degree d] [--modes N] [--out DIR] [--json] ...
 
 Default: the physical problem ``|tau~| <= tau_bound`` and nothing else, solved by the switching-time
@@ -99,13 +99,17 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--rate-penalty", type=_number, default=0.0,
                    help="with --ramp: quadratic torque-rate penalty weight")
     p.add_argument("--intervals", type=int, default=40, help="with --ramp: collocation intervals (default 40)")
-    p.add_argument("--per-phase", type=int, default=6,
+    p.add_argument("--per-phase", type=int, default=None,
                    help="physical problem: Radau intervals per phase of the switching-time transcription "
-                        "(default 6)")
-    p.add_argument("--strokes", type=int, default=4, help="physical problem: stroke families 1..M (default 4)")
-    p.add_argument("--formulation", choices=("torque", "angle"), default="torque",
-                   help="physical problem: 'torque' (open-loop torque) or 'angle' (internal swimmer: joint "
-                        "angle driven through its rate, joint torque bounded)")
+                        "(default 6; internal swimmer 3)")
+    p.add_argument("--strokes", type=int, default=None,
+                   help="physical problem: stroke families 1..M (default 4; internal swimmer 1)")
+    p.add_argument("--pieces", type=int, default=None,
+                   help="physical problem: pieces of constant control per period (default 2 x strokes; internal "
+                        "swimmer 8: the joint-angle rate on 8 pieces of free duration)")
+    p.add_argument("--formulation", choices=("torque", "angle"), default=None,
+                   help="physical problem: 'torque' (open-loop torque; the external default) or 'angle' "
+                        "(joint angle driven through its rate, joint torque bounded; the internal default)")
     p.add_argument("--degree", type=int, default=3, help="collocation degree (default 3)")
     p.add_argument("--scheme", choices=("radau", "legendre"), default="radau")
     p.add_argument("--modes", "--nodes", dest="nodes", type=int, default=4,
@@ -161,12 +165,14 @@ def _build(args):
             raise _BadInput(f"--{name.replace('_', '-')} must be in [1, {upper}], got {v}")
     if args.start not in START_NAMES:
         raise _BadInput(f"--start must be one of {', '.join(START_NAMES)}, got {args.start!r}")
-    if args.formulation != "torque" and args.ramp is not None:
+    physical = dict(fam.ocp_physical_method)
+    formulation = args.formulation or physical.get("formulation", "torque")
+    if args.formulation not in (None, "torque") and args.ramp is not None:
         raise _BadInput(f"--formulation {args.formulation} is a formulation of the physical problem (phase "
                         "transcription); drop --ramp")
-    if args.formulation != "torque" and args.start != "auto":
+    if args.formulation not in (None, "torque") and args.start != "auto":
         raise _BadInput(f"--formulation {args.formulation} runs its own global search; drop --start")
-    if args.ramp is None and objective not in fam.physical_objectives and args.formulation == "torque":
+    if args.ramp is None and objective not in fam.physical_objectives and formulation == "torque":
         # only the external thrust is solved on the physical default so far: say so
         print(f"swimoc optimize: note: {args.swimmer} {objective} is optimised with the actuator torque-rate "
               "limit ramp = 0.05 (the unregularised problem is not yet solved reliably there); the result "
@@ -180,9 +186,9 @@ def _build(args):
         args.ramp = 0.05
     if args.ramp is not None and not (math.isfinite(args.ramp) and 0 < args.ramp <= 1):
         raise _BadInput(f"--ramp must be in (0, 1], got {args.ramp!r}")
-    if args.formulation not in fam.ocp_formulations:
-        users = ", ".join(n for n in swimmer_names() if args.formulation in swimmer(n).ocp_formulations)
-        raise _BadInput(f"--formulation {args.formulation} applies to the {users} swimmer only")
+    if formulation not in fam.ocp_formulations:
+        users = ", ".join(n for n in swimmer_names() if formulation in swimmer(n).ocp_formulations)
+        raise _BadInput(f"--formulation {formulation} applies to the {users} swimmer only")
     p = Params.paper(rho, eps)
     if getattr(args, "swimmer_file", None) is not None:
         if args.rho is not None or args.eps is not None:
@@ -199,9 +205,16 @@ def _build(args):
     if fam.angle != "phi" and args.phi_mean != 0.0:
         raise _BadInput(f"--phi-mean applies to the {_angle_users('phi')} swimmer only")
     if args.ramp is None:
-        method = PhaseCollocation(strokes=args.strokes, per_phase=args.per_phase, degree=args.degree,
-                                  formulation=args.formulation,
-                                  ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter or 300))
+        if args.formulation is not None and args.formulation != physical.get("formulation", "torque"):
+            physical = {}  # another formulation than the family's default: PhaseCollocation's own defaults
+        given = {"strokes": args.strokes, "per_phase": args.per_phase, "pieces": args.pieces}
+        physical.update({k: v for k, v in given.items() if v is not None})
+        physical.update(degree=args.degree, formulation=formulation,
+                        ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter or 300))
+        try:
+            method = PhaseCollocation(**physical)
+        except ValueError as exc:
+            raise _BadInput(str(exc)) from None
     else:
         method = DirectCollocation(intervals=args.intervals, degree=args.degree, scheme=args.scheme,
                                    ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter or 400))
