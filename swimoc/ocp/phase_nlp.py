@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from swimoc.ocp.assembly import Block, Kernel, assemble
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.layout import PhaseLayout, graded_fractions
 from swimoc.ocp.objectives import CycleValues, get_objective
@@ -42,6 +43,11 @@ MIN_PHASE = 1e-3
 MAX_WALL_S = 240.0
 #: Angle formulation: extra points per gap between collocation nodes where the joint torque is bounded.
 DENSE_POINTS = 1
+#: MUMPS settings of the phase NLPs' KKT solves: METIS ordering, and no MC64 permutation/scaling (the NLP is
+#: scaled already; the matching permutation breaks the interval-by-interval structure that METIS orders
+#: well).  Measured (CPU time per IPOPT iteration, default thrust NLP): 9.7 / 39 ms at K = 40 / 160, against
+#: 16-18 / 76 ms with MUMPS's defaults; the default thrust solve 2.0 s CPU against 2.7 s (METIS alone).
+MUMPS_OPTIONS = {"mumps_pivot_order": 5, "mumps_permuting_scaling": 0, "mumps_scaling": 0}
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,10 +80,13 @@ class PhaseNLP:
         Ratio of consecutive interval lengths inside a phase.
     scales : Scales
     ipopt : IpoptOptions
+    kernels : dict, optional
+        Shared by the NLPs of one search: the interval kernel (its rows and their derivatives, which depend
+        on the formulation, the scales and the degree, not on the mesh) is built once per key and reused.
     """
 
     def __init__(self, problem, form: Formulation, phases: int, per_phase: int, degree: int, grading: float,
-                 scales: Scales, ipopt, phase_controls: bool = True) -> None:
+                 scales: Scales, ipopt, phase_controls: bool = True, kernels: dict | None = None) -> None:
         t0 = time.perf_counter()
         self.problem, self.form, self.scales = problem, form, scales
         self.scheme = CollocationScheme(degree, "radau")
@@ -87,25 +96,27 @@ class PhaseNLP:
         #: longest phase allowed with controls per interval (no long intervals with switches inside)
         self.h_cap = 1.0 if phase_controls else min(1.0, 3.0 / phases)
         L = self.layout
-        w = ca.SX.sym("w", L.n)
-        par = ca.SX.sym("par", 3)  # objective scale, thrust floor, tie-break weight
-        self._g, self._lbg, self._ubg = [], [], []
-        self._tau_rows: list[int] = []
-        xs, X, Z, Z0, U, H = L.split(w)
-        self._dynamics(xs, X, Z, Z0, U, H)
-        self._anchors(xs, H)
-        f = self._objective(xs, H, par)
+        # Built from two row blocks (swimoc.ocp.assembly): one interval's rows, mapped over the K intervals,
+        # and the rows and objective at the cycle's ends; each is differentiated once, on its own unknowns.
+        # Rows and unknowns keep the layout's order (interval by interval, then the ends).
+        dyn, lb_dyn, ub_dyn = self._dynamics({} if kernels is None else kernels)
+        end, lb_end, ub_end = self._ends()
+        nlp, derivs = assemble([dyn, end], L.n, 3)  # par: objective scale, thrust floor, tie-break weight
         self.lbw, self.ubw = self._bounds()
-        G = ca.vertcat(*self._g)
-        self.lbg, self.ubg = np.concatenate(self._lbg), np.concatenate(self._ubg)
-        self.n_w, self.n_g = L.n, int(G.numel())
-        opts = ipopt.casadi_options()
+        self.lbg, self.ubg = np.concatenate([lb_dyn, lb_end]), np.concatenate([ub_dyn, ub_end])
+        self.n_w, self.n_g = L.n, int(nlp["g"].numel())
+        opts = dict(ipopt.casadi_options(), **derivs)
         opts["ipopt"].setdefault("max_wall_time", MAX_WALL_S)  # a stuck solve is reported, never a hang
-        self.solver = ca.nlpsol("phase_ocp", "ipopt", {"x": w, "p": par, "f": f, "g": G}, opts)
-        self._nlp_def, self._opts = {"x": w, "p": par, "f": f, "g": G}, opts
+        if opts["ipopt"].get("linear_solver") == "mumps":
+            for k, v in MUMPS_OPTIONS.items():
+                opts["ipopt"].setdefault(k, v)
+        self.solver = ca.nlpsol("phase_ocp", "ipopt", nlp, opts)
+        self._nlp_def, self._opts = nlp, opts
         self._warm_solver = None
         #: multipliers of every solution returned (keyed by its primal vector), for warm re-solves
         self._multipliers: dict = {}
+        #: the joint-torque rows (angle formulation: the only rows bounded by -1 <= row <= 1)
+        self._tau_rows = np.nonzero((self.lbg == -1.0) & (self.ubg == 1.0))[0] if form.kind == "angle" else []
         self.build_s = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ pieces
@@ -114,12 +125,6 @@ class PhaseNLP:
         self._g.append(expr)
         self._lbg.append(np.full(n, lo))
         self._ubg.append(np.full(n, hi))
-
-    def _torque_row(self, expr) -> None:
-        """A bound ``|expr| <= 1`` on the scaled joint torque (its rows remembered: :meth:`solve` can back
-        the bound off)."""
-        self._tau_rows.append(sum(len(v) for v in self._lbg))
-        self._eq(expr, -1.0, 1.0)
 
     def _scaled_functions(self):
         f, s = self.form, self.scales
@@ -141,34 +146,90 @@ class PhaseNLP:
             self._tau_x = ca.Function("tau_x", [xh, ch], [ca.substitute(f.torque(x, z, c), zh, z_of)])
         return ode_h, alg_h, tau_h
 
-    def _dynamics(self, xs, X, Z, Z0, U, H) -> None:
+    def _collect(self):
+        """Rows gathered by :meth:`_eq` since the last call: (expression, lower, upper)."""
+        g = ca.vertcat(*self._g) if self._g else ca.SX(0, 1)
+        lb = np.concatenate(self._lbg) if self._lbg else np.zeros(0)
+        ub = np.concatenate(self._ubg) if self._ubg else np.zeros(0)
+        self._g, self._lbg, self._ubg = [], [], []
+        return g, lb, ub
+
+    def _dynamics(self, kernels: dict):
+        """The rows of every interval: one kernel (an SX function of one interval's unknowns, from
+        :meth:`_interval`), repeated over the K intervals.  Returns the block and the rows' bounds."""
         ode_h, alg_h, tau_h = self._scaled_functions()
         self._tau_h = tau_h
-        L, d = self.layout, self.layout.degree
-        ph = L.phase_of()
-        m = L.per_phase
+        L, d, na, nz = self.layout, self.layout.degree, self.layout.na, self.layout.nz
+        nz0 = nz if L.left_algebraic else 0
+        s = self.scales
+        key = ("interval", id(self.form), d, s.x.tobytes(), s.z.tobytes(), float(s.c), float(self.problem.tau_max))
+        hit = kernels.get(key)
+        if hit is None or hit[0] is not self.form:
+            # one interval's unknowns: x_k, its stages X, Z, Z0, its control, its phase's duration, x_{k+1}
+            xk, Xv, Zv = ca.SX.sym("xk", na), ca.SX.sym("X", na * d), ca.SX.sym("Z", nz * d)
+            Z0k, uk, Hp = ca.SX.sym("Z0", nz0), ca.SX.sym("u"), ca.SX.sym("Hp")
+            x_next, fr = ca.SX.sym("xn", na), ca.SX.sym("frac")
+            Xk = [Xv[j * na:(j + 1) * na] for j in range(d)]
+            Zk = [Zv[j * nz:(j + 1) * nz] for j in range(d)]
+            self._g, self._lbg, self._ubg = [], [], []
+            self._interval(ode_h, alg_h, tau_h, xk, Xk, Zk, Z0k if nz0 else None, uk, Hp * fr, x_next)
+            rows, lb, ub = self._collect()
+            kern = Kernel(ca.vertcat(xk, Xv, Zv, Z0k, uk, Hp, x_next), fr, ca.SX.sym("par", 3), rows)
+            hit = kernels[key] = (self.form, kern, lb, ub)
+        _, kern, lb, ub = hit
+        K, o = L.K, L.offsets
+        ks, ph = np.arange(K), L.phase_of()
+        index = np.vstack([o["xs"] + ks[None, :] * na + np.arange(na)[:, None],
+                           o["X"] + ks[None, :] * (na * d) + np.arange(na * d)[:, None],
+                           o["Z"] + ks[None, :] * (nz * d) + np.arange(nz * d)[:, None],
+                           o["Z0"] + ks[None, :] * nz0 + np.arange(nz0)[:, None],
+                           (o["U"] + (ph if L.phase_controls else ks))[None, :],
+                           (o["H"] + ph)[None, :],
+                           o["xs"] + (ks[None, :] + 1) * na + np.arange(na)[:, None]])
+        block = Block(kern, index, np.tile(self.frac, L.phases)[None, :])
+        return block, np.tile(lb, K), np.tile(ub, K)
+
+    def _interval(self, ode_h, alg_h, tau_h, xk, Xk, Zk, Z0k, uk, h, x_next) -> None:
+        """The rows of one interval (collocation, continuity and, for the angle formulation, the torque
+        bounds), through :meth:`_eq`; the same for every interval (``h``: its length).  Rows only: the kernel
+        is shared by the NLPs of a search (per-NLP state belongs in :meth:`_scaled_functions`)."""
+        d = self.layout.degree
         tb = self.problem.tau_max
-        tn = self.scheme.tau
-        gaps = [tn[j] + (tn[j + 1] - tn[j]) * (i + 1) / (DENSE_POINTS + 1)
-                for j in range(d) for i in range(DENSE_POINTS)]
-        self._between = self.scheme.lagrange(np.array(gaps))  # (d+1, points) basis values
-        for k in range(L.K):
-            h = H[ph[k]] * float(self.frac[k % m])
-            uk = U[ph[k]] if L.phase_controls else U[k]
-            res, x_end = collocation_residuals(ode_h, alg_h, self.scheme, h, xs[k], X[k], Z[k], [uk] * d)
-            for r in res:
-                self._eq(r)
-            self._eq(xs[k + 1] - x_end)
-            if self.form.kind == "angle":
-                # the joint torque at the stages and right after the interval's start (rate jump), and
-                # between them on the collocation polynomial (DENSE_POINTS per gap): a path constraint
-                self._eq(alg_h(xs[k], Z0[k], uk))
-                for tq in [tau_h(xs[k], Z0[k], uk)] + [tau_h(X[k][j], Z[k][j], uk) for j in range(d)]:
-                    self._torque_row(tq / tb)
-                nodes = [xs[k]] + list(X[k])
-                for lj in self._between.T:
-                    xm = sum(float(lj[r]) * nodes[r] for r in range(d + 1))
-                    self._torque_row(self._tau_x(xm, uk) / tb)
+        res, x_end = collocation_residuals(ode_h, alg_h, self.scheme, h, xk, Xk, Zk, [uk] * d)
+        for r in res:
+            self._eq(r)
+        self._eq(x_next - x_end)
+        if self.form.kind == "angle":
+            # the joint torque at the stages and right after the interval's start (rate jump), and between
+            # them on the collocation polynomial (DENSE_POINTS per gap): a path constraint
+            self._eq(alg_h(xk, Z0k, uk))
+            for tq in [tau_h(xk, Z0k, uk)] + [tau_h(Xk[j], Zk[j], uk) for j in range(d)]:
+                self._eq(tq / tb, -1.0, 1.0)
+            tn = self.scheme.tau
+            gaps = [tn[j] + (tn[j + 1] - tn[j]) * (i + 1) / (DENSE_POINTS + 1)
+                    for j in range(d) for i in range(DENSE_POINTS)]
+            nodes = [xk] + list(Xk)
+            for lj in self.scheme.lagrange(np.array(gaps)).T:
+                xm = sum(float(lj[r]) * nodes[r] for r in range(d + 1))
+                self._eq(self._tau_x(xm, uk) / tb, -1.0, 1.0)
+
+    def _ends(self):
+        """The rows and the objective that touch the cycle's ends (periodicity, anchors, thrust floor): one
+        block of the first and last boundary states and the phase durations.  Returns it and its bounds."""
+        L, na = self.layout, self.layout.na
+        K, o = L.K, L.offsets
+        x0, xK = ca.SX.sym("x0", na), ca.SX.sym("xK", na)
+        Hs, ps = ca.SX.sym("H", L.phases), ca.SX.sym("par", 3)
+        xs = [x0] + [None] * (K - 1) + [xK]  # only the ends enter
+        H = [Hs[p] for p in range(L.phases)]
+        self._g, self._lbg, self._ubg = [], [], []
+        self._anchors(xs, H)
+        f = self._objective(xs, H, ps)
+        g, lb, ub = self._collect()
+        index = np.concatenate([o["xs"] + np.arange(na), o["xs"] + K * na + np.arange(na),
+                                o["H"] + np.arange(L.phases)])[:, None]
+        block = Block(Kernel(ca.vertcat(x0, xK, Hs), ca.SX(0, 1), ps, g, f), index, np.zeros((0, 1)))
+        return block, lb, ub
 
     def _anchors(self, xs, H) -> None:
         f, K = self.form, self.layout.K
@@ -253,12 +314,11 @@ class PhaseNLP:
         w0 = np.clip(np.asarray(w0, dtype=float).ravel(), self.lbw, self.ubw)
         par = np.array([obj_scale, min_thrust, tie_break], dtype=float)
         lbg, ubg = self.lbg, self.ubg
-        if torque_factor != 1.0 and self._tau_rows:
+        if torque_factor != 1.0 and len(self._tau_rows):
             # the joint-torque rows bounded by torque_factor * tau_bound (angle formulation: backed off by
             # the excess the re-simulation found between the collocation points)
-            rows = np.asarray(self._tau_rows)
             lbg, ubg = lbg.copy(), ubg.copy()
-            lbg[rows], ubg[rows] = -float(torque_factor), float(torque_factor)
+            lbg[self._tau_rows], ubg[self._tau_rows] = -float(torque_factor), float(torque_factor)
         t0 = time.perf_counter()
         iters = 0
         if settle:
