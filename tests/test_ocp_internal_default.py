@@ -5,7 +5,7 @@ turn|thrust``, solve ``|tau~| <= tau_max``, ``|alpha| <= alpha_max`` and periodi
 the angle formulation (alpha driven through its rate, piecewise constant on pieces of free duration; the
 joint torque computed and bounded); the torque-rate limit stays an explicit actuator option.
 
-Checked on tiny resolutions (3 modes, 4 pieces): the optimum holds the torque bound on the
+Checked on tiny resolutions (4 modes, 4 pieces): the optimum holds the torque bound on the
 re-simulated gait (sampled densely, and right after every switch of the rate), it reports its
 stability under the ideal servo and under the open-loop joint torque, it converges across two meshes,
 and it is the same with one thread.
@@ -29,7 +29,7 @@ from swimoc.ocp.options import DirectCollocation, PhaseCollocation
 from swimoc.registry import reference_torque
 
 ROOT = Path(__file__).resolve().parents[1]
-MODES = 3
+MODES = 4
 
 
 def _problem(objective="turn"):
