@@ -2,28 +2,37 @@
 
 Question
 --------
-Which periodic joint torque ``|tau~(t)| <= tau_max`` moves the swimmer furthest
-head-first per period (along the mean cargo axis), compared with the best
-sinusoid ``alpha = o + a sin(2 pi t)``?
+Which periodic joint motion, within ``|tau~(t)| <= tau_max`` and ``|alpha| <= 1.2``, moves the swimmer
+furthest head-first per period (along the mean cargo axis), compared with the best sinusoid
+``alpha = o + a sin(2 pi t)``?
 
 Physics
 -------
-Paper, Section 4: ``Delta_0 Q = eps int_Omega V dpsi dalpha + O(eps^2)`` with
-``V . e1 < 0`` for ``|alpha| < pi/2`` (head-first swimming).  The frame is the
-one where the cycle mean of the cargo angle phi is 0; thrust = ``-dQ . e1``.
-Joint-torque rate bounded (5 % ramp), ``|alpha| <= 1.2``; rho = 0.2, eps = 0.7,
-``tau_max`` = the peak joint torque of ``alpha = 0.3 + 0.8 sin(2 pi t)``.
+Paper, Section 4: ``Delta_0 Q = eps int_Omega V dpsi dalpha + O(eps^2)`` with ``V . e1 < 0`` for
+``|alpha| < pi/2`` (head-first swimming).  The frame is the one where the cycle mean of the cargo angle
+phi is 0; thrust = ``-dQ . e1``.  rho = 0.2, eps = 0.7, ``tau_max`` = the peak joint torque of
+``alpha = 0.3 + 0.8 sin(2 pi t)``.
 
-Run (from the project root; about half a minute)::
+The problem solved is the *physical* one (``|tau~| <= tau_max``, ``|alpha| <= 1.2``, periodicity; no
+torque-rate limit), in the default angle formulation (``GaitOCP.physical_method()``: the joint-angle rate
+piecewise constant on 8 pieces of free duration, the joint torque computed and bounded; a servo on
+``alpha(t)`` realises it).  The study ``convergence`` (``results/internal_thrust/convergence.json``)
+solves it with 8, 16 and 32 pieces (the restriction to P pieces vanishes as P grows) and the older
+default, the torque-rate limited problem (ramp 0.05), for reference.
+
+Run (from the project root; the optimum about half a minute, the study several minutes)::
 
     python problems/internal_thrust.py
+    python problems/internal_thrust.py --only convergence
     python problems/internal_thrust.py --plot-only
 
 Writes ``results/internal_thrust/`` and updates ``results/ocp_table.md``.
 
-Expect: a symmetric one-stroke bang-bang torque (alpha a triangle-like wave),
-thrust ~0.0028 per period, about 1.6 times the best sinusoid (~0.0017, no
-offset), nearly straight (dphi ~ 2e-5); first order within ~1 %.
+Expect: a one-stroke gait (alpha a near-triangle wave, fast sweeps at the torque bound), thrust
+~2.6e-3 per period with 8 pieces, about 1.5 times the best sinusoid (~1.7e-3); more pieces give more
+(the convergence table: the 8-piece rate restriction costs a few per cent here, where the torque-bound
+arcs need a continuously varying joint-angle rate).  Stable under the ideal servo, unstable under the
+open-loop joint torque.
 """
 
 from __future__ import annotations
@@ -33,7 +42,10 @@ from pathlib import Path
 
 from swimoc import Params
 from swimoc.ocp import GaitOCP
+from swimoc.products.internal_convergence import convergence_table, rate_limited
 from swimoc.products.ocp_report import ocp_script
+from swimoc.products.script import Step
+from swimoc.products.store import write_json
 from swimoc.registry import reference_torque
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,7 +57,17 @@ def build(modes: int) -> GaitOCP:
     return GaitOCP("internal", p, "thrust", tau_max=reference_torque("internal", p), nodes=modes)
 
 
-SCRIPT = ocp_script("internal_thrust", build, __doc__.split("\n")[0], results_root=ROOT / "results")
+def compute_convergence(opts) -> Path:
+    """The angle formulation over the pieces, and the rate-limited problem for reference."""
+    problem = build(opts.modes)
+    out = {"question": "internal thrust, physical problem (|tau~| <= tau_max, |alpha| <= 1.2, no rate limit): "
+                       "convergence of the angle formulation over the pieces of the joint-angle rate",
+           "convergence": convergence_table(problem), "rate_limited": rate_limited(problem)}
+    return write_json(opts.out / "convergence.json", out)
+
+
+SCRIPT = ocp_script("internal_thrust", build, __doc__.split("\n")[0], results_root=ROOT / "results",
+                    studies=(Step("convergence", compute_convergence, None),))
 
 if __name__ == "__main__":
     sys.exit(SCRIPT.main())

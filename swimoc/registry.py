@@ -469,9 +469,9 @@ register_swimmer(SwimmerFamily(
     physical_objectives=("turn", "thrust"),
     rotation_objectives=("turn",), ocp_angle_max=1.2, torque_name="joint torque",
     # the physical problem in the angle formulation (a servo on alpha realises it): the joint-angle rate
-    # piecewise constant on 8 pieces of free duration (refined to 16 in the convergence tables of results/)
-    ocp_physical_method={"formulation": "angle", "strokes": 1, "pieces": 8, "per_phase": 3, "screen_per_phase": 2,
-                         "keep": 1, "transitions": False, "max_refinements": 0},
+    # piecewise constant on 8 pieces of free duration (16 and 32 in the convergence tables of results/)
+    ocp_physical_method={"formulation": "angle", "strokes": 2, "pieces": 8, "per_phase": 4, "screen_per_phase": 2,
+                         "keep": 2, "transitions": False, "max_refinements": 0, "ipopt": {"max_iter": 600}},
 ))
 
 

@@ -249,9 +249,12 @@ class GaitOCP:
     def physical_method(self):
         """The :class:`~swimoc.ocp.options.PhaseCollocation` that solves the physical problem by default:
         the family's ``ocp_physical_method`` (internal swimmer: the angle formulation)."""
-        from swimoc.ocp.options import PhaseCollocation
+        from swimoc.ocp.options import IpoptOptions, PhaseCollocation
 
-        return PhaseCollocation(**dict(self.family.ocp_physical_method))
+        kw = dict(self.family.ocp_physical_method)
+        if isinstance(kw.get("ipopt"), dict):
+            kw["ipopt"] = IpoptOptions(**kw["ipopt"])
+        return PhaseCollocation(**kw)
 
     @property
     def tau_bound(self) -> float:

@@ -102,9 +102,9 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                    "(external efficiency): the meshes K/2, K, 2K")
     p.add_argument("--per-phase", type=int, default=None,
                    help="physical problem: Radau intervals per phase of the switching-time transcription "
-                        "(default 6; internal swimmer 3)")
+                        "(default 6; internal swimmer 4)")
     p.add_argument("--strokes", type=int, default=None,
-                   help="physical problem: stroke families 1..M (default 4; internal swimmer 1)")
+                   help="physical problem: stroke families 1..M (default 4; internal swimmer 2)")
     p.add_argument("--pieces", type=int, default=None,
                    help="physical problem: pieces of constant control per period (default 2 x strokes; internal "
                         "swimmer 8: the joint-angle rate on 8 pieces of free duration)")
@@ -121,7 +121,8 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                    help="swimmer model: linear (the paper's small-deflection tail, default) or nonlinear "
                         "(geometrically nonlinear tail); optimisation and re-simulation both use it")
     p.add_argument("--print-level", type=int, default=0, help="IPOPT print level, to stderr (default 0)")
-    p.add_argument("--max-iter", type=int, default=None, help="IPOPT iteration limit (default 300 / 400 with --ramp)")
+    p.add_argument("--max-iter", type=int, default=None,
+                   help="IPOPT iteration limit (default 300, internal swimmer 600 / 400 with --ramp)")
     p.add_argument("--out", type=Path, default=None, help="write optimal_gait.npz/.json, summary.json, figures")
     p.add_argument("--no-figures", action="store_true", help="with --out: skip the figures")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -217,8 +218,9 @@ def _build(args):
             physical = {}  # another formulation than the family's default: PhaseCollocation's own defaults
         given = {"strokes": args.strokes, "per_phase": args.per_phase, "pieces": args.pieces}
         physical.update({k: v for k, v in given.items() if v is not None})
+        iters = args.max_iter or dict(physical.get("ipopt") or {}).get("max_iter", 300)
         physical.update(degree=args.degree, formulation=formulation,
-                        ipopt=IpoptOptions(print_level=args.print_level, max_iter=args.max_iter or 300))
+                        ipopt=IpoptOptions(print_level=args.print_level, max_iter=iters))
         try:
             method = PhaseCollocation(**physical)
         except ValueError as exc:
