@@ -238,7 +238,8 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
         elif uses_switched_check(problem, nlp.form.kind):
             orb = switched_check(problem, u["edges"], u["controls"], modes)
         else:
-            orb = _shot({} if shooters is None else shooters, problem, nlp, modes, u)
+            shooters = {} if shooters is None else shooters
+            orb = _shot(shooters, problem, nlp, modes, u)
     except Exception as exc:  # noqa: BLE001 - any solver failure is reported, never returned as an answer
         return Validation(objective=float("nan"), dQ=(float("nan"),) * 2, dphi=float("nan"), energy=float("nan"),
                           objective_error=float("inf"), torque_peak=float("nan"), bound_excess=float("nan"),
@@ -249,7 +250,7 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
     tb = problem.tau_max
     peak = orb.torque_peak
     if nlp.form.kind == "angle" and not (_spectral(problem) or uses_switched_check(problem, nlp.form.kind)):
-        peak = max(peak, _switch_torque_peak(sh, orb, u))
+        peak = max(peak, _switch_torque_peak(shooters[(nlp.form.kind, int(modes))], orb, u))
     excess = max(peak / tb - 1.0, 0.0)
     ang_peak, ang_excess = None, 0.0
     if problem.angle_bound is not None:
