@@ -217,8 +217,11 @@ def _print_summary(res, out: Path) -> None:
     print(f"{out.name}: objective {res.objective_value:.6g} (best sinusoid {res.baseline.objective:.6g}, "
           f"ratio {res.ratio_vs_baseline:.4f})")
     print(f"  dQ = ({res.dQ[0]:+.6e}, {res.dQ[1]:+.6e}), dphi = {res.dphi:+.6e}, peak |tau~| = {res.torque_max:.6g}")
-    print(f"  re-simulated objective {rs.get('objective'):.6g} (relative error {rs.get('objective_error'):.2e}); "
-          f"first order {fo.get('objective'):.6g} (ratio {d.get('first_order_ratio'):.4f})")
+    def num(v, spec):
+        return "n/a" if v is None else format(v, spec)
+    print(f"  re-simulated objective {num(rs.get('objective'), '.6g')} (relative error "
+          f"{num(rs.get('objective_error'), '.2e')}); first order {num(fo.get('objective'), '.6g')} "
+          f"(ratio {num(d.get('first_order_ratio'), '.4f')}; {fo.get('status') or 'computed'})")
     print(f"  start {res.start_used}, {res.iterations} IPOPT iterations, {res.wall_s:.1f} s; results in {out}")
     for w in res.warnings:
         print(f"  WARNING: {w}")
