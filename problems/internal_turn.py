@@ -78,7 +78,13 @@ def compute_formulations(opts) -> Path:
     out = {"question": "internal turn, physical problem (|tau~| <= tau_max, |alpha| <= 1.2, no rate limit): "
                        "open-loop joint torque against servo-driven joint angle", "entries": []}
     for method in (TORQUE_METHOD, problem.physical_method()):
-        res = problem.solve(method)
+        try:
+            res = problem.solve(method)
+        except Exception as exc:  # noqa: BLE001 - a crash of one formulation is stored as what it is
+            out["entries"].append({"formulation": method.formulation, "success": False,
+                                   "return_status": "error", "message": f"{type(exc).__name__}: {exc}"})
+            print(f"[formulations] {method.formulation}: error {exc}", file=sys.stderr, flush=True)
+            continue
         out["entries"].append(entry(res))
         print(f"[formulations] {method.formulation}: {res.return_status}, objective {res.objective_value:.6g}, "
               f"stable {res.stable}", file=sys.stderr, flush=True)

@@ -26,9 +26,12 @@ __all__ = ["switched_check", "uses_switched_check"]
 
 
 def uses_switched_check(problem, kind: str) -> bool:
-    """True where the checks of a torque-formulation candidate use :func:`switched_check`: a model without
-    the linear tail core."""
-    return kind == "torque" and not problem.linear_core
+    """True where the checks of a torque-formulation candidate use :func:`switched_check`: the
+    geometrically nonlinear tail (no linear core).  The internal swimmer's linear model (bilinear, no
+    linear core either) is checked by periodic shooting (:mod:`swimoc.ocp.shooting`)."""
+    from swimoc.ocp.model_orbit import is_nonlinear
+
+    return kind == "torque" and not problem.linear_core and is_nonlinear(problem.make_model("torque", 2))
 
 
 def switched_check(problem, edges, controls, modes: int, per_piece: int = 16, samples_for=None,
