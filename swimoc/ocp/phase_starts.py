@@ -27,7 +27,7 @@ from swimoc.ocp.model_orbit import is_nonlinear, orbit_on
 from swimoc.solvers import periodic_orbit
 
 __all__ = ["TRANSITION", "PhaseStart", "stroke_pattern", "start_names", "orbit_of_pattern", "guess_from_samples", "with_quadratures",
-           "sine_start"]
+           "sine_start", "phase_start_names"]
 
 
 @dataclass(frozen=True)
@@ -43,6 +43,15 @@ class PhaseStart:
 def start_names(strokes: int) -> tuple[str, ...]:
     """Deterministic start order: ``square1..squareM`` then ``mixed2..mixedM``."""
     return tuple(f"square{n}" for n in range(1, strokes + 1)) + tuple(f"mixed{n}" for n in range(2, strokes + 1))
+
+
+def phase_start_names(problem, method) -> tuple[str, ...]:
+    """The starts of the global search: the stroke families, and first the best offset sinusoid where the
+    joint angle's rate has ``pieces`` pieces (angle formulation)."""
+    names = start_names(method.strokes)
+    if method.formulation == "angle" and method.pieces is not None:
+        names = ("sine",) + names
+    return names
 
 
 #: Initial duration of a transition phase (a pause or partial level at a switch).

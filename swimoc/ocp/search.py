@@ -37,8 +37,9 @@ from swimoc.ocp.baseline import best_sinusoid
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.options import DirectCollocation
 from swimoc.ocp.phase_nlp import PhaseNLP, Scales
-from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, sine_start,
-                                     start_names, stroke_pattern, with_quadratures)
+from swimoc.ocp.angle_checks import back_off, switch_torque_peak
+from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, phase_start_names,
+                                     sine_start, stroke_pattern, with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
 from swimoc.ocp.shooting import Shooting, ShootingOrbit, cell_averaged, merge_pieces, orbit_stability
 from swimoc.ocp.switched_check import switched_check, uses_switched_check
@@ -56,10 +57,6 @@ RESIM_TOL = 5e-3
 BOUND_RTOL = 1e-3
 #: Angle formulation: a torque excess up to this (relative) between the collocation points is refined away.
 REFINABLE_EXCESS = 0.05
-#: Angle formulation: re-solves with the NLP's torque rows backed off by the re-simulated excess (at most).
-MAX_BACKOFFS = 2
-#: ... and the extra margin of each back-off (relative).
-BACKOFF_MARGIN = 2e-4
 
 
 def nlp_kind(cand) -> str:
@@ -250,7 +247,7 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
     tb = problem.tau_max
     peak = orb.torque_peak
     if nlp.form.kind == "angle" and not (_spectral(problem) or uses_switched_check(problem, nlp.form.kind)):
-        peak = max(peak, _switch_torque_peak(shooters[(nlp.form.kind, int(modes))], orb, u))
+        peak = max(peak, switch_torque_peak(shooters[(nlp.form.kind, int(modes))], orb, u))
     excess = max(peak / tb - 1.0, 0.0)
     ang_peak, ang_excess = None, 0.0
     if problem.angle_bound is not None:
@@ -277,18 +274,6 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
                       neutral_multipliers=orb.neutral, newton_iterations=orb.newton_iterations,
                       periodicity_residual=orb.periodicity_residual, modes=modes,
                       method=method_text, wall_s=orb.wall_s, status=status, orbit=orb.result)
-
-
-def _switch_torque_peak(sh, orb, u) -> float:
-    """Angle formulation: the joint torque right after every switch of the rate (the re-simulation samples
-    each piece at SAMPLES_PER_PIECE points after its start; the torque jumps at the start itself)."""
-    from swimoc.ocp.shooting import SAMPLES_PER_PIECE
-
-    e, v = merge_pieces(u["edges"], u["controls"])
-    names = sh.form.names
-    X = np.array([[orb.samples[n][k * SAMPLES_PER_PIECE] for n in names] for k in range(v.size)]) / sh.S
-    tau = np.array(sh.tau_of.map(v.size)(X.T, (v / sh.c_scale)[None, :])).ravel()
-    return float(np.max(np.abs(tau)))
 
 
 def _exact(problem, nlp, w, shooters: dict, modes: int | None = None) -> float:
@@ -466,27 +451,11 @@ def solve_phases(problem, method, verbose: bool = False):
     val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
     _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), stable {val.stable}")
     factor = 1.0
-    for _ in range(MAX_BACKOFFS if nlp_kind(best) == "angle" else 0):
-        # the angle formulation bounds the joint torque at the collocation points and between them on the
-        # collocation polynomial; where the re-simulated torque still exceeds the bound, the NLP's torque rows
-        # are backed off by that excess and the same NLP re-solved (warm): the gait then holds the bound
-        if not np.isfinite(val.objective) or val.bound_excess <= BOUND_RTOL or val.bound_excess > REFINABLE_EXCESS:
-            break
-        factor = factor / (1.0 + val.bound_excess) * (1.0 - BACKOFF_MARGIN)
-        raw = best.nlp.solve(best.w, scale, min_thrust, 0.0, torque_factor=factor, warm=True)
-        cb = _candidate(best.nlp, raw, PhaseStart(best.start, np.zeros(1), np.zeros(1), best.description),
-                        "backed_off", best.order, scale)
-        cands.append(cb)
-        _log(verbose, f"torque rows backed off to {factor:.5f} x the bound: {cb.return_status}, objective "
-                      f"{cb.objective:.6g}, {cb.iterations} it")
-        if not cb.success:
-            break
-        table.append(ConvergenceRow(f"NLP torque rows at {factor:.5f} x bound", problem.nodes,
-                                    best.nlp.layout.per_phase, best.nlp.layout.K, cb.objective, cb.iterations))
-        best = cb
-        val = _validate(problem, method, best.nlp, best.w, best.objective)
-        _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), torque excess "
-                      f"{val.bound_excess:.2e}")
+    if nlp_kind(best) == "angle":
+        best, val, factor = back_off(problem, best, val, scale, min_thrust, table, cands,
+                                     candidate=_candidate, validate=lambda c: _validate(
+                                         problem, method, c.nlp, c.w, c.objective, shooters),
+                                     log=lambda msg: _log(verbose, msg))
     m_cur = best.nlp.layout.per_phase
     for _ in range(method.max_refinements):
         # the re-simulation disagrees: refine the mesh (warm-started) until it agrees.  The angle
@@ -510,15 +479,6 @@ def solve_phases(problem, method, verbose: bool = False):
         val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
         _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e})")
     return assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor=factor)
-
-
-def phase_start_names(problem, method) -> tuple[str, ...]:
-    """The starts of the global search: the stroke families, and first the best offset sinusoid where the
-    joint angle's rate has ``pieces`` pieces (angle formulation)."""
-    names = start_names(method.strokes)
-    if method.formulation == "angle" and method.pieces is not None:
-        names = ("sine",) + names
-    return names
 
 
 def _failed_status(cands) -> str:
