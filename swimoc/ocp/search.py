@@ -38,8 +38,9 @@ from swimoc.ocp.baseline import best_sinusoid
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.options import DirectCollocation
 from swimoc.ocp.phase_nlp import PhaseNLP, Scales
-from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern,
-                                     start_names, stroke_pattern, with_quadratures)
+from swimoc.ocp.angle_checks import back_off, switch_torque_peak
+from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, phase_start_names,
+                                     sine_start, stroke_pattern, with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
 from swimoc.ocp.shooting import Shooting, ShootingOrbit, cell_averaged, merge_pieces, orbit_stability
 from swimoc.ocp.switched_check import switched_check, uses_switched_check
@@ -254,7 +255,8 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
         elif uses_switched_check(problem, nlp.form.kind):
             orb = switched_check(problem, u["edges"], u["controls"], modes)
         else:
-            orb = _shot({} if shooters is None else shooters, problem, nlp, modes, u)
+            shooters = {} if shooters is None else shooters
+            orb = _shot(shooters, problem, nlp, modes, u)
     except Exception as exc:  # noqa: BLE001 - any solver failure is reported, never returned as an answer
         return Validation(objective=float("nan"), dQ=(float("nan"),) * 2, dphi=float("nan"), energy=float("nan"),
                           objective_error=float("inf"), torque_peak=float("nan"), bound_excess=float("nan"),
@@ -263,7 +265,10 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
                           periodicity_residual=float("nan"), modes=modes, method="shooting (CVODES)",
                           wall_s=time.perf_counter() - t0, status=f"re-simulation failed: {exc}")
     tb = problem.tau_max
-    excess = max(orb.torque_peak / tb - 1.0, 0.0)
+    peak = orb.torque_peak
+    if nlp.form.kind == "angle" and not (_spectral(problem) or uses_switched_check(problem, nlp.form.kind)):
+        peak = max(peak, switch_torque_peak(shooters[(nlp.form.kind, int(modes))], orb, u))
+    excess = max(peak / tb - 1.0, 0.0)
     ang_peak, ang_excess = None, 0.0
     if problem.angle_bound is not None:
         ang_peak = float(np.max(np.abs(orb.samples[problem.family.angle])))
@@ -403,11 +408,14 @@ def solve_phases(problem, method, verbose: bool = False):
     cands: list[Candidate] = []
     shooters: dict = {}
     m_s, modes_s = method.screen_per_phase, min(method.screen_modes, problem.nodes)
-    for order, name in enumerate(start_names(method.strokes)):
-        st = stroke_pattern(name)
-        nlp_s = levels.nlp(modes_s, m_s, st.H.size)
+    for order, name in enumerate(phase_start_names(problem, method)):
         try:
-            _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
+            if name == "sine":
+                st, t, smp = sine_start(problem, baseline, modes_s, method.pieces or 2)
+            else:
+                st = stroke_pattern(name, phases=method.pieces)
+                _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
+            nlp_s = levels.nlp(modes_s, m_s, st.H.size)
             w0 = guess_from_samples(nlp_s, st, t, with_quadratures(nlp_s.form, t, smp))
         except (ValueError, RuntimeError) as exc:
             _log(verbose, f"start {name}: could not be built ({exc})")
@@ -462,6 +470,12 @@ def solve_phases(problem, method, verbose: bool = False):
             best = cr
     val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
     _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), stable {val.stable}")
+    factor = 1.0
+    if nlp_kind(best) == "angle":
+        best, val, factor = back_off(problem, best, val, scale, min_thrust, table, cands,
+                                     candidate=_candidate, validate=lambda c: _validate(
+                                         problem, method, c.nlp, c.w, c.objective, shooters),
+                                     log=lambda msg: _log(verbose, msg))
     m_cur = best.nlp.layout.per_phase
     for _ in range(method.max_refinements):
         # the re-simulation disagrees: refine the mesh (warm-started) until it agrees.  The angle
@@ -484,7 +498,7 @@ def solve_phases(problem, method, verbose: bool = False):
         best = cr
         val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
         _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e})")
-    return assemble(problem, method, best, baseline, cands, table, val, scale, t_all)
+    return assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor=factor)
 
 
 def _failed_status(cands) -> str:
