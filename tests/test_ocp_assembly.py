@@ -116,12 +116,12 @@ def test_shared_interval_kernel_gives_the_fresh_build():
 
 
 def test_search_integrates_each_control_once_per_modes():
-    """The search's shooting cache (swimoc.ocp.search._shot): the same control at the same modes is
+    """The search's shooting cache (swimoc.ocp.shooting.shoot_cached): the same control at the same modes is
     integrated once; a tighter tolerance continues Newton from the stored orbit's start; another control or
     other modes integrate anew."""
     from types import SimpleNamespace
 
-    from swimoc.ocp.search import _shot
+    from swimoc.ocp.shooting import shoot_cached as _shot
 
     calls = []
 

@@ -22,7 +22,8 @@
    the objective disagrees by more than :data:`RESIM_TOL`, the mesh is
    refined ``max_refinements`` times (warm-started) and checked again.
 
-Every periodic shooting orbit of the search is kept by its control and modes (:func:`_shot`): the ranking,
+Every periodic shooting orbit of the search is kept by its control and modes
+(:func:`~swimoc.ocp.shooting.shoot_cached`): the ranking,
 the warm starts and the validation integrate the same control at the same modes once.
 """
 
@@ -42,7 +43,7 @@ from swimoc.ocp.angle_checks import back_off, switch_torque_peak
 from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, phase_start_names,
                                      sine_start, stroke_pattern, with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
-from swimoc.ocp.shooting import Shooting, ShootingOrbit, cell_averaged, merge_pieces, orbit_stability
+from swimoc.ocp.shooting import ShootingOrbit, cell_averaged, merge_pieces, orbit_stability, shoot_cached
 from swimoc.ocp.switched_check import switched_check, uses_switched_check
 from swimoc.solvers.result import SolverError
 
@@ -192,35 +193,10 @@ def _shoot(nlp_to, cand: Candidate, shooters: dict):
             return None
         return orb
     try:
-        orb = _shot(shooters, nlp_to.problem, nlp_to, key[1], cand.nlp.unscaled(cand.w), max_newton=8, tol=1e-10)
+        orb = shoot_cached(shooters, nlp_to.problem, nlp_to, key[1], cand.nlp.unscaled(cand.w), max_newton=8, tol=1e-10)
     except Exception:  # noqa: BLE001 - fall back to interpolating the candidate itself
         return None
     return orb if orb.periodicity_residual < 1e-6 else None
-
-
-def _shot(shooters: dict, problem, nlp, modes: int, u: dict, max_newton: int = 12, tol: float = 1e-11):
-    """The shooting orbit of a candidate's control ``u`` (``nlp.unscaled``) with ``modes`` tail modes.
-
-    ``shooters`` is the search's: one :class:`~swimoc.ocp.shooting.Shooting` per (formulation, modes), built
-    with the first NLP's scales (every level shares them), and every orbit found, by its control: the
-    ranking, the warm starts and the validation ask for the same control at the same modes, and an orbit
-    already periodic to ``tol`` is returned instead of integrated again (a looser one is the next Newton
-    start)."""
-    key = (nlp.form.kind, int(modes))
-    if key not in shooters:
-        xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
-        shooters[key] = Shooting(problem, key[0], key[1], xscale, nlp.scales.c)
-    e, v = np.asarray(u["edges"], float), np.asarray(u["controls"], float)
-    okey = ("orbit",) + key + (e.tobytes(), v.tobytes())
-    hit = shooters.get(okey)
-    if hit is not None and hit.periodicity_residual < tol:
-        return hit
-    src = hit.samples if hit is not None else u["samples"]
-    orb = shooters[key].orbit(e, v, {n: float(np.asarray(val)[0]) for n, val in src.items()},
-                              max_newton=max_newton, tol=tol)
-    if hit is None or orb.periodicity_residual < hit.periodicity_residual:
-        shooters[okey] = orb
-    return orb
 
 
 def _worth_refining(kept: list) -> list:
@@ -256,7 +232,7 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
             orb = switched_check(problem, u["edges"], u["controls"], modes)
         else:
             shooters = {} if shooters is None else shooters
-            orb = _shot(shooters, problem, nlp, modes, u)
+            orb = shoot_cached(shooters, problem, nlp, modes, u)
     except Exception as exc:  # noqa: BLE001 - any solver failure is reported, never returned as an answer
         return Validation(objective=float("nan"), dQ=(float("nan"),) * 2, dphi=float("nan"), energy=float("nan"),
                           objective_error=float("inf"), torque_peak=float("nan"), bound_excess=float("nan"),
@@ -313,7 +289,7 @@ def _exact(problem, nlp, w, shooters: dict, modes: int | None = None) -> float:
         except (ValueError, SolverError):
             return float("nan")
     try:
-        orb = _shot(shooters, problem, nlp, key[1], nlp.unscaled(w), max_newton=6, tol=1e-9)
+        orb = shoot_cached(shooters, problem, nlp, key[1], nlp.unscaled(w), max_newton=6, tol=1e-9)
     except Exception:  # noqa: BLE001 - an unverifiable candidate simply ranks by its NLP objective
         return float("nan")
     return float(orb.objective) if orb.periodicity_residual < 1e-6 else float("nan")

@@ -29,7 +29,7 @@ import numpy as np
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.objectives import CycleValues, get_objective
 
-__all__ = ["Shooting", "ShootingOrbit", "merge_pieces", "cell_averaged", "orbit_stability"]
+__all__ = ["Shooting", "ShootingOrbit", "merge_pieces", "cell_averaged", "orbit_stability", "shoot_cached"]
 
 #: Output samples per piece (bound checks, stored orbit).
 SAMPLES_PER_PIECE = 24
@@ -262,3 +262,28 @@ class Shooting:
         except (KeyError, ValueError):
             result = None
         return ShootingOrbit(**{**orb.__dict__, "result": result})
+
+
+def shoot_cached(shooters: dict, problem, nlp, modes: int, u: dict, max_newton: int = 12, tol: float = 1e-11):
+    """The shooting orbit of a candidate's control ``u`` (``nlp.unscaled``) with ``modes`` tail modes.
+
+    ``shooters`` is the search's: one :class:`Shooting` per (formulation, modes), built
+    with the first NLP's scales (every level shares them), and every orbit found, by its control: the
+    ranking, the warm starts and the validation ask for the same control at the same modes, and an orbit
+    already periodic to ``tol`` is returned instead of integrated again (a looser one is the next Newton
+    start)."""
+    key = (nlp.form.kind, int(modes))
+    if key not in shooters:
+        xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
+        shooters[key] = Shooting(problem, key[0], key[1], xscale, nlp.scales.c)
+    e, v = np.asarray(u["edges"], float), np.asarray(u["controls"], float)
+    okey = ("orbit",) + key + (e.tobytes(), v.tobytes())
+    hit = shooters.get(okey)
+    if hit is not None and hit.periodicity_residual < tol:
+        return hit
+    src = hit.samples if hit is not None else u["samples"]
+    orb = shooters[key].orbit(e, v, {n: float(np.asarray(val)[0]) for n, val in src.items()},
+                              max_newton=max_newton, tol=tol)
+    if hit is None or orb.periodicity_residual < hit.periodicity_residual:
+        shooters[okey] = orb
+    return orb
