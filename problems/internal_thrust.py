@@ -28,11 +28,10 @@ Run (from the project root; the optimum about half a minute, the study several m
 
 Writes ``results/internal_thrust/`` and updates ``results/ocp_table.md``.
 
-Expect: a one-stroke gait (alpha a near-triangle wave, fast sweeps at the torque bound), thrust
-~2.6e-3 per period with 8 pieces, about 1.5 times the best sinusoid (~1.7e-3); more pieces give more
-(the convergence table: the 8-piece rate restriction costs a few per cent here, where the torque-bound
-arcs need a continuously varying joint-angle rate).  Stable under the ideal servo, unstable under the
-open-loop joint torque.
+Expect: thrust ~2.76e-3 per period with 8 pieces, about 1.6 times the best sinusoid (~1.7e-3); 16 and
+32 pieces ~2.83e-3 and ~2.87e-3 (observed rate ~P^-0.7: the torque-bound arcs need a continuously
+varying joint-angle rate, so the pieces converge slowly; extrapolated ~2.94e-3).  Stable under the ideal
+servo, unstable under the open-loop joint torque.  The rate-limited problem (ramp 0.05) gives ~2.78e-3.
 """
 
 from __future__ import annotations
