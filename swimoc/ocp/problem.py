@@ -315,8 +315,10 @@ class GaitOCP:
 
         Parameters
         ----------
-        method : DirectCollocation, optional
-            Transcription (default ``DirectCollocation()``).
+        method : PhaseCollocation, MeshContinuation or DirectCollocation, optional
+            Transcription.  Default: where :attr:`physical_default`, the physical problem by
+            :meth:`physical_method` (the internal swimmer's angle formulation) or, for smooth objectives,
+            the mesh continuation; elsewhere ``DirectCollocation()`` with the stated ``TorqueRate()``.
         start : str
             ``'auto'`` (all default starts, best kept), or one start name:
             ``'sine'`` (best sinusoid), ``'square1'``, ``'square2'``,
