@@ -241,10 +241,20 @@ class GaitOCP:
     @property
     def physical_default(self) -> bool:
         """True where the default method solves the physical problem (the family's ``physical_objectives``:
-        the phase transcription, or for its ``smooth_objectives`` the mesh continuation of
-        :mod:`swimoc.ocp.unregularised`); elsewhere the default states the actuator rate limit
-        ``TorqueRate()``."""
+        the phase transcription of :meth:`physical_method` -- the internal swimmer's in the angle formulation
+        -- or for its ``smooth_objectives`` the mesh continuation of :mod:`swimoc.ocp.unregularised`);
+        elsewhere the default states the actuator rate limit ``TorqueRate()``."""
         return self.objective in self.family.physical_objectives
+
+    def physical_method(self):
+        """The :class:`~swimoc.ocp.options.PhaseCollocation` that solves the physical problem by default:
+        the family's ``ocp_physical_method`` (internal swimmer: the angle formulation)."""
+        from swimoc.ocp.options import IpoptOptions, PhaseCollocation
+
+        kw = dict(self.family.ocp_physical_method)
+        if isinstance(kw.get("ipopt"), dict):
+            kw["ipopt"] = IpoptOptions(**kw["ipopt"])
+        return PhaseCollocation(**kw)
 
     @property
     def tau_bound(self) -> float:
@@ -305,8 +315,10 @@ class GaitOCP:
 
         Parameters
         ----------
-        method : DirectCollocation, optional
-            Transcription (default ``DirectCollocation()``).
+        method : PhaseCollocation, MeshContinuation or DirectCollocation, optional
+            Transcription.  Default: where :attr:`physical_default`, the physical problem by
+            :meth:`physical_method` (the internal swimmer's angle formulation) or, for smooth objectives,
+            the mesh continuation; elsewhere ``DirectCollocation()`` with the stated ``TorqueRate()``.
         start : str
             ``'auto'`` (all default starts, best kept), or one start name:
             ``'sine'`` (best sinusoid), ``'square1'``, ``'square2'``,
@@ -345,11 +357,11 @@ class GaitOCP:
             return solve_unregularised(self, method, verbose=verbose)
         problem = self
         if method is None and self.torque_rate is None and not self.physical_default:
-            # the physical problem by the phase transcription (external thrust); elsewhere the phase
-            # transcription is not validated yet, so the default keeps the stated rate limit DEFAULT_RAMP
+            # the physical problem by the phase transcription (external thrust, internal turn and thrust);
+            # elsewhere it is not validated yet, so the default keeps the stated rate limit DEFAULT_RAMP
             method = DirectCollocation()
         if method is None:
-            method = PhaseCollocation() if self.torque_rate is None else DirectCollocation()
+            method = self.physical_method() if self.torque_rate is None else DirectCollocation()
         if isinstance(method, DirectCollocation) and self.torque_rate is None:
             # the torque-rate transcription needs a rate limit: the documented TorqueRate() (ramp 0.05), stated
             # in the result's problem (TorqueRate(ramp=None) asks for the unregularised, chattering problem)

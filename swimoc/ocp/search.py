@@ -7,7 +7,8 @@
    objectives within :data:`SAME_RTOL` count as the same optimum and the one
    found by the earlier start (fixed order) stands for it.  Nothing depends on
    timing, thread count or the order in which starts finish.
-3. **Refinement.** The best ``keep`` distinct optima are re-solved at the
+3. **Refinement.** The best ``keep`` distinct optima (minus those more than
+   :data:`PRUNE_GAP` below the best even with their screening mesh error) are re-solved at the
    problem's modes and ``per_phase`` intervals, warm-started; the best wins
    (same rule: by the exact objective of its control, then the tie rule); then, with ``refine``, at ``2 * per_phase``.  The last
    level runs with the tie-break weight 0 (the polish): it solves exactly
@@ -21,7 +22,8 @@
    the objective disagrees by more than :data:`RESIM_TOL`, the mesh is
    refined ``max_refinements`` times (warm-started) and checked again.
 
-Every periodic shooting orbit of the search is kept by its control and modes (:func:`_shot`): the ranking,
+Every periodic shooting orbit of the search is kept by its control and modes
+(:func:`~swimoc.ocp.shooting.shoot_cached`): the ranking,
 the warm starts and the validation integrate the same control at the same modes once.
 """
 
@@ -37,10 +39,11 @@ from swimoc.ocp.baseline import best_sinusoid
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.options import DirectCollocation
 from swimoc.ocp.phase_nlp import PhaseNLP, Scales
-from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern,
-                                     start_names, stroke_pattern, with_quadratures)
+from swimoc.ocp.angle_checks import back_off, switch_torque_peak
+from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, phase_start_names,
+                                     sine_start, stroke_pattern, with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
-from swimoc.ocp.shooting import Shooting, ShootingOrbit, cell_averaged, merge_pieces, orbit_stability
+from swimoc.ocp.shooting import ShootingOrbit, cell_averaged, merge_pieces, orbit_stability, shoot_cached
 from swimoc.ocp.switched_check import switched_check, uses_switched_check
 from swimoc.solvers.result import SolverError
 
@@ -54,6 +57,8 @@ TRIVIAL_FRACTION = 1e-2
 RESIM_TOL = 5e-3
 #: A bound exceeded by more than this (relative) on the re-simulated orbit is a failure.
 BOUND_RTOL = 1e-3
+#: A screened optimum that stays this far (relative) below the best, even with its mesh error, is not refined.
+PRUNE_GAP = 0.10
 #: Angle formulation: a torque excess up to this (relative) between the collocation points is refined away.
 REFINABLE_EXCESS = 0.05
 
@@ -188,35 +193,27 @@ def _shoot(nlp_to, cand: Candidate, shooters: dict):
             return None
         return orb
     try:
-        orb = _shot(shooters, nlp_to.problem, nlp_to, key[1], cand.nlp.unscaled(cand.w), max_newton=8, tol=1e-10)
+        orb = shoot_cached(shooters, nlp_to.problem, nlp_to, key[1], cand.nlp.unscaled(cand.w), max_newton=8, tol=1e-10)
     except Exception:  # noqa: BLE001 - fall back to interpolating the candidate itself
         return None
     return orb if orb.periodicity_residual < 1e-6 else None
 
 
-def _shot(shooters: dict, problem, nlp, modes: int, u: dict, max_newton: int = 12, tol: float = 1e-11):
-    """The shooting orbit of a candidate's control ``u`` (``nlp.unscaled``) with ``modes`` tail modes.
-
-    ``shooters`` is the search's: one :class:`~swimoc.ocp.shooting.Shooting` per (formulation, modes), built
-    with the first NLP's scales (every level shares them), and every orbit found, by its control: the
-    ranking, the warm starts and the validation ask for the same control at the same modes, and an orbit
-    already periodic to ``tol`` is returned instead of integrated again (a looser one is the next Newton
-    start)."""
-    key = (nlp.form.kind, int(modes))
-    if key not in shooters:
-        xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
-        shooters[key] = Shooting(problem, key[0], key[1], xscale, nlp.scales.c)
-    e, v = np.asarray(u["edges"], float), np.asarray(u["controls"], float)
-    okey = ("orbit",) + key + (e.tobytes(), v.tobytes())
-    hit = shooters.get(okey)
-    if hit is not None and hit.periodicity_residual < tol:
-        return hit
-    src = hit.samples if hit is not None else u["samples"]
-    orb = shooters[key].orbit(e, v, {n: float(np.asarray(val)[0]) for n, val in src.items()},
-                              max_newton=max_newton, tol=tol)
-    if hit is None or orb.periodicity_residual < hit.periodicity_residual:
-        shooters[okey] = orb
-    return orb
+def _worth_refining(kept: list) -> list:
+    """The kept screened optima minus those that cannot catch up with the best: a candidate whose NLP
+    objective plus its own discretisation error (``|objective - exact|``, the screening mesh's) stays more
+    than :data:`PRUNE_GAP` below the best's exact objective is not refined (a heuristic, not a bound: the
+    screening-to-fine changes measured on the default problems are below 4 %)."""
+    if not kept or not kept[0].score > 0:
+        return kept
+    top = kept[0].score
+    out = [kept[0]]
+    for c in kept[1:]:
+        J, Jx = c.objective, c.exact_objective
+        reach = max(J, Jx) + abs(J - Jx) if np.isfinite(Jx) else J
+        if reach >= (1.0 - PRUNE_GAP) * top:
+            out.append(c)
+    return out
 
 
 def _validation_modes(nlp) -> int:
@@ -234,7 +231,8 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
         elif uses_switched_check(problem, nlp.form.kind):
             orb = switched_check(problem, u["edges"], u["controls"], modes)
         else:
-            orb = _shot({} if shooters is None else shooters, problem, nlp, modes, u)
+            shooters = {} if shooters is None else shooters
+            orb = shoot_cached(shooters, problem, nlp, modes, u)
     except Exception as exc:  # noqa: BLE001 - any solver failure is reported, never returned as an answer
         return Validation(objective=float("nan"), dQ=(float("nan"),) * 2, dphi=float("nan"), energy=float("nan"),
                           objective_error=float("inf"), torque_peak=float("nan"), bound_excess=float("nan"),
@@ -243,7 +241,10 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
                           periodicity_residual=float("nan"), modes=modes, method="shooting (CVODES)",
                           wall_s=time.perf_counter() - t0, status=f"re-simulation failed: {exc}")
     tb = problem.tau_max
-    excess = max(orb.torque_peak / tb - 1.0, 0.0)
+    peak = orb.torque_peak
+    if nlp.form.kind == "angle" and not (_spectral(problem) or uses_switched_check(problem, nlp.form.kind)):
+        peak = max(peak, switch_torque_peak(shooters[(nlp.form.kind, int(modes))], orb, u))
+    excess = max(peak / tb - 1.0, 0.0)
     ang_peak, ang_excess = None, 0.0
     if problem.angle_bound is not None:
         ang_peak = float(np.max(np.abs(orb.samples[problem.family.angle])))
@@ -288,7 +289,7 @@ def _exact(problem, nlp, w, shooters: dict, modes: int | None = None) -> float:
         except (ValueError, SolverError):
             return float("nan")
     try:
-        orb = _shot(shooters, problem, nlp, key[1], nlp.unscaled(w), max_newton=6, tol=1e-9)
+        orb = shoot_cached(shooters, problem, nlp, key[1], nlp.unscaled(w), max_newton=6, tol=1e-9)
     except Exception:  # noqa: BLE001 - an unverifiable candidate simply ranks by its NLP objective
         return float("nan")
     return float(orb.objective) if orb.periodicity_residual < 1e-6 else float("nan")
@@ -383,11 +384,14 @@ def solve_phases(problem, method, verbose: bool = False):
     cands: list[Candidate] = []
     shooters: dict = {}
     m_s, modes_s = method.screen_per_phase, min(method.screen_modes, problem.nodes)
-    for order, name in enumerate(start_names(method.strokes)):
-        st = stroke_pattern(name)
-        nlp_s = levels.nlp(modes_s, m_s, st.H.size)
+    for order, name in enumerate(phase_start_names(problem, method)):
         try:
-            _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
+            if name == "sine":
+                st, t, smp = sine_start(problem, baseline, modes_s, method.pieces or 2)
+            else:
+                st = stroke_pattern(name, phases=method.pieces)
+                _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
+            nlp_s = levels.nlp(modes_s, m_s, st.H.size)
             w0 = guess_from_samples(nlp_s, st, t, with_quadratures(nlp_s.form, t, smp))
         except (ValueError, RuntimeError) as exc:
             _log(verbose, f"start {name}: could not be built ({exc})")
@@ -406,7 +410,7 @@ def solve_phases(problem, method, verbose: bool = False):
     table = [ConvergenceRow("none", modes_s, m_s, ranked[0].intervals, ranked[0].objective, ranked[0].iterations)]
     last = method.tie_break if method.refine else 0.0
     fine = []
-    for c in ranked[: method.keep]:
+    for c in _worth_refining(ranked[: method.keep]):
         P = c.nlp.layout.phases * (2 if method.transitions else 1)
         nlp_f = levels.nlp(problem.nodes, method.per_phase, P)
         raw = nlp_f.solve(_warm(nlp_f, c, shooters), scale, min_thrust, last, settle=True)
@@ -442,6 +446,12 @@ def solve_phases(problem, method, verbose: bool = False):
             best = cr
     val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
     _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e}), stable {val.stable}")
+    factor = 1.0
+    if nlp_kind(best) == "angle":
+        best, val, factor = back_off(problem, best, val, scale, min_thrust, table, cands,
+                                     candidate=_candidate, validate=lambda c: _validate(
+                                         problem, method, c.nlp, c.w, c.objective, shooters),
+                                     log=lambda msg: _log(verbose, msg))
     m_cur = best.nlp.layout.per_phase
     for _ in range(method.max_refinements):
         # the re-simulation disagrees: refine the mesh (warm-started) until it agrees.  The angle
@@ -464,7 +474,7 @@ def solve_phases(problem, method, verbose: bool = False):
         best = cr
         val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
         _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e})")
-    return assemble(problem, method, best, baseline, cands, table, val, scale, t_all)
+    return assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor=factor)
 
 
 def _failed_status(cands) -> str:

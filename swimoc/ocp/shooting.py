@@ -6,8 +6,9 @@ orbit is integrated *exactly across* the switches: one adaptive stiff
 integration (CVODES, BDF, tolerances 1e-10 on the scaled states) per piece,
 with more tail modes than the optimiser used and the algebraic unknowns
 eliminated in closed form (the balances are affine in them).  Newton on the
-periodic states (``x(1) = x(0)``) with the exact monodromy matrix from the
-integrator's forward sensitivities gives the orbit, its cycle quantities and
+periodic states (``x(1) = x(0)``) with the exact monodromy matrix (the
+variational equation integrated with the state, under the same tolerances)
+gives the orbit, its cycle quantities and
 its **Floquet multipliers** (eigenvalues of the monodromy on the periodic
 states).  Neutral directions are named: the external swimmer's orientation
 ``phi`` (multiplier 1 exactly: the dynamics do not depend on it).
@@ -28,7 +29,7 @@ import numpy as np
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.objectives import CycleValues, get_objective
 
-__all__ = ["Shooting", "ShootingOrbit", "merge_pieces", "cell_averaged", "orbit_stability"]
+__all__ = ["Shooting", "ShootingOrbit", "merge_pieces", "cell_averaged", "orbit_stability", "shoot_cached"]
 
 #: Output samples per piece (bound checks, stored orbit).
 SAMPLES_PER_PIECE = 24
@@ -171,11 +172,17 @@ class Shooting:
         self.tau_of = ca.Function("tau_of", [xh, ch], [ca.substitute(form.torque(x, zs, c), zs, z_expr)])
         grid = list(np.linspace(0.0, 1.0, SAMPLES_PER_PIECE + 1)[1:])
         opts = {"abstol": 1e-10, "reltol": 1e-10, "max_num_steps": 200000}
-        F = ca.integrator("piece", "cvodes", {"x": xh, "p": ca.vertcat(ch, h), "ode": h * rhs},
+        # the state and its variational equation Phi' = (df/dx) Phi, Phi(0) = I, as one ODE: Phi at the
+        # piece's end is the piece's exact Jacobian (a third of the cost of the integrator's own forward
+        # sensitivities, measured; both under the same tolerances)
+        f = h * rhs
+        Phi = ca.SX.sym("Phi", na, na)
+        F = ca.integrator("piece", "cvodes", {"x": ca.vertcat(xh, ca.vec(Phi)), "p": ca.vertcat(ch, h),
+                                              "ode": ca.vertcat(f, ca.vec(ca.mtimes(ca.jacobian(f, xh), Phi)))},
                           0.0, grid, opts)
         X0, P = ca.MX.sym("x0", na), ca.MX.sym("p", 2)
-        xf = F(x0=X0, p=P)["xf"]
-        self.step = ca.Function("step", [X0, P], [xf, ca.jacobian(xf[:, -1], X0)])
+        out = F(x0=ca.vertcat(X0, ca.vec(ca.DM.eye(na))), p=P)["xf"]
+        self.step = ca.Function("step", [X0, P], [out[:na, :], ca.reshape(out[na:, -1], na, na)])
         self.c_scale = float(c_scale)
         per = [i for i, p in enumerate(form.periodic) if p]
         # a periodic phi (the clamped tail's beat angle): a rotation of the swimmer is a neutral direction
@@ -255,3 +262,28 @@ class Shooting:
         except (KeyError, ValueError):
             result = None
         return ShootingOrbit(**{**orb.__dict__, "result": result})
+
+
+def shoot_cached(shooters: dict, problem, nlp, modes: int, u: dict, max_newton: int = 12, tol: float = 1e-11):
+    """The shooting orbit of a candidate's control ``u`` (``nlp.unscaled``) with ``modes`` tail modes.
+
+    ``shooters`` is the search's: one :class:`Shooting` per (formulation, modes), built
+    with the first NLP's scales (every level shares them), and every orbit found, by its control: the
+    ranking, the warm starts and the validation ask for the same control at the same modes, and an orbit
+    already periodic to ``tol`` is returned instead of integrated again (a looser one is the next Newton
+    start)."""
+    key = (nlp.form.kind, int(modes))
+    if key not in shooters:
+        xscale = {n: float(s) for n, s in zip(nlp.form.names, nlp.scales.x)}
+        shooters[key] = Shooting(problem, key[0], key[1], xscale, nlp.scales.c)
+    e, v = np.asarray(u["edges"], float), np.asarray(u["controls"], float)
+    okey = ("orbit",) + key + (e.tobytes(), v.tobytes())
+    hit = shooters.get(okey)
+    if hit is not None and hit.periodicity_residual < tol:
+        return hit
+    src = hit.samples if hit is not None else u["samples"]
+    orb = shooters[key].orbit(e, v, {n: float(np.asarray(val)[0]) for n, val in src.items()},
+                              max_newton=max_newton, tol=tol)
+    if hit is None or orb.periodicity_residual < hit.periodicity_residual:
+        shooters[okey] = orb
+    return orb
