@@ -73,7 +73,8 @@ Expect (measured; ``summary.json``): within 2540 cycles the DP value is 0.42 (si
 0.725 (relaxed; bound with its discretisation error 0.735); 90 % needs noise x <= 0.38, or ~15000
 cycles (union), 33024 (sine); the DP policy in the full model ends within 0.05 L in 11/20 (sine) and
 13/20 (union) at 2540 cycles, and in 20/20 (sine, 16 steps/period) at 40640 cycles (B90 + 23 %; ~6 min on
-two processes; arrival median 4062 cycles, max 22425).
+two processes; arrival median 4062 cycles, max 22425); union at 19056 cycles (B90 15248 + 25 %): 18/20
+(128 steps/period, ~22 min on two processes).
 """
 
 from __future__ import annotations
