@@ -120,3 +120,30 @@ def test_cli_plan_json_and_errors(capsys):
     assert len(err) == 1 and "--target" in err[0]
     assert main(["plan", "internal", "--target=-0.2,0", "--closed-loop", "0"]) == 2
     assert "--closed-loop" in capsys.readouterr().err
+
+
+def test_run_schedule_reports_and_warns_on_time_step_error():
+    """The stepper's error estimate reaches the schedule: too few steps per period warn (naming the option),
+    and at 16 steps the estimate bounds the actual error of the cycle-start poses against 64 steps."""
+    import warnings
+
+    from swimoc.planning.execute import TIME_STEP_WARN, ScheduleState, run_schedule
+
+    class Piece:
+        spec, cycles = "sine:amplitude=0.8", 2
+
+    def play(steps):
+        st = ScheduleState(c=None, pose=np.zeros(3), rng=None)
+        return run_schedule("internal", Params.paper(0.2, 0.7), [Piece()], st, steps_per_period=steps)
+
+    with pytest.warns(RuntimeWarning, match="steps_per_period=4"):
+        coarse = play(4)
+    assert coarse["time_step_error"] > TIME_STEP_WARN
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        mid = play(16)
+    fine = play(64)
+    last = [np.diff(r["cycle_poses"][-2:], axis=0)[0] for r in (mid, fine)]  # the last cycle's rigid motion
+    actual = np.linalg.norm(last[0] - last[1]) / np.linalg.norm(last[1][:2])
+    assert 0.0 < mid["time_step_error"] < TIME_STEP_WARN
+    assert actual <= mid["time_step_error"]

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
@@ -34,7 +35,11 @@ from swimoc.params import Params
 from swimoc.planning.cyclemap import make_model
 from swimoc.registry import swimmer as family_of
 
-__all__ = ["Noise", "Execution", "execute", "run_schedule", "ScheduleState"]
+__all__ = ["Noise", "Execution", "execute", "run_schedule", "ScheduleState", "TIME_STEP_WARN"]
+
+#: Relative time-step error (the stepper's Richardson estimate on the per-cycle motion) above which
+#: :func:`run_schedule` warns that its poses are not trustworthy.
+TIME_STEP_WARN = 1e-2
 
 #: Largest chunk of cycles per time-stepper call.
 CHUNK = 64
@@ -104,7 +109,14 @@ def run_schedule(swimmer: str, params: Params, runs, state: ScheduleState, noise
 
     Returns cycle-start poses (cycles + 1, 3), a pose sample every
     ``sample_every`` steps, the minimum obstacle clearance over every time step
-    (cargo disc of radius rho), and the peak |torque|.
+    (cargo disc of radius rho), the peak |torque| and ``time_step_error``: the
+    largest error estimate of the time stepper (relative, on the per-cycle motion of
+    each chunk's last cycle; :func:`swimoc.solvers.simulate`) over every chunk played.
+    It does not cover the transient cycles after a start from rest or a gait change,
+    whose time-step error can be larger (at 16 steps per period, 5e-3 against
+    1e-4 in the first cycle from rest of ``sine:amplitude=0.8``, measured).  Above
+    :data:`TIME_STEP_WARN` a ``RuntimeWarning`` names ``steps_per_period``: gaits
+    with kinks (e.g. bang-bang OCP optima) need far more steps than sinusoids.
     """
     from swimoc.gaits import parse_gait_spec
     from swimoc.solvers import simulate
@@ -118,13 +130,15 @@ def run_schedule(swimmer: str, params: Params, runs, state: ScheduleState, noise
     s_r, s_t = math.sqrt(2.0 * Dr * h), math.sqrt(2.0 * noise.D_t * h)
     pose = np.array(state.pose, dtype=float)
     cyc, samples = [pose.copy()], [pose.copy()]
-    clearance, torque_peak = math.inf, 0.0
+    clearance, torque_peak, step_error = math.inf, 0.0, 0.0
     obs = np.array([[o.x, o.y, o.radius] for o in obstacles]) if obstacles else None
     for run in runs:
         gait = parse_gait_spec(run.spec)
         for n in _chunks(int(run.cycles)):
             sim = simulate(model, gait, periods=n, steps_per_period=steps_per_period, c0=state.c)
             tr = sim.trajectory
+            est = sim.error_estimate
+            step_error = max(step_error, float(est) if est is not None and math.isfinite(est) else math.inf)
             state.c = np.asarray(tr.x[:N, -1], dtype=float)
             phi = np.asarray(tr.outputs["phi"], dtype=float)
             Q = np.vstack([tr["Qx"], tr["Qy"]])
@@ -151,8 +165,12 @@ def run_schedule(swimmer: str, params: Params, runs, state: ScheduleState, noise
             samples.extend(traj[sample_every::sample_every])
             pose = traj[-1].copy()
     state.pose = pose
+    if step_error > TIME_STEP_WARN:
+        warnings.warn(f"steps_per_period={steps_per_period}: the time stepper's error estimate is {step_error:.2g} "
+                      f"of the per-cycle motion (> {TIME_STEP_WARN:g}), so the simulated poses are not trustworthy; "
+                      "use more steps per period", RuntimeWarning, stacklevel=2)
     return {"cycle_poses": np.array(cyc), "samples": np.array(samples), "clearance": clearance,
-            "torque_peak": torque_peak}
+            "torque_peak": torque_peak, "time_step_error": step_error}
 
 
 @dataclass(frozen=True)
@@ -178,6 +196,9 @@ class Execution:
         ``simulated_pose`` (``transient_error``: the effect of the transients at
         gait changes and at the start, plus the two solvers' discretisation
         difference ``step_error``).
+    time_step_error : float or None
+        The time stepper's largest error estimate over the run (relative, on the
+        per-cycle motion; see :func:`run_schedule`).
     """
 
     cycle_poses: np.ndarray
@@ -192,13 +213,15 @@ class Execution:
     steps_per_period: int
     wall_s: float
     reproduction: dict = field(default_factory=dict)
+    time_step_error: float | None = None
 
     def summary(self) -> dict:
         """JSON-ready summary (no arrays)."""
         return {"simulated_pose": self.simulated_pose.tolist(), "pose_error": self.pose_error,
                 "max_deviation": self.max_deviation, "min_obstacle_clearance": self.min_obstacle_clearance,
                 "torque_peak": self.torque_peak, "noise": self.noise, "seed": self.seed,
-                "steps_per_period": self.steps_per_period, "wall_s": self.wall_s, "reproduction": self.reproduction}
+                "steps_per_period": self.steps_per_period, "wall_s": self.wall_s, "reproduction": self.reproduction,
+                "time_step_error": self.time_step_error}
 
 
 def pose_error(pose, target) -> dict:
@@ -280,4 +303,5 @@ def execute(plan, noise: Noise | None = None, seed: int | None = 0, steps_per_pe
                      pose_error=pose_error(final, plan.target), max_deviation=dev,
                      min_obstacle_clearance=out["clearance"], torque_peak=out["torque_peak"],
                      noise=noise.to_dict(), seed=seed if noise.active else None,
-                     steps_per_period=steps_per_period, wall_s=time.perf_counter() - t0, reproduction=rep)
+                     steps_per_period=steps_per_period, wall_s=time.perf_counter() - t0, reproduction=rep,
+                     time_step_error=out["time_step_error"])
