@@ -40,6 +40,7 @@ __all__ = ["Noise", "Execution", "execute", "run_schedule", "ScheduleState", "TI
 #: Relative time-step error (the stepper's Richardson estimate on the per-cycle motion) above which
 #: :func:`run_schedule` warns that its poses are not trustworthy.
 TIME_STEP_WARN = 1e-2
+_IDLE_MOTION = 1e-9
 
 #: Largest chunk of cycles per time-stepper call.
 CHUNK = 64
@@ -110,8 +111,10 @@ def run_schedule(swimmer: str, params: Params, runs, state: ScheduleState, noise
     Returns cycle-start poses (cycles + 1, 3), a pose sample every
     ``sample_every`` steps, the minimum obstacle clearance over every time step
     (cargo disc of radius rho), the peak |torque| and ``time_step_error``: the
-    largest error estimate of the time stepper (relative, on the per-cycle motion of
-    each chunk's last cycle; :func:`swimoc.solvers.simulate`) over every chunk played.
+    time stepper's largest error estimate on a chunk's last-cycle motion
+    (:func:`swimoc.solvers.simulate`, max of its dQ and dphi parts relative to that
+    motion) over every actuated chunk played (idle chunks, whose motion per cycle is
+    below 1e-9, are left out: their relative error is meaningless).
     It does not cover the transient cycles after a start from rest or a gait change,
     whose time-step error can be larger (at 16 steps per period, 5e-3 against
     1e-4 in the first cycle from rest of ``sine:amplitude=0.8``, measured).  Above
@@ -137,8 +140,11 @@ def run_schedule(swimmer: str, params: Params, runs, state: ScheduleState, noise
         for n in _chunks(int(run.cycles)):
             sim = simulate(model, gait, periods=n, steps_per_period=steps_per_period, c0=state.c)
             tr = sim.trajectory
-            est = sim.error_estimate
-            step_error = max(step_error, float(est) if est is not None and math.isfinite(est) else math.inf)
+            det = sim.error_detail or {}
+            scale = max(float(np.linalg.norm(sim.dQ_per_cycle[-1])), abs(float(sim.dphi_per_cycle[-1])))
+            if scale > _IDLE_MOTION:  # an actuated chunk (idle ones move by round-off only)
+                e = float(max(det.get("dQ", math.inf), det.get("dphi", math.inf)))
+                step_error = max(step_error, e / scale)
             state.c = np.asarray(tr.x[:N, -1], dtype=float)
             phi = np.asarray(tr.outputs["phi"], dtype=float)
             Q = np.vstack([tr["Qx"], tr["Qy"]])
