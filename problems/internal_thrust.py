@@ -29,8 +29,8 @@ Run (from the project root; the optimum about half a minute, the study several m
 Writes ``results/internal_thrust/`` and updates ``results/ocp_table.md``.
 
 Expect: thrust ~2.76e-3 per period with 8 pieces, about 1.6 times the best sinusoid (~1.7e-3); 16 and
-32 pieces ~2.83e-3 and ~2.87e-3 (observed rate ~P^-0.7: the torque-bound arcs need a continuously
-varying joint-angle rate, so the pieces converge slowly; extrapolated ~2.94e-3).  Stable under the ideal
+32 pieces ~2.83e-3 and 2.83e-3 to 2.87e-3 (the 32-piece search has ended in either local optimum: the
+convergence over the pieces is not settled; the torque-bound arcs need a continuously varying rate).  Stable under the ideal
 servo, unstable under the open-loop joint torque.  The rate-limited problem (ramp 0.05) gives ~2.78e-3.
 """
 

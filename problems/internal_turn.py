@@ -38,8 +38,8 @@ Run (from the project root; the optimum about a minute, the study ten minutes)::
 Writes ``results/internal_turn/`` and updates ``results/ocp_table.md``.
 
 Expect: a two-stroke gait turning by ~9.4e-4 rad per period with 8 pieces, ~2.5 times the best offset
-sinusoid (~3.7e-4, offset ~ -0.42); 16 and 32 pieces ~1.00e-3 and ~1.02e-3 (observed rate ~P^-2,
-extrapolated ~1.03e-3).  Stable under the ideal servo, unstable (leading multiplier ~1.003) under the
+sinusoid (~3.7e-4, offset ~ -0.42); 32 pieces ~1.02e-3 (16 pieces have given 1.00e-3 or a worse local
+optimum, 7.5e-4: the convergence over the pieces is not settled).  Stable under the ideal servo, unstable (leading multiplier ~1.003) under the
 open-loop joint torque.  The open-loop torque formulation fails its bound check (alpha passes 1.2
 between mesh points).  The rate-limited problem (ramp 0.05) gives ~8.5e-4.
 """
