@@ -25,6 +25,8 @@ def _g(v, fmt: str = ".4g") -> str:
 def _solved(prob: dict, summary: dict | None = None) -> str:
     tr = prob.get("torque_rate")
     if not tr or tr.get("ramp") is None and not tr.get("penalty"):
+        if (summary or {}).get("formulation") == "angle":
+            return "physical: |tau~| <= bound only (angle formulation: servo-driven joint angle, torque bounded)"
         return "physical: |tau~| <= bound only"
     if "BANDWIDTH-LIMITED" in str((summary or {}).get("problem_solved", "")):
         return (f"bandwidth limit (actuator): full swing >= {tr['ramp']:g} of the period; the bound alone has no "
