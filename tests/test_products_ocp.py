@@ -96,3 +96,17 @@ def test_old_cli_module_forwards_with_a_deprecation_warning():
     from swimoc.registry import reference_torque
 
     assert old.reference_torque is reference_torque
+
+
+def test_table_row_of_the_angle_formulation_says_how_it_is_realised():
+    """The internal (angle-formulation) rows: stable under the servo, the open-loop verdict beside it."""
+    from pathlib import Path
+
+    from swimoc.products.ocp_table import table_row
+    from swimoc.products.store import read_json
+
+    s = read_json(Path(__file__).resolve().parents[1] / "results" / "internal_turn" / "summary.json")
+    row = table_row(s)
+    ol = s["open_loop_stability"]
+    assert row[15].startswith(f"{s['stable']} (servo); open-loop torque: {ol['stable']}")
+    assert "|alpha| <= 1.2" in row[16] and "pieces" in row[8]

@@ -26,7 +26,10 @@ def _solved(prob: dict, summary: dict | None = None) -> str:
     tr = prob.get("torque_rate")
     if not tr or tr.get("ramp") is None and not tr.get("penalty"):
         if (summary or {}).get("formulation") == "angle":
-            return "physical: |tau~| <= bound only (angle formulation: servo-driven joint angle, torque bounded)"
+            amax = prob.get("alpha_max")
+            bound = f", |alpha| <= {amax:g}" if amax is not None else ""
+            return (f"physical: |tau~| <= bound{bound} only (angle formulation: servo-driven joint angle, "
+                    "torque bounded)")
         return "physical: |tau~| <= bound only"
     if "BANDWIDTH-LIMITED" in str((summary or {}).get("problem_solved", "")):
         return (f"bandwidth limit (actuator): full swing >= {tr['ramp']:g} of the period; the bound alone has no "
@@ -49,14 +52,28 @@ def table_row(summary: dict) -> list[str]:
         # the mesh continuation of a smooth physical optimum (no rate limit)
         kind = "unregularised"
         K = ",".join(str(r["intervals"]) for r in conv)
+    if kind == "phases" and m.get("formulation") == "angle" and m.get("pieces"):
+        kind = f"phases (angle, {m['pieces']} pieces)"
     mesh = f"{kind} K={K} d={m['degree']} {m.get('scheme', 'radau')}, N={prob['nodes']}"
     return [summary.get("name", f"{prob['swimmer']}_{prob['objective']}"), prob["objective"],
             _g(summary.get("objective_value")), _g(base.get("objective")), _g(summary.get("ratio_vs_baseline"), ".3f"),
             _g(prob["tau_max"]), _g(prob["params"]["eps"], "g"), _g(prob["params"]["rho"], "g"), mesh,
             str(summary.get("iterations", "–")), _g(summary.get("wall_s"), ".1f"),
             f"{size.get('variables', '–')}/{size.get('constraints', '–')}",
-            _g(rs.get("objective_error"), ".2e"), _g(summary.get("first_order_ratio"), ".3f"),
-            summary.get("start_used", ""), str(summary.get("stable", "–")), _solved(prob, summary)]
+            _g(rs.get("objective_error"), ".2e"),
+            "n/a" if summary.get("formulation") == "angle" and summary.get("first_order_ratio") is None
+            else _g(summary.get("first_order_ratio"), ".3f"),
+            summary.get("start_used", ""), _stable(summary), _solved(prob, summary)]
+
+
+def _stable(summary: dict) -> str:
+    """The *stable* cell: under the realising drive, and open loop where that is a servo."""
+    cell = str(summary.get("stable", "–"))
+    ol = summary.get("open_loop_stability")
+    if summary.get("formulation") == "angle" and ol:
+        lead = ol.get("leading")
+        cell += f" (servo); open-loop torque: {ol.get('stable')}" + (f" (mu {lead:.4g})" if lead is not None else "")
+    return cell
 
 
 _PREAMBLE = [
@@ -69,7 +86,8 @@ _PREAMBLE = [
     "torque at finer resolution (external: spectral, N+8 modes, 4096 samples; internal: collocation, "
     "N+4 modes, 2K intervals, degree d+1).",
     "* *first-order ratio*: first-order prediction / re-simulated objective (external: on "
-    "phi0 = phi_in + T0^-1 int tau~; internal: on alpha0 from the leading-order joint torque).",
+    "phi0 = phi_in + T0^-1 int tau~; internal: on alpha0 from the leading-order joint torque; n/a: no "
+    "first-order check for the angle formulation yet).",
     "* *problem solved*: `physical` = `|tau~| <= tau_max` and nothing else, by the switching-time "
     "transcription (`PhaseCollocation`, mesh `phases`, re-simulated by the spectral orbit of the exact "
     "piecewise-constant torque with 4 more modes; convergence table in `summary.json`) or, for a smooth "
@@ -79,7 +97,8 @@ _PREAMBLE = [
     "5 % of the period), not the physical optimum; `bandwidth limit` = the same, for a problem whose torque "
     "bound alone has no optimum (external lateral: its convergence table is the objective against the "
     "limit, `results/external_lateral/bandwidth.json`).  *stable*: Floquet stability of the optimum's re-simulated "
-    "orbit under its open-loop torque (every row).",
+    "orbit under the drive that realises it: its open-loop torque, or for the angle formulation an ideal "
+    "servo on the joint angle, with the open-loop torque's verdict and leading multiplier beside it.",
 ]
 
 
