@@ -103,10 +103,12 @@ def _previous_replan(path: Path):
 
 
 def _ocp_library(P):
-    """The OCP optima of ``problems/internal_{thrust,turn}.py`` as a gait library (None if not stored)."""
+    """The OCP gait library (None if not stored): the rate-limited internal optima pinned in
+    ``results/planning/library_gaits/`` (see :data:`swimoc.planning.library.LIBRARY_GAITS_NOTE`)."""
     from swimoc.planning.library import ocp_library
 
-    files = {k: ROOT / "results" / f"internal_{k}" / "optimal_gait.npz" for k in ("thrust", "turn")}
+    files = {k: ROOT / "results" / "planning" / "library_gaits" / f"internal_{k}_rate_limited.npz"
+             for k in ("thrust", "turn")}
     if not all(f.exists() for f in files.values()):
         return None, files
     return ocp_library(P, files["thrust"], files["turn"]), files

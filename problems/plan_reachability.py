@@ -110,7 +110,8 @@ def _setup():
     P = Params.paper(0.2, 0.7)
     noise = Noise.from_cargo(5e-6, 25e-6, 10.0, 298.15)
     sine = Controls.from_library(sine_library(P))
-    files = [ROOT / "results" / f"internal_{k}" / "optimal_gait.npz" for k in ("thrust", "turn")]
+    files = [ROOT / "results" / "planning" / "library_gaits" / f"internal_{k}_rate_limited.npz"
+             for k in ("thrust", "turn")]  # pinned: see swimoc.planning.library.LIBRARY_GAITS_NOTE
     ocp = Controls.from_library(ocp_library(P, *files), idle=False, prefix="ocp_")
     union = sine.union(ocp)
     th = list(ocp.names).index("ocp_thrust")
