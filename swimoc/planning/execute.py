@@ -140,11 +140,9 @@ def run_schedule(swimmer: str, params: Params, runs, state: ScheduleState, noise
         for n in _chunks(int(run.cycles)):
             sim = simulate(model, gait, periods=n, steps_per_period=steps_per_period, c0=state.c)
             tr = sim.trajectory
-            det = sim.error_detail or {}
-            scale = max(float(np.linalg.norm(sim.dQ_per_cycle[-1])), abs(float(sim.dphi_per_cycle[-1])))
-            if scale > _IDLE_MOTION:  # an actuated chunk (idle ones move by round-off only)
-                e = float(max(det.get("dQ", math.inf), det.get("dphi", math.inf)))
-                step_error = max(step_error, e / scale)
+            motion = max(float(np.linalg.norm(sim.dQ_per_cycle[-1])), abs(float(sim.dphi_per_cycle[-1])))
+            if motion > _IDLE_MOTION:  # an actuated chunk (idle ones move by round-off only)
+                step_error = max(step_error, float(sim.error_estimate))
             state.c = np.asarray(tr.x[:N, -1], dtype=float)
             phi = np.asarray(tr.outputs["phi"], dtype=float)
             Q = np.vstack([tr["Qx"], tr["Qy"]])
