@@ -111,7 +111,7 @@ def _setup():
     noise = Noise.from_cargo(5e-6, 25e-6, 10.0, 298.15)
     sine = Controls.from_library(sine_library(P))
     files = [ROOT / "results" / "planning" / "library_gaits" / f"internal_{k}_rate_limited.npz"
-             for k in ("thrust", "turn")]  # pinned: see swimoc.planning.library.LIBRARY_GAITS_NOTE
+             for k in ("thrust", "turn")]  # pinned (why: plan_closed_loop._ocp_library)
     ocp = Controls.from_library(ocp_library(P, *files), idle=False, prefix="ocp_")
     union = sine.union(ocp)
     th = list(ocp.names).index("ocp_thrust")

@@ -27,16 +27,7 @@ import numpy as np
 
 from swimoc.params import Params
 
-__all__ = ["GaitLibrary", "library_from_gaits", "sine_library", "ocp_library", "zero_start_gait", "REST_SPEC",
-           "LIBRARY_GAITS_NOTE"]
-
-#: Why the planning scripts read their OCP gaits from ``results/planning/library_gaits/``.
-LIBRARY_GAITS_NOTE = (
-    "The OCP library of the planning products is the rate-limited internal thrust and turn optima "
-    "(TorqueRate(ramp=0.05); results/internal_{thrust,turn} at commit 81d2950), pinned in "
-    "results/planning/library_gaits/. Every library gait starts and switches at alpha = 0; the physical "
-    "internal turn optimum now in results/internal_turn keeps alpha in [-1.2, -0.19] (it never crosses 0), "
-    "so it cannot join such a library without a joint-angle jump.")
+__all__ = ["GaitLibrary", "library_from_gaits", "sine_library", "ocp_library", "zero_start_gait", "REST_SPEC"]
 
 #: The actuation switched off (joint angle held at 0): the swimmer only diffuses.
 REST_SPEC = "fourier:a0=0.0"
