@@ -16,7 +16,11 @@ from pathlib import Path
 from swimoc.ocp.records import ConvergenceRow
 from swimoc.products.store import read_json
 
-__all__ = ["attach_bandwidth", "bandwidth_rows", "bandwidth_statement"]
+__all__ = ["attach_bandwidth", "bandwidth_rows", "bandwidth_statement", "BANDWIDTH_TAG"]
+
+#: The words of :func:`bandwidth_statement` that mark a stored result as the bandwidth-limited problem
+#: (read by :func:`swimoc.products.ocp_table.table_row`).
+BANDWIDTH_TAG = "BANDWIDTH-LIMITED"
 
 
 def bandwidth_rows(study: dict, modes: int) -> tuple[ConvergenceRow, ...]:
@@ -35,7 +39,7 @@ def bandwidth_statement(problem, method, study: dict, source: str) -> str:
     trend = ", ".join(f"{r['ramp']:g}: {r['objective']:.4g}" for r in ok)
     verdict = ("keeps growing at every step" if study.get("unregularised_well_posed") is False
                else "does not grow at every step (see the study)")
-    return (f"{pr.swimmer} swimmer, rho={pr.params.rho:g}, eps={pr.params.eps:g}: the BANDWIDTH-LIMITED lateral "
+    return (f"{pr.swimmer} swimmer, rho={pr.params.rho:g}, eps={pr.params.eps:g}: the {BANDWIDTH_TAG} lateral "
             f"problem: maximise the lateral displacement per cycle subject to |tau~(t)| <= {pr.tau_max:.6g}, the "
             f"stated actuator torque-rate limit (a full swing takes >= {tr.ramp:g} of the period, "
             f"|dtau~/dt| <= {tr.rate_max(pr.tau_max):.4g}) and periodicity; torque-rate collocation "

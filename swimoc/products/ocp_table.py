@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterable
 
+from swimoc.products.ocp_bandwidth import BANDWIDTH_TAG
 from swimoc.products.store import read_json
 
 __all__ = ["write_table", "table_row", "TABLE_COLUMNS", "PROBLEM_NAMES"]
@@ -31,7 +32,7 @@ def _solved(prob: dict, summary: dict | None = None) -> str:
             return (f"physical: |tau~| <= bound{bound} only (angle formulation: servo-driven joint angle, "
                     "torque bounded)")
         return "physical: |tau~| <= bound only"
-    if "BANDWIDTH-LIMITED" in str((summary or {}).get("problem_solved", "")):
+    if BANDWIDTH_TAG in str((summary or {}).get("problem_solved", "")):
         return (f"bandwidth limit (actuator): full swing >= {tr['ramp']:g} of the period; the bound alone has no "
                 "optimum (convergence table)")
     return f"rate limit: full swing >= {tr['ramp']:g} of the period (actuator)"
