@@ -225,15 +225,12 @@ def compute_sweep(args) -> Path:
 def _time_step_check(P, ctl, steps_per_period: int, cycles: int = 24) -> dict:
     """Per-cycle motion of each control by the time stepper (last cycle of ``cycles``) vs its periodic orbit."""
     from swimoc.planning.execute import ScheduleState, run_schedule
-
-    class _Piece:
-        def __init__(self, spec, n):
-            self.spec, self.cycles = spec, n
+    from swimoc.planning.result import Run
 
     out = {}
     for name, spec, q, dp in zip(ctl.names, ctl.specs, ctl.dQ, ctl.dphi):
         st = ScheduleState(c=None, pose=np.zeros(3), rng=None)
-        cp = run_schedule("internal", P, [_Piece(spec, cycles)], st, None, steps_per_period, (), steps_per_period)
+        cp = run_schedule("internal", P, [Run((), int(cycles), spec)], st, None, steps_per_period, (), steps_per_period)
         a, b = cp["cycle_poses"][-2], cp["cycle_poses"][-1]
         c, s = math.cos(a[2]), math.sin(a[2])
         d = b - a

@@ -129,12 +129,9 @@ def test_run_schedule_reports_and_warns_on_time_step_error():
 
     from swimoc.planning.execute import TIME_STEP_WARN, ScheduleState, run_schedule
 
-    class Piece:
-        spec, cycles = "sine:amplitude=0.8", 2
-
     def play(steps):
         st = ScheduleState(c=None, pose=np.zeros(3), rng=None)
-        return run_schedule("internal", Params.paper(0.2, 0.7), [Piece()], st, steps_per_period=steps)
+        return run_schedule("internal", Params.paper(0.2, 0.7), [Run((), 2, "sine:amplitude=0.8")], st, steps_per_period=steps)
 
     with pytest.warns(RuntimeWarning, match="steps_per_period=4"):
         coarse = play(4)

@@ -35,6 +35,7 @@ import numpy as np
 from swimoc.planning.execute import Noise, ScheduleState, pose_error, run_schedule
 from swimoc.planning.library import REST_SPEC, GaitLibrary
 from swimoc.planning.motion import repeat_pose_np
+from swimoc.planning.result import Run
 
 __all__ = ["PursuitOptions", "choose", "FeedbackRun", "pursuit", "cycle_map_plant"]
 
@@ -221,13 +222,6 @@ def cycle_map_plant(lib: GaitLibrary, noise: Noise):
     return plant
 
 
-class _Entry:
-    """A run-like object for :func:`run_schedule` (``spec``, ``cycles``)."""
-
-    def __init__(self, spec: str, cycles: int) -> None:
-        self.spec, self.cycles = spec, int(cycles)
-
-
 def pursuit(lib: GaitLibrary, params, target, noise: Noise, seed: int = 0, tol: float = 0.05,
             options: PursuitOptions | None = None, steps_per_period: int = 16, start_pose=(0.0, 0.0, 0.0),
             sample_every: int = 16, plant=None) -> FeedbackRun:
@@ -255,7 +249,7 @@ def pursuit(lib: GaitLibrary, params, target, noise: Noise, seed: int = 0, tol: 
     state = ScheduleState(c=None, pose=np.asarray(start_pose, dtype=float), rng=np.random.default_rng(seed))
     if plant is None:
         def plant(spec, n, st):
-            return run_schedule(lib.swimmer, params, [_Entry(spec, n)], st, noise, steps_per_period, (),
+            return run_schedule(lib.swimmer, params, [Run((), int(n), spec)], st, noise, steps_per_period, (),
                                 sample_every)
     txy = (float(target.x), float(target.y))
     nominal = math.hypot(state.pose[0] - txy[0], state.pose[1] - txy[1]) / lib.speed[lib.cruise]

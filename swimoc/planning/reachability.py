@@ -409,6 +409,7 @@ def policy_run(reach: Reachability, params, target, noise, seed: int = 0, steps_
     """
     from swimoc.planning.execute import ScheduleState, pose_error, run_schedule
     from swimoc.planning.feedback import FeedbackRun
+    from swimoc.planning.result import Run
 
     ctl, o = reach.controls, reach.options
     if any(not s for s in ctl.specs):
@@ -416,13 +417,9 @@ def policy_run(reach: Reachability, params, target, noise, seed: int = 0, steps_
     t0 = time.perf_counter()
     state = ScheduleState(c=None, pose=np.asarray(start_pose, dtype=float), rng=np.random.default_rng(seed))
 
-    class _Piece:
-        def __init__(self, spec, cycles):
-            self.spec, self.cycles = spec, int(cycles)
-
     if plant is None:
         def plant(spec, n, st):
-            return run_schedule(swimmer, params, [_Piece(spec, n)], st, noise, steps_per_period, (), sample_every)
+            return run_schedule(swimmer, params, [Run((), int(n), spec)], st, noise, steps_per_period, (), sample_every)
     txy = (float(target.x), float(target.y))
     limit = o.steps * o.step
     done, decisions, arrived, peak = 0, 0, False, 0.0
