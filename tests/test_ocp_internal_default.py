@@ -37,9 +37,10 @@ def _problem(objective="turn"):
     return GaitOCP("internal", p, objective, tau_max=reference_torque("internal", p), nodes=MODES)
 
 
-#: The default method on a tiny resolution (4 pieces, the one-stroke starts).
+#: The default method on a tiny resolution (4 pieces, the one-stroke starts), without the continuation over
+#: the pieces (tests/test_ocp_continuation.py).
 TINY = {"strokes": 1, "keep": 1, "pieces": 4, "per_phase": 3, "screen_per_phase": 2, "screen_modes": MODES,
-        "max_refinements": 0}
+        "max_refinements": 0, "max_pieces": None}
 
 
 def _tiny(problem, per_phase=3):

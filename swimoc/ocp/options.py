@@ -305,6 +305,13 @@ class PhaseCollocation:
         space; with ``pieces`` phases it is any piecewise-constant rate with
         that many pieces, which converges to the physical optimum as
         ``pieces`` grows: the convergence table).
+    max_pieces : int or None
+        Continuation over the pieces (:mod:`swimoc.ocp.continuation`): the
+        optimum at ``pieces`` is refined by doubling the pieces (every piece
+        cut in two, warm-started) up to ``max_pieces``; None: no continuation.
+    pieces_rtol : float
+        The continuation stops early when one doubling gains less than this
+        (relative).
     """
 
     strokes: int = 4
@@ -322,6 +329,8 @@ class PhaseCollocation:
     max_refinements: int = 1
     ipopt: IpoptOptions = IpoptOptions(max_iter=300)
     pieces: int | None = None
+    max_pieces: int | None = None
+    pieces_rtol: float = 1e-3
 
     def phase_controls(self, problem) -> bool:
         """True if the control is constant on each phase for ``problem``."""
@@ -351,6 +360,12 @@ class PhaseCollocation:
             raise ValueError(f"ipopt must be an IpoptOptions, got {type(self.ipopt).__name__}")
         if self.pieces is not None:
             object.__setattr__(self, "pieces", _positive_int("pieces", self.pieces, 2 * self.strokes))
+        if self.max_pieces is not None:
+            object.__setattr__(self, "max_pieces", _positive_int("max_pieces", self.max_pieces, self.phases))
+        pr = float(self.pieces_rtol)
+        if not (math.isfinite(pr) and pr >= 0):
+            raise ValueError(f"pieces_rtol must be finite and >= 0, got {self.pieces_rtol!r}")
+        object.__setattr__(self, "pieces_rtol", pr)
 
     @property
     def phases(self) -> int:
@@ -376,4 +391,5 @@ class PhaseCollocation:
                 "formulation": self.formulation, "tie_break": self.tie_break, "scheme": "radau",
                 "controls": self.controls, "transitions": self.transitions,
                 "max_refinements": self.max_refinements, "pieces": self.pieces,
+                "max_pieces": self.max_pieces, "pieces_rtol": self.pieces_rtol,
                 "ipopt": self.ipopt.to_dict()}

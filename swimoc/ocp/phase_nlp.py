@@ -81,14 +81,19 @@ class PhaseNLP:
         Ratio of consecutive interval lengths inside a phase.
     scales : Scales
     ipopt : IpoptOptions
+    min_phase : float
+        Shortest phase (fraction of the period), default :data:`MIN_PHASE`.
     kernels : dict, optional
         Shared by the NLPs of one search: the interval kernel (its rows and their derivatives, which depend
         on the formulation, the scales and the degree, not on the mesh) is built once per key and reused.
     """
 
     def __init__(self, problem, form: Formulation, phases: int, per_phase: int, degree: int, grading: float,
-                 scales: Scales, ipopt, phase_controls: bool = True, kernels: dict | None = None) -> None:
+                 scales: Scales, ipopt, phase_controls: bool = True, kernels: dict | None = None,
+                 min_phase: float = MIN_PHASE) -> None:
         t0 = time.perf_counter()
+        #: shortest phase allowed (the continuation over pieces halves it with the pieces it cuts)
+        self.min_phase = float(min_phase)
         self.problem, self.form, self.scales = problem, form, scales
         self.scheme = CollocationScheme(degree, "radau")
         self.frac = graded_fractions(per_phase, grading)
@@ -283,7 +288,7 @@ class PhaseNLP:
         lbw[o["U"]] = 0.0            # time anchor: the control switches upwards at t = 0
         ubw[o["U"] + L.nu - 1] = 0.0
         ih = o["H"] + np.arange(L.phases)
-        lbw[ih], ubw[ih] = MIN_PHASE, self.h_cap
+        lbw[ih], ubw[ih] = self.min_phase, self.h_cap
         fix0 = ["Qx", "Qy"] + [n for n in f.names if n.startswith("I_") or n == "E"]
         if getattr(self, "phi_anchor", "") == "start":
             fix0.append("phi")
@@ -300,7 +305,8 @@ class PhaseNLP:
 
     # ------------------------------------------------------------------ solve
     def solve(self, w0: np.ndarray, obj_scale: float, min_thrust: float = 1.0, tie_break: float = 0.0,
-              settle: bool = False, torque_factor: float = 1.0, warm: bool = False) -> RawSolution:
+              settle: bool = False, torque_factor: float = 1.0, warm: bool = False,
+              settle_warm: bool = False) -> RawSolution:
         """Run IPOPT from ``w0`` (clipped into the bounds); console output to stderr.
 
         ``settle``: first solve with the controls held at their guessed values
@@ -309,7 +315,10 @@ class PhaseNLP:
         warm start from another mesh consistent before IPOPT moves the
         controls.  ``torque_factor``: the joint-torque rows bounded by that
         fraction of the bound.  ``warm``: ``w0`` is a solution this NLP
-        returned; re-solve from it and its multipliers (:meth:`_warm`).
+        returned; re-solve from it and its multipliers (:meth:`_warm`).  ``settle_warm`` (with ``settle``):
+        the second solve starts from the settled point *and its multipliers* (those of the rows; the
+        controls' and durations' bound multipliers, which held them, set to zero), warm (:meth:`_warm`): a
+        local step from the guess instead of a fresh interior-point path.
         """
         lam = self._multipliers.get(hash(np.asarray(w0, dtype=float).ravel().tobytes())) if warm else None
         w0 = np.clip(np.asarray(w0, dtype=float).ravel(), self.lbw, self.ubw)
@@ -331,6 +340,12 @@ class PhaseNLP:
             iters += int(self.solver.stats().get("iter_count", 0))
             if str(self.solver.stats().get("return_status")) in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
                 w0 = np.clip(np.array(sol["x"], dtype=float).ravel(), self.lbw, self.ubw)
+                if settle_warm:
+                    lx = np.array(sol["lam_x"], dtype=float).ravel()
+                    lx[o["U"]:o["H"]] = 0.0
+                    lx[o["H"]:] = np.where((self.lbw[o["H"]:] < w0[o["H"]:]) & (w0[o["H"]:] < self.ubw[o["H"]:]),
+                                           0.0, lx[o["H"]:])
+                    lam = (lx, np.array(sol["lam_g"], dtype=float).ravel())
         solver = self.solver
         with stdout_to_stderr():
             if lam is not None:

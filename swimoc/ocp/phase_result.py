@@ -46,6 +46,10 @@ def problem_statement(problem, method, nlp=None) -> str:
             f"{drive} on {method.phases} phases of free duration (switches anywhere) x graded Radau intervals "
             f"(degree {method.degree}), {modes} tail modes; global search over {method.strokes} stroke families "
             f"and mixed starts; a local optimum of the discretised problem, the best of those found."
+            + (f" The pieces were then continued by doubling up to {method.max_pieces} (every piece cut in two, "
+               f"the previous optimum feasible, warm-started; stopped when a doubling gained less than "
+               f"{method.pieces_rtol:g}): the convergence table's `pieces` rows, with the re-simulated objective "
+               f"of each level." if method.max_pieces is not None else "")
             + (" Lateral: the problem with the torque bound alone has no optimum (its value grows as the torque-rate"
                f" limit vanishes, results/external_lateral/bandwidth.json); this optimum holds at most "
                f"{method.strokes} strokes, itself a bandwidth limit." if pr.objective == "lateral" else ""))
@@ -138,8 +142,12 @@ def _first_order(problem, gait, samples, t):
         return FirstOrderCheck(status=f"first-order theory not applicable: {exc}")
 
 
-def assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor: float = 1.0) -> OCPResult:
+def assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor: float = 1.0,
+             notes: tuple = ()) -> OCPResult:
     """The result of a solved phase NLP (success requires the re-simulation checks).
+
+    ``notes``: warnings of the search itself (e.g. an unconverged continuation over the pieces), carried
+    into ``warnings`` and the message.
 
     ``torque_factor`` < 1: the NLP's joint-torque rows were backed off to that fraction of the bound so that
     the re-simulated torque holds the bound between the collocation points (said in ``problem_solved``).
@@ -159,7 +167,7 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all, t
         gait = PeriodicSpline(tg[:-1], ag[:-1], degree=1)
         fo = FirstOrderCheck(status="angle formulation: see the torque formulation's first-order check")
         open_loop = open_loop_stability(problem, val) if np.isfinite(val.objective) else None
-    warns, status, success = [], best.return_status, True
+    warns, status, success = list(notes), best.return_status, True
     if val.status:
         warns.append(val.status)
     if not np.isfinite(val.objective):

@@ -79,9 +79,14 @@ class ConvergenceRow:
     objective: float
     iterations: int
     peak_rate: float | None = None
+    pieces: int | None = None
+    exact_objective: float | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (``peak_rate``: the largest ``|dtau~/dt|`` of a torque-rate level, else None)."""
+        """JSON-ready dict (``peak_rate``: the largest ``|dtau~/dt|`` of a torque-rate level, else None;
+        ``pieces``: the phases of a level of the continuation over pieces
+        (:mod:`swimoc.ocp.continuation`), with ``exact_objective`` the re-simulated objective of its
+        control; None elsewhere)."""
         return asdict(self)
 
 

@@ -82,8 +82,14 @@ class _Levels:
         self.kernels: dict = {}  # interval kernels shared by the levels' NLPs (swimoc.ocp.assembly.Kernel)
         self.screen_max = method.strokes
 
-    def nlp(self, modes: int, per_phase: int, phases: int) -> PhaseNLP:
+    def nlp(self, modes: int, per_phase: int, phases: int, phase_length: float | None = None,
+            grading: float | None = None, min_phase: float | None = None) -> PhaseNLP:
+        """The NLP at a resolution, graded for phases of ``phase_length`` (default: a half stroke of the
+        family the phase count stands for), or with the given ``grading``; phases at least ``min_phase``
+        long (default :data:`~swimoc.ocp.phase_nlp.MIN_PHASE`)."""
         key = (modes, per_phase, phases)
+        if phase_length is not None or grading is not None or min_phase is not None:
+            key = key + (phase_length, grading, min_phase)
         if key not in self.cache:
             if (modes, "form") not in self.cache:
                 self.cache[(modes, "form")] = Formulation.build(self.problem, self.method.formulation, modes)
@@ -91,9 +97,11 @@ class _Levels:
             scales = Scales.from_samples(form, self.ref, self.c_scale)
             m = self.method
             strokes = phases // (4 if m.transitions and phases % 4 == 0 and phases > 2 * self.screen_max else 2)
-            g = grading_for(1.0 / (2 * max(strokes, 1)), per_phase, m.grading)
+            g = grading_for(1.0 / (2 * max(strokes, 1)) if phase_length is None else float(phase_length), per_phase,
+                            m.grading) if grading is None else float(grading)
             self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, m.ipopt,
-                                       phase_controls=m.phase_controls(self.problem), kernels=self.kernels)
+                                       phase_controls=m.phase_controls(self.problem), kernels=self.kernels,
+                                       **({} if min_phase is None else {"min_phase": float(min_phase)}))
         return self.cache[key]
 
 
@@ -408,6 +416,7 @@ def solve_phases(problem, method, verbose: bool = False):
         return failure(problem, method, _failed_status(cands), "no start converged to a non-trivial optimum: "
                        + "; ".join(f"{c.start}: {c.return_status}" for c in cands), baseline, cands, t_all)
     table = [ConvergenceRow("none", modes_s, m_s, ranked[0].intervals, ranked[0].objective, ranked[0].iterations)]
+    notes: list[str] = []  # warnings of the search itself, carried into the result
     last = method.tie_break if method.refine else 0.0
     fine = []
     for c in _worth_refining(ranked[: method.keep]):
@@ -432,6 +441,15 @@ def solve_phases(problem, method, verbose: bool = False):
     best = ranked_f[0]
     table.append(ConvergenceRow("none", problem.nodes, method.per_phase, best.intervals, best.objective,
                                 best.iterations))
+    if method.max_pieces is not None:
+        from swimoc.ocp.continuation import continue_pieces
+
+        best, pieces_note = continue_pieces(problem, method, levels, best, shooters, table, cands, scale,
+                                            min_thrust, lambda msg: _log(verbose, msg))
+        if pieces_note:
+            _log(verbose, pieces_note)
+            notes.append(pieces_note)
+        method = replace(method, pieces=best.nlp.layout.phases)
     if method.refine:
         P = best.nlp.layout.phases
         nlp_r = levels.nlp(problem.nodes, 2 * method.per_phase, P)
@@ -474,7 +492,8 @@ def solve_phases(problem, method, verbose: bool = False):
         best = cr
         val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
         _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e})")
-    return assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor=factor)
+    return assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor=factor,
+                    notes=tuple(notes))
 
 
 def _failed_status(cands) -> str:

@@ -4,7 +4,7 @@
 
     swimoc optimize {external,internal} [--objective {thrust,lateral,turn,efficiency}]
         [--rho R] [--eps E] [--tau-bound T] [--phi-max P] [--alpha-max A]
-        [--per-phase m] [--strokes M] [--pieces P] [--formulation {torque,angle}] [--ramp R --intervals K]
+        [--per-phase m] [--strokes M] [--pieces P] [--max-pieces P] [--formulation {torque,angle}] [--ramp R --intervals K]
         [--degree d] [--modes N] [--out DIR] [--json] ...
 
 Default: the physical problem ``|tau~| <= tau_bound`` and nothing else, solved by the switching-time
@@ -108,6 +108,10 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--pieces", type=int, default=None,
                    help="physical problem: pieces of constant control per period (default 2 x strokes; internal "
                         "swimmer 8: the joint-angle rate on 8 pieces of free duration)")
+    p.add_argument("--max-pieces", type=int, default=None,
+                   help="physical problem: continue the optimum over the pieces by doubling them up to this many "
+                        "(every piece cut in two, warm-started; default none, internal swimmer 32); 0: no "
+                        "continuation")
     p.add_argument("--formulation", choices=("torque", "angle"), default=None,
                    help="physical problem: 'torque' (open-loop torque; the external default) or 'angle' "
                         "(joint angle driven through its rate, joint torque bounded; the internal default)")
@@ -218,6 +222,9 @@ def _build(args):
             physical = {}  # another formulation than the family's default: PhaseCollocation's own defaults
         given = {"strokes": args.strokes, "per_phase": args.per_phase, "pieces": args.pieces}
         physical.update({k: v for k, v in given.items() if v is not None})
+        mp = getattr(args, "max_pieces", None)
+        if mp is not None:
+            physical["max_pieces"] = None if mp == 0 else mp
         iters = args.max_iter or dict(physical.get("ipopt") or {}).get("max_iter", 300)
         physical.update(degree=args.degree, formulation=formulation,
                         ipopt=IpoptOptions(print_level=args.print_level, max_iter=iters))
