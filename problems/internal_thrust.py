@@ -16,9 +16,10 @@ phi is 0; thrust = ``-dQ . e1``.  rho = 0.2, eps = 0.7, ``tau_max`` = the peak j
 The problem solved is the *physical* one (``|tau~| <= tau_max``, ``|alpha| <= 1.2``, periodicity; no
 torque-rate limit), in the default angle formulation (``GaitOCP.physical_method()``: the joint-angle rate
 piecewise constant on 8 pieces of free duration, the joint torque computed and bounded; a servo on
-``alpha(t)`` realises it).  The study ``convergence`` (``results/internal_thrust/convergence.json``)
-solves it with 8, 16 and 32 pieces (the restriction to P pieces vanishes as P grows) and the older
-default, the torque-rate limited problem (ramp 0.05), for reference.
+``alpha(t)`` realises it), continued by doubling the pieces up to 32.  The study ``convergence``
+(``results/internal_thrust/convergence.json``) reads that continuation off the stored optimum
+(``summary.json``: the restriction to P pieces vanishes as P grows) and solves the older default, the
+torque-rate limited problem (ramp 0.05), for reference.
 
 Run (from the project root; the optimum about half a minute, the study several minutes)::
 
@@ -36,6 +37,7 @@ servo, unstable under the open-loop joint torque.  The rate-limited problem (ram
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -59,9 +61,12 @@ def build(modes: int) -> GaitOCP:
 def compute_convergence(opts) -> Path:
     """The angle formulation over the pieces, and the rate-limited problem for reference."""
     problem = build(opts.modes)
+    summary = opts.out / "summary.json"
+    if not summary.exists():
+        raise SystemExit(f"{summary} is missing: run the optimum first (python problems/internal_thrust.py)")
     out = {"question": "internal thrust, physical problem (|tau~| <= tau_max, |alpha| <= 1.2, no rate limit): "
                        "convergence of the angle formulation over the pieces of the joint-angle rate",
-           "convergence": convergence_table(problem), "rate_limited": rate_limited(problem)}
+           "convergence": convergence_table(json.loads(summary.read_text())), "rate_limited": rate_limited(problem)}
     return write_json(opts.out / "convergence.json", out)
 
 

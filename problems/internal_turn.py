@@ -24,8 +24,9 @@ The study ``formulations`` (``results/internal_turn/formulations.json``) holds
 
 * ``entries``: the open-loop torque formulation of the same physical problem against the angle
   formulation (each: success, objective, stability, realisation);
-* ``convergence``: the angle formulation with 8, 16 and 32 pieces (the restricted control space
-  "at most P pieces" vanishes as P grows), its objectives, their differences and the measured rate;
+* ``convergence``: the default's continuation over the pieces, 8 -> 16 -> 32 (the restricted control
+  space "at most P pieces" vanishes as P grows): each level's re-simulated objective, the differences
+  and, where they shrink, the measured rate;
 * ``rate_limited``: the older default, the torque-rate limited problem (``TorqueRate(ramp=0.05)``,
   ``DirectCollocation``), for reference.
 
@@ -77,6 +78,7 @@ def compute_formulations(opts) -> Path:
     problem = build(opts.modes)
     out = {"question": "internal turn, physical problem (|tau~| <= tau_max, |alpha| <= 1.2, no rate limit): "
                        "open-loop joint torque against servo-driven joint angle", "entries": []}
+    default = None
     for method in (TORQUE_METHOD, problem.physical_method()):
         try:
             res = problem.solve(method)
@@ -86,9 +88,10 @@ def compute_formulations(opts) -> Path:
             print(f"[formulations] {method.formulation}: error {exc}", file=sys.stderr, flush=True)
             continue
         out["entries"].append(entry(res))
+        default = res if method.formulation == "angle" else default
         print(f"[formulations] {method.formulation}: {res.return_status}, objective {res.objective_value:.6g}, "
               f"stable {res.stable}", file=sys.stderr, flush=True)
-    out["convergence"] = convergence_table(problem)
+    out["convergence"] = convergence_table(default) if default is not None else None
     out["rate_limited"] = rate_limited(problem)
     return write_json(opts.out / "formulations.json", out)
 

@@ -1,26 +1,22 @@
 """Studies of the internal swimmer's physical optimal-control problem (problems/internal_{turn,thrust}.py).
 
 * :func:`entry`: the stored summary of one solve (success, objective, both stabilities, realisation);
-* :func:`convergence_table`: the default angle formulation with more and more pieces (its restricted
-  control space, "the joint-angle rate piecewise constant on at most P pieces", vanishes as P grows),
-  with the successive differences and the observed rate;
+* :func:`convergence_table`: the default's continuation over the pieces (its restricted control space,
+  "the joint-angle rate piecewise constant on at most P pieces", vanishes as P grows), read off the
+  result's convergence table, with the successive differences and the observed rate;
 * :func:`rate_limited`: the older default, the torque-rate limited problem, for reference.
 """
 
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import replace
 
 import numpy as np
 
 from swimoc.ocp import DirectCollocation, TorqueRate
 
-__all__ = ["PIECES", "entry", "convergence_table", "rate_limited"]
-
-#: Pieces of the angle formulation's convergence table.
-PIECES = (8, 16, 32)
+__all__ = ["entry", "convergence_table", "rate_limited"]
 
 
 def entry(res) -> dict:
@@ -43,42 +39,47 @@ def entry(res) -> dict:
     return d
 
 
-def convergence_table(problem, pieces=PIECES) -> dict:
-    """The default angle formulation of ``problem`` at each number of ``pieces`` (independent solves, the
-    default's other settings).
+def convergence_table(res) -> dict:
+    """The continuation over the pieces of a solve (:mod:`swimoc.ocp.continuation`), from its convergence
+    table's ``pieces`` rows: no further solves.
+
+    Parameters
+    ----------
+    res : OCPResult or dict
+        A result, or its stored ``to_dict()`` (``summary.json``).
 
     Returns
     -------
     dict
-        ``rows`` (per P: success, objective, re-simulated objective and error, torque excess, both
-        stabilities, wall time); from three successful rows the ``differences`` of the re-simulated
-        objectives, the ``observed_rate`` ``log2(d1 / d2)`` (pieces doubled each step), the Richardson
-        ``extrapolated`` limit and the ``remaining_relative`` gap of the finest row to it.
+        ``rows`` (per level: pieces, intervals, the NLP's objective, the re-simulated objective of its
+        control, IPOPT iterations), the ``differences`` of the re-simulated objectives between successive
+        levels and, from the last three, the ``observed_rate`` ``log2(d1 / d2)`` with the Richardson
+        ``extrapolated`` limit where the differences shrink; otherwise ``note`` says why there is no rate.
+        ``warnings``: the result's own warning when the continuation did not converge.
     """
-    rows = []
-    for P in pieces:
-        res = problem.solve(replace(problem.physical_method(), pieces=P))
-        rs = res.resimulated or {}
-        rows.append({"pieces": P, "success": bool(res.success), "return_status": res.return_status,
-                     "objective": res.objective_value, "resimulated_objective": rs.get("objective"),
-                     "objective_error": rs.get("objective_error"), "bound_excess": rs.get("bound_excess"),
-                     "stable": res.stable, "open_loop_stable": (res.open_loop or {}).get("stable"),
-                     "intervals": res.nlp_size.get("intervals"), "wall_s": res.wall_s})
-        print(f"[convergence] pieces {P}: {res.return_status}, objective {res.objective_value:.6g}",
-              file=sys.stderr, flush=True)
-    J = [r["resimulated_objective"] if r["success"] else None for r in rows]
-    out = {"rows": rows, "measure": "re-simulated objective of the successful solves"}
-    if all(v is not None for v in J) and len(J) >= 3:
-        d1, d2 = J[1] - J[0], J[2] - J[1]
-        out["differences"] = [d1, d2]
+    d = res if isinstance(res, dict) else res.to_dict()
+    rows = [{"pieces": r["pieces"], "intervals": r["intervals"], "per_phase": r["per_phase"],
+             "objective": r["objective"], "resimulated_objective": r["exact_objective"],
+             "iterations": r["iterations"]}
+            for r in d.get("convergence", ()) if r.get("pieces") is not None]
+    out = {"rows": rows, "measure": "re-simulated objective of each level's control (periodic shooting, "
+                                    "the validation's modes)",
+           "method": "continuation over the pieces: every piece cut in two (the previous optimum feasible), "
+                     "warm-started (swimoc.ocp.continuation)",
+           "warnings": [w for w in d.get("warnings", ()) if "continuation over the pieces" in w]}
+    J = [r["resimulated_objective"] for r in rows]
+    out["differences"] = [b - a for a, b in zip(J[:-1], J[1:])]
+    if len(J) >= 3:
+        d1, d2 = out["differences"][-2:]
         if d1 * d2 > 0 and abs(d2) < abs(d1):
             p = math.log2(abs(d1 / d2))
             out["observed_rate"] = p
-            out["extrapolated"] = J[2] + d2 / (2.0 ** p - 1.0)
-            out["remaining_relative"] = abs(out["extrapolated"] - J[2]) / abs(out["extrapolated"])
+            out["extrapolated"] = J[-1] + d2 / (2.0 ** p - 1.0)
+            out["remaining_relative"] = abs(out["extrapolated"] - J[-1]) / abs(out["extrapolated"])
         else:
             out["observed_rate"] = None
-            out["note"] = "the differences do not shrink monotonically: no rate (local optima of the NLPs differ)"
+            out["note"] = ("the last two differences do not shrink: no rate; the limit lies above the last level "
+                           "by at least its last difference")
     return out
 
 
