@@ -62,7 +62,7 @@ def _problem():
 
 
 #: The default method on a tiny resolution, continued once: 4 -> 8 pieces.
-TINY = {"strokes": 1, "keep": 1, "pieces": 4, "per_phase": 2, "screen_per_phase": 2, "screen_modes": MODES,
+TINY = {"strokes": 1, "keep": 1, "pieces": 4, "per_phase": 4, "screen_per_phase": 2, "screen_modes": MODES,
         "max_refinements": 0, "max_pieces": 8, "pieces_rtol": 0.0}
 
 
@@ -83,9 +83,8 @@ def test_exact_split_is_the_same_point_of_the_doubled_nlp(continued):
     src = c.nlp
     g = float(src.frac[1] / src.frac[0])
     method = res.method
-    a = float(np.sum(src.frac[: src.layout.per_phase // 2]))
     nlp2 = PhaseNLP(pr, src.form, 8, src.layout.per_phase // 2, method.degree, g, src.scales, method.ipopt,
-                    phase_controls=True, min_phase=min(a, 1.0 - a) * src.min_phase)
+                    phase_controls=True)
     w2, lam = exact_split(src, c.w)
     assert lam is not None and lam[0].size == nlp2.n_w and lam[1].size == nlp2.n_g
 

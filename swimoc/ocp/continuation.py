@@ -199,12 +199,8 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
     g = _grading(cur.nlp)
     its = 0
     src = cur
-    # the cut pieces may be shorter than the previous shortest: the bound shrinks with them (a phase of the
-    # previous optimum at the bound stays feasible)
-    a = float(np.sum(cur.nlp.frac[: m // 2])) if m % 2 == 0 else 0.5
-    min_phase = min(a, 1.0 - a) * cur.nlp.min_phase
     if m % 2 == 0:
-        nlp_h = levels.nlp(problem.nodes, m // 2, P2, grading=g, min_phase=min_phase)
+        nlp_h = levels.nlp(problem.nodes, m // 2, P2, grading=g)
         w2, lam = exact_split(cur.nlp, cur.w)
         if lam is not None:
             nlp_h._multipliers[hash(w2.tobytes())] = lam
@@ -217,8 +213,8 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
         src = half
         H2, lev2 = piece_levels(half.nlp, half.w)
     else:
-        H2, lev2 = split_pieces(*piece_levels(cur.nlp, cur.w), P2, min_phase=min_phase)
-    nlp2 = levels.nlp(problem.nodes, m, P2, grading=g, min_phase=min_phase)
+        H2, lev2 = split_pieces(*piece_levels(cur.nlp, cur.w), P2)
+    nlp2 = levels.nlp(problem.nodes, m, P2, grading=g)
     raw = nlp2.solve(transfer(nlp2, src, H2, lev2), scale, min_thrust, 0.0, settle=True, settle_warm=True)
     its += raw.iterations
     c2 = _candidate(nlp2, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
