@@ -15,13 +15,13 @@ phi is 0; thrust = ``-dQ . e1``.  rho = 0.2, eps = 0.7, ``tau_max`` = the peak j
 
 The problem solved is the *physical* one (``|tau~| <= tau_max``, ``|alpha| <= 1.2``, periodicity; no
 torque-rate limit), in the default angle formulation (``GaitOCP.physical_method()``: the joint-angle rate
-piecewise constant on 8 pieces of free duration, the joint torque computed and bounded; a servo on
+piecewise constant on pieces of free duration, the joint torque computed and bounded; a servo on
 ``alpha(t)`` realises it), continued by doubling the pieces up to 32.  The study ``convergence``
 (``results/internal_thrust/convergence.json``) reads that continuation off the stored optimum
 (``summary.json``: the restriction to P pieces vanishes as P grows) and solves the older default, the
 torque-rate limited problem (ramp 0.05), for reference.
 
-Run (from the project root; the optimum about half a minute, the study several minutes)::
+Run (from the project root; the optimum under a minute, the study seconds)::
 
     python problems/internal_thrust.py
     python problems/internal_thrust.py --only convergence
@@ -29,10 +29,10 @@ Run (from the project root; the optimum about half a minute, the study several m
 
 Writes ``results/internal_thrust/`` and updates ``results/ocp_table.md``.
 
-Expect: thrust ~2.76e-3 per period with 8 pieces, about 1.6 times the best sinusoid (~1.7e-3); 16 and
-32 pieces ~2.83e-3 and 2.83e-3 to 2.87e-3 (the 32-piece search has ended in either local optimum: the
-convergence over the pieces is not settled; the torque-bound arcs need a continuously varying rate).  Stable under the ideal
-servo, unstable under the open-loop joint torque.  The rate-limited problem (ramp 0.05) gives ~2.78e-3.
+Expect: thrust ~2.88e-3 per period with 32 pieces, about 1.7 times the best sinusoid (~1.7e-3); 8 and 16
+pieces ~2.77e-3 and ~2.83e-3, and a warning that the continuation over the pieces is not converged (the
+last doubling gained 2 %).  Stable under the ideal servo, unstable under the open-loop joint torque.  The
+rate-limited problem (ramp 0.05) gives ~2.78e-3.
 """
 
 from __future__ import annotations

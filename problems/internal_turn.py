@@ -15,10 +15,11 @@ best offset sinusoid (amplitude and offset searched) within the same torque and 
 
 The problem solved is the *physical* one: ``|tau~| <= tau_max``, ``|alpha| <= 1.2`` and periodicity, no
 torque-rate limit.  The default transcription is the angle formulation (``GaitOCP.physical_method()``):
-the joint angle is driven through its rate, piecewise constant on 8 pieces of free duration, and the
-joint torque is computed and bounded at the collocation points, between them, and (on the re-simulated
-gait) right after every switch.  A servo on ``alpha(t)`` realises it; the result reports its Floquet
-stability under the ideal servo and under the open-loop joint torque.
+the joint angle is driven through its rate, piecewise constant on pieces of free duration (8 in the global
+search, then continued by doubling up to 32: every piece cut in two, warm-started), and the joint torque
+is computed and bounded at the collocation points, between them, and (on the re-simulated gait) right
+after every switch.  A servo on ``alpha(t)`` realises it; the result reports its Floquet stability under
+the ideal servo and under the open-loop joint torque.
 
 The study ``formulations`` (``results/internal_turn/formulations.json``) holds
 
@@ -30,7 +31,7 @@ The study ``formulations`` (``results/internal_turn/formulations.json``) holds
 * ``rate_limited``: the older default, the torque-rate limited problem (``TorqueRate(ramp=0.05)``,
   ``DirectCollocation``), for reference.
 
-Run (from the project root; the optimum about a minute, the study ten minutes)::
+Run (from the project root; the optimum under a minute, the study about two)::
 
     python problems/internal_turn.py
     python problems/internal_turn.py --only formulations
@@ -38,11 +39,12 @@ Run (from the project root; the optimum about a minute, the study ten minutes)::
 
 Writes ``results/internal_turn/`` and updates ``results/ocp_table.md``.
 
-Expect: a two-stroke gait turning by ~9.4e-4 rad per period with 8 pieces, ~2.5 times the best offset
-sinusoid (~3.7e-4, offset ~ -0.42); 32 pieces ~1.02e-3 (16 pieces have given 1.00e-3 or a worse local
-optimum, 7.5e-4: the convergence over the pieces is not settled).  Stable under the ideal servo, unstable (leading multiplier ~1.003) under the
-open-loop joint torque.  The open-loop torque formulation fails its bound check (alpha passes 1.2
-between mesh points).  The rate-limited problem (ramp 0.05) gives ~8.5e-4.
+Expect: a two-stroke gait turning by ~1.09e-3 rad per period with 32 pieces, ~2.95 times the best offset
+sinusoid (~3.7e-4, offset ~ -0.42); 8 and 16 pieces ~9.35e-4 and ~9.58e-4, and a warning that the
+continuation over the pieces is not converged (the last doubling gained 14 %).  Stable under the ideal
+servo, unstable (leading multiplier ~1.01) under the open-loop joint torque.  The open-loop torque
+formulation fails its bound check (alpha passes 1.2 between mesh points).  The rate-limited problem
+(ramp 0.05) gives ~8.5e-4.
 """
 
 from __future__ import annotations

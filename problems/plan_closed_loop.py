@@ -105,7 +105,7 @@ def _previous_replan(path: Path):
 def _ocp_library(P):
     """The OCP gait library (None if not stored): the rate-limited internal optima pinned in
     ``results/planning/library_gaits/`` (commit 81d2950).  Every library gait starts and switches at
-    alpha = 0; the physical turn optimum in ``results/internal_turn`` keeps alpha in [-1.2, -0.19] and
+    alpha = 0; the physical turn optimum in ``results/internal_turn`` keeps alpha in [-1.2, -0.23] and
     cannot join such a library without a joint-angle jump (results/README.md, "Steering under cargo noise")."""
     from swimoc.planning.library import ocp_library
 

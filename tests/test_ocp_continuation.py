@@ -171,3 +171,40 @@ def test_continuation_is_the_same_with_one_thread(continued):
     d = json.loads(out.strip().splitlines()[-1])
     assert d["pieces"] == res.method.pieces
     assert d["objective"] == pytest.approx(res.objective_value, rel=1e-6)
+
+
+def _stored(J, warnings=()):
+    return {"convergence": [{"regularisation": "none", "modes": 4, "per_phase": 4, "intervals": 4 * P,
+                             "objective": j, "iterations": 1, "peak_rate": None, "pieces": P, "exact_objective": j}
+                            for P, j in zip((8, 16, 32), J)],
+            "warnings": list(warnings)}
+
+
+def test_convergence_table_rate_and_extrapolation():
+    from swimoc.products.internal_convergence import convergence_table
+
+    L, C = 2.0e-3, 3.0e-4
+    J = [L - C * P ** -2.0 for P in (8, 16, 32)]  # second order in the pieces: rate 2, limit L
+    t = convergence_table(_stored(J))
+    assert [r["pieces"] for r in t["rows"]] == [8, 16, 32]
+    assert t["observed_rate"] == pytest.approx(2.0, rel=1e-12)
+    assert t["extrapolated"] == pytest.approx(L, rel=1e-12)
+    slow = convergence_table(_stored([1.0, 1.1, 1.19]))  # differences 0.1, 0.09: rate 0.15, no extrapolation
+    assert slow["observed_rate"] < 1.0 and "extrapolated" not in slow and "asymptotic" in slow["note"]
+    grow = convergence_table(_stored([1.0, 1.01, 1.05], ["the continuation over the pieces is not converged"]))
+    assert grow["observed_rate"] is None and "extrapolated" not in grow and len(grow["warnings"]) == 1
+
+
+def test_cli_max_pieces():
+    import argparse
+
+    from swimoc.products.ocp_cli import _BadInput, _build, add_optimize_parser
+
+    parser = argparse.ArgumentParser()
+    add_optimize_parser(parser.add_subparsers(dest="command", required=True))
+    args = lambda *a: parser.parse_args(["optimize", "internal", *a])  # noqa: E731
+    assert _build(args())[1].max_pieces == 32  # the family's default
+    assert _build(args("--max-pieces", "0"))[1].max_pieces is None
+    assert _build(args("--max-pieces", "16"))[1].max_pieces == 16
+    with pytest.raises(_BadInput, match="max_pieces"):
+        _build(args("--max-pieces", "4"))  # fewer than the search's 8 pieces

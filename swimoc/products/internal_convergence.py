@@ -16,7 +16,10 @@ import numpy as np
 
 from swimoc.ocp import DirectCollocation, TorqueRate
 
-__all__ = ["entry", "convergence_table", "rate_limited"]
+__all__ = ["entry", "convergence_table", "rate_limited", "MIN_RATE"]
+
+#: Smallest observed rate (log2 of the ratio of successive differences) that is extrapolated.
+MIN_RATE = 1.0
 
 
 def entry(res) -> dict:
@@ -54,7 +57,8 @@ def convergence_table(res) -> dict:
         ``rows`` (per level: pieces, intervals, the NLP's objective, the re-simulated objective of its
         control, IPOPT iterations), the ``differences`` of the re-simulated objectives between successive
         levels and, from the last three, the ``observed_rate`` ``log2(d1 / d2)`` with the Richardson
-        ``extrapolated`` limit where the differences shrink; otherwise ``note`` says why there is no rate.
+        ``extrapolated`` limit where the differences shrink at least at :data:`MIN_RATE`; otherwise
+        ``note`` says why there is no rate or no extrapolation.
         ``warnings``: the result's own warning when the continuation did not converge.
     """
     d = res if isinstance(res, dict) else res.to_dict()
@@ -74,8 +78,13 @@ def convergence_table(res) -> dict:
         if d1 * d2 > 0 and abs(d2) < abs(d1):
             p = math.log2(abs(d1 / d2))
             out["observed_rate"] = p
-            out["extrapolated"] = J[-1] + d2 / (2.0 ** p - 1.0)
-            out["remaining_relative"] = abs(out["extrapolated"] - J[-1]) / abs(out["extrapolated"])
+            if p >= MIN_RATE:
+                out["extrapolated"] = J[-1] + d2 / (2.0 ** p - 1.0)
+                out["remaining_relative"] = abs(out["extrapolated"] - J[-1]) / abs(out["extrapolated"])
+            else:
+                out["note"] = (f"the differences shrink at rate {p:.2g} < {MIN_RATE:g} per doubling: not in an "
+                               f"asymptotic range, no extrapolation; the limit lies above the last level by at "
+                               f"least its last difference")
         else:
             out["observed_rate"] = None
             out["note"] = ("the last two differences do not shrink: no rate; the limit lies above the last level "
