@@ -4,16 +4,21 @@ The angle formulation (internal swimmer) drives the joint angle through a
 rate that is piecewise constant on ``P`` pieces of free duration.  That is a
 restricted control space; its optimum converges to the physical one as ``P``
 grows.  Independent global searches at each ``P`` land on different local
-optima (a non-monotone table), so the pieces are *continued* instead: every
-piece of the ``P``-piece optimum is cut in two, which gives a feasible point
-of the ``2P``-piece NLP with the same objective (the ``P``-piece control space
-is contained in the ``2P``-piece one), and IPOPT starts from there.  The
-values along the continuation then cannot fall (up to the solver's
-tolerance), and the successive differences measure what the restriction
+optima (a non-monotone table), so the pieces are *continued* instead
+(:func:`double_pieces`): every piece of the ``P``-piece optimum is cut in two
+at its middle interval boundary, which is exactly that optimum as a point of
+the ``2P``-piece NLP (the ``P``-piece control space is contained in the
+``2P``-piece one), and IPOPT starts from it and its multipliers; the optimum
+found is then put back on the full number of intervals per piece from its
+collocation polynomials (:func:`transfer`) and solved again.  A level whose
+re-simulated objective falls below the previous one's is not taken
+(:data:`LOSS_RTOL`); the successive differences measure what the restriction
 still costs.
 
 The continuation stops at ``max_pieces`` or as soon as one doubling gains
-less than ``pieces_rtol`` (relative, on the exact objective of the control).
+less than ``pieces_rtol`` (relative, on the exact objective of the control);
+a result that stops at ``max_pieces`` while still gaining says so in its
+warnings.
 """
 
 from __future__ import annotations
@@ -25,7 +30,8 @@ import numpy as np
 from swimoc.ocp.phase_starts import PhaseStart
 from swimoc.ocp.records import Candidate, ConvergenceRow
 
-__all__ = ["resample", "split_pieces", "transfer", "exact_split", "double_pieces", "continue_pieces", "piece_levels", "LOSS_RTOL"]
+__all__ = ["resample", "split_pieces", "transfer", "exact_split", "double_pieces", "continue_pieces",
+           "piece_levels", "LOSS_RTOL"]
 
 #: A doubling whose exact objective falls more than this (relative) below the previous level's is not taken
 #: (it cannot be better: the previous optimum is feasible for it; the solver went elsewhere).
@@ -140,7 +146,9 @@ def exact_split(src, w, per_phase_to: int | None = None):
     with 2P phases of m/2 intervals and the same grading: every phase cut at its middle interval boundary.
     The intervals, their unknowns and every row stay the same (geometric grading: any run of consecutive
     intervals of a phase is itself graded by g), so the point is exactly as feasible as ``w``, with the same
-    objective; only the phase durations ``H`` and the per-phase controls are re-indexed.
+    objective; only the phase durations ``H`` and the per-phase controls are re-indexed.  The one exception:
+    a phase shorter than :data:`~swimoc.ocp.phase_nlp.MIN_PHASE` / a (a, the fraction of its first half)
+    gives a half below the shortest-phase bound, which the solver clips.
 
     Returns
     -------
@@ -180,7 +188,7 @@ def _grading(nlp) -> float:
     return float(f[1] / f[0]) if f.size > 1 else 1.0
 
 
-def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: float):
+def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: float, candidate):
     """One step of the continuation: ``cur``'s control on twice its pieces, optimised.
 
     With an even number ``m`` of intervals per phase, first the exact split (:func:`exact_split`: the same
@@ -189,12 +197,13 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
     (:func:`transfer`, controls held while the states settle, then everything free).  With an odd ``m``
     the second step alone, from the split control (:func:`split_pieces`).
 
+    ``candidate(nlp, raw, start, level, order, scale)`` makes a :class:`Candidate` of a raw IPOPT solution
+    (:func:`swimoc.ocp.search._candidate`).
+
     Returns
     -------
     (candidate, iterations) : the last solve's candidate and the IPOPT iterations of both solves
     """
-    from swimoc.ocp.search import _candidate
-
     P2, m = 2 * cur.nlp.layout.phases, cur.nlp.layout.per_phase
     g = _grading(cur.nlp)
     its = 0
@@ -206,7 +215,7 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
             nlp_h._multipliers[hash(w2.tobytes())] = lam
         raw = nlp_h.solve(w2, scale, min_thrust, 0.0, warm=lam is not None)
         its += raw.iterations
-        half = _candidate(nlp_h, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
+        half = candidate(nlp_h, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
                           f"pieces {P2} (split)", cur.order, scale)
         if not half.success:
             return half, its
@@ -217,18 +226,20 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
     nlp2 = levels.nlp(problem.nodes, m, P2, grading=g)
     raw = nlp2.solve(transfer(nlp2, src, H2, lev2), scale, min_thrust, 0.0, settle=True, settle_warm=True)
     its += raw.iterations
-    c2 = _candidate(nlp2, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
+    c2 = candidate(nlp2, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
                     f"pieces {P2}", cur.order, scale)
     return c2, its
 
 
-def continue_pieces(problem, method, levels, best: Candidate, shooters: dict, table: list, cands: list,
-                    scale: float, min_thrust: float, log) -> tuple[Candidate, str]:
+def continue_pieces(problem, method, levels, best: Candidate, table: list, cands: list, scale: float,
+                    min_thrust: float, candidate, exact, log) -> tuple[Candidate, str]:
     """Double the pieces of ``best`` up to ``method.max_pieces`` (see module docs).
 
     Every level is appended to ``cands`` and, when it succeeds, to ``table`` (its ``pieces`` and the exact
     objective of its control with the validation's modes).  A level that fails or loses against the
     previous one (by more than :data:`LOSS_RTOL`) ends the continuation and is reported in ``cands``.
+    ``candidate`` builds a :class:`Candidate` (see :func:`double_pieces`), ``exact(nlp, w)`` is the exact
+    (re-simulated) objective of a solution's control, ``log(msg)`` reports progress.
 
     Returns
     -------
@@ -238,20 +249,18 @@ def continue_pieces(problem, method, levels, best: Candidate, shooters: dict, ta
         more than ``pieces_rtol``, or ended on a failed or losing level: the restricted control space then
         still costs what the table shows.
     """
-    from swimoc.ocp.search import _candidate, _exact, _validation_modes
-
     if method.max_pieces is None:
         return best, ""
     cur, gain, note = best, 0.0, ""
-    J_cur = _exact(problem, cur.nlp, cur.w, shooters, _validation_modes(cur.nlp))
+    J_cur = exact(cur.nlp, cur.w)
     if table and table[-1].pieces is None:
         table[-1] = replace(table[-1], pieces=cur.nlp.layout.phases, exact_objective=J_cur)
     while 2 * cur.nlp.layout.phases <= method.max_pieces:
         P2 = 2 * cur.nlp.layout.phases
-        c2, its = double_pieces(problem, levels, cur, scale, min_thrust)
+        c2, its = double_pieces(problem, levels, cur, scale, min_thrust, candidate)
         c2 = replace(c2, iterations=its)
         nlp2 = c2.nlp
-        J2 = _exact(problem, nlp2, c2.w, shooters, _validation_modes(nlp2)) if c2.success else float("nan")
+        J2 = exact(nlp2, c2.w) if c2.success else float("nan")
         c2 = replace(c2, exact_objective=J2)
         cands.append(c2)
         log(f"continuation to {P2} pieces: {c2.return_status}, objective {c2.objective:.6g} (exact {J2:.6g}), "

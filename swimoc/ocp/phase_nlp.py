@@ -81,19 +81,14 @@ class PhaseNLP:
         Ratio of consecutive interval lengths inside a phase.
     scales : Scales
     ipopt : IpoptOptions
-    min_phase : float
-        Shortest phase (fraction of the period), default :data:`MIN_PHASE`.
     kernels : dict, optional
         Shared by the NLPs of one search: the interval kernel (its rows and their derivatives, which depend
         on the formulation, the scales and the degree, not on the mesh) is built once per key and reused.
     """
 
     def __init__(self, problem, form: Formulation, phases: int, per_phase: int, degree: int, grading: float,
-                 scales: Scales, ipopt, phase_controls: bool = True, kernels: dict | None = None,
-                 min_phase: float = MIN_PHASE) -> None:
+                 scales: Scales, ipopt, phase_controls: bool = True, kernels: dict | None = None) -> None:
         t0 = time.perf_counter()
-        #: shortest phase allowed (the continuation over pieces halves it with the pieces it cuts)
-        self.min_phase = float(min_phase)
         self.problem, self.form, self.scales = problem, form, scales
         self.scheme = CollocationScheme(degree, "radau")
         self.frac = graded_fractions(per_phase, grading)
@@ -288,7 +283,7 @@ class PhaseNLP:
         lbw[o["U"]] = 0.0            # time anchor: the control switches upwards at t = 0
         ubw[o["U"] + L.nu - 1] = 0.0
         ih = o["H"] + np.arange(L.phases)
-        lbw[ih], ubw[ih] = self.min_phase, self.h_cap
+        lbw[ih], ubw[ih] = MIN_PHASE, self.h_cap
         fix0 = ["Qx", "Qy"] + [n for n in f.names if n.startswith("I_") or n == "E"]
         if getattr(self, "phi_anchor", "") == "start":
             fix0.append("phi")

@@ -37,8 +37,8 @@ import numpy as np
 
 from swimoc.ocp.baseline import best_sinusoid
 from swimoc.ocp.formulation import Formulation
+from swimoc.ocp.levels import FIRST_INTERVAL, Levels, grading_for  # noqa: F401 - re-exported
 from swimoc.ocp.options import DirectCollocation
-from swimoc.ocp.phase_nlp import PhaseNLP, Scales
 from swimoc.ocp.angle_checks import back_off, switch_torque_peak
 from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, phase_start_names,
                                      sine_start, stroke_pattern, with_quadratures)
@@ -71,58 +71,6 @@ def nlp_kind(cand) -> str:
 def _log(verbose: bool, msg: str) -> None:
     if verbose:
         print(f"[swimoc.ocp] {msg}", file=sys.stderr, flush=True)
-
-
-class _Levels:
-    """NLPs per resolution (built once per problem and resolution)."""
-
-    def __init__(self, problem, method, ref_samples: dict, c_scale: float) -> None:
-        self.problem, self.method, self.ref, self.c_scale = problem, method, ref_samples, c_scale
-        self.cache: dict = {}
-        self.kernels: dict = {}  # interval kernels shared by the levels' NLPs (swimoc.ocp.assembly.Kernel)
-        self.screen_max = method.strokes
-
-    def nlp(self, modes: int, per_phase: int, phases: int, phase_length: float | None = None,
-            grading: float | None = None, min_phase: float | None = None) -> PhaseNLP:
-        """The NLP at a resolution, graded for phases of ``phase_length`` (default: a half stroke of the
-        family the phase count stands for), or with the given ``grading``; phases at least ``min_phase``
-        long (default :data:`~swimoc.ocp.phase_nlp.MIN_PHASE`)."""
-        key = (modes, per_phase, phases)
-        if phase_length is not None or grading is not None or min_phase is not None:
-            key = key + (phase_length, grading, min_phase)
-        if key not in self.cache:
-            if (modes, "form") not in self.cache:
-                self.cache[(modes, "form")] = Formulation.build(self.problem, self.method.formulation, modes)
-            form = self.cache[(modes, "form")]
-            scales = Scales.from_samples(form, self.ref, self.c_scale)
-            m = self.method
-            strokes = phases // (4 if m.transitions and phases % 4 == 0 and phases > 2 * self.screen_max else 2)
-            g = grading_for(1.0 / (2 * max(strokes, 1)) if phase_length is None else float(phase_length), per_phase,
-                            m.grading) if grading is None else float(grading)
-            self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, m.ipopt,
-                                       phase_controls=m.phase_controls(self.problem), kernels=self.kernels,
-                                       **({} if min_phase is None else {"min_phase": float(min_phase)}))
-        return self.cache[key]
-
-
-#: First interval after a switch, in periods, at 6 intervals per phase (scaled by 6 / per_phase): resolves
-#: the tail's relaxation (eps / lambda_1 ~ 0.03 at eps = 0.4) whatever the phase's length.
-FIRST_INTERVAL = 0.004
-
-
-def grading_for(phase: float, per_phase: int, minimum: float) -> float:
-    """Grading ratio g with first interval ``FIRST_INTERVAL * 6 / per_phase`` in a phase of length ``phase``."""
-    f0 = min(FIRST_INTERVAL * 6.0 / per_phase / phase, 1.0 / per_phase)
-    if per_phase == 1 or f0 >= 1.0 / per_phase:
-        return max(minimum, 1.0)
-    lo, hi = 1.0 + 1e-9, 8.0
-    for _ in range(60):  # bisection on f0(g) = (g - 1) / (g**m - 1), decreasing in g
-        mid = 0.5 * (lo + hi)
-        if (mid - 1.0) / (mid**per_phase - 1.0) > f0:
-            lo = mid
-        else:
-            hi = mid
-    return float(min(max(0.5 * (lo + hi), minimum), 4.0))
 
 
 def _candidate(nlp, raw, start: PhaseStart, level: str, order: int, scale: float) -> Candidate:
@@ -388,7 +336,7 @@ def solve_phases(problem, method, verbose: bool = False):
     _, t, smp = orbit_of_pattern(problem, stroke_pattern("square1"), problem.nodes, method.formulation)
     ref = with_quadratures(form_ref, t, smp)
     c_scale = problem.tau_max if method.formulation == "torque" else float(np.max(np.abs(smp["alphadot"])))
-    levels = _Levels(problem, method, ref, c_scale)
+    levels = Levels(problem, method, ref, c_scale)
     cands: list[Candidate] = []
     shooters: dict = {}
     m_s, modes_s = method.screen_per_phase, min(method.screen_modes, problem.nodes)
@@ -444,8 +392,10 @@ def solve_phases(problem, method, verbose: bool = False):
     if method.max_pieces is not None:
         from swimoc.ocp.continuation import continue_pieces
 
-        best, pieces_note = continue_pieces(problem, method, levels, best, shooters, table, cands, scale,
-                                            min_thrust, lambda msg: _log(verbose, msg))
+        best, pieces_note = continue_pieces(
+            problem, method, levels, best, table, cands, scale, min_thrust, candidate=_candidate,
+            exact=lambda nlp, w: _exact(problem, nlp, w, shooters, _validation_modes(nlp)),
+            log=lambda msg: _log(verbose, msg))
         if pieces_note:
             _log(verbose, pieces_note)
             notes.append(pieces_note)
