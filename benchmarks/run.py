@@ -179,7 +179,8 @@ def bench_internal(quick: bool) -> list[Figure]:
     except ImportError:  # pragma: no cover
         oc, newton = None, None
     orbit, whole = [], []
-    for _ in range(rep):  # interleaved with the reference (same machine load)
+    rep_orbit = 15 if quick else 31  # enough samples for a meaningful median on a shared machine
+    for _ in range(rep_orbit):  # interleaved with the reference (same machine load)
         orbit.append(np.mean([_times(lambda g=g: periodic_orbit(model, g, intervals=32), 1, 3, warm=False)[0]
                               for g in gaits]))
         if newton is not None:

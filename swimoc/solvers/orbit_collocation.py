@@ -92,8 +92,12 @@ def _build(dae, scheme: CollocationScheme, K: int, phi_anchor: str, psym=None):
 
 
 def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anchor: str, anchor: float,
-                 w0: np.ndarray | None, max_iter: int, tol: float) -> dict:
-    """One Newton solve of the periodic collocation equations on K intervals."""
+                 w0: np.ndarray | None, max_iter: int, tol: float, monodromy: bool = True) -> dict:
+    """One Newton solve of the periodic collocation equations on K intervals.
+
+    ``monodromy=False``: the level's Floquet monodromy is not wanted (the condensed Newton then
+    skips the Jacobians at the solution; the result has no ``monodromy`` entry).
+    """
     dae = model.dae
     par = model.parametric_dae()
     if par is not None:  # one build for every parameter value
@@ -103,7 +107,8 @@ def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anc
         cache, key = model.__dict__.setdefault("_colloc_cache", {}), (K, d, tol, max_iter)
         pdae, psym = dae, None
     if NEWTON == "condensed" and phi_anchor == "start":
-        return _solve_condensed(model, gait, K, scheme, anchor, w0, max_iter, tol, cache, key, pdae, psym)
+        return _solve_condensed(model, gait, K, scheme, anchor, w0, max_iter, tol, cache, key, pdae, psym,
+                                monodromy)
     if key not in cache:
         w, g, U, anc = _build(pdae, scheme, K, phi_anchor, psym)
         pin = ca.vertcat(ca.vec(U), anc) if psym is None else ca.vertcat(ca.vec(U), anc, psym)
@@ -139,7 +144,7 @@ def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anc
 
 
 def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: float, w0, max_iter: int, tol: float,
-                     cache: dict, key: tuple, pdae, psym) -> dict:
+                     cache: dict, key: tuple, pdae, psym, monodromy: bool = True) -> dict:
     """:func:`_solve_level` by :class:`~swimoc.solvers.periodic_newton.CondensedNewton` (same equations)."""
     from swimoc.solvers.periodic_newton import CondensedNewton, NewtonFailure
 
@@ -162,7 +167,7 @@ def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: flo
         targets[dae.x_names.index("phi")] = anchor
     try:
         sol = solver.solve(xs0, X0, Z0, u, None if psym is None else model.param_values(), targets, tol, max_iter,
-                           project=dae.algebraic_solution() if w0_given is None else None)
+                           project=dae.algebraic_solution() if w0_given is None else None, monodromy=monodromy)
     except NewtonFailure as exc:
         raise SolverError(f"periodic collocation did not converge at intervals={K}: residual {exc.res:.3g} after "
                           f"{exc.iters} Newton iterations", status=exc.status,
@@ -173,8 +178,11 @@ def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: flo
     dQ = x_end[iQ, -1] - xs[iQ, 0]
     dphi = float(x_end[dae.x_names.index("phi"), -1] - xs[dae.x_names.index("phi"), 0]) \
         if "phi" in dae.x_names else 0.0
-    return {"K": K, "xs": xs, "Xst": Xst, "Zst": Zst, "u": u, "t_st": t_st, "tk": tk, "dQ": dQ, "dphi": dphi,
-            "res": sol["res"], "iters": sol["iters"], "monodromy": sol["monodromy"]}
+    out = {"K": K, "xs": xs, "Xst": Xst, "Zst": Zst, "u": u, "t_st": t_st, "tk": tk, "dQ": dQ, "dphi": dphi,
+           "res": sol["res"], "iters": sol["iters"]}
+    if sol["monodromy"] is not None:
+        out["monodromy"] = sol["monodromy"]
+    return out
 
 
 def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
@@ -305,7 +313,8 @@ def collocation_orbit(model, gait, intervals: int | str = "auto", degree: int = 
         w0 = _guess_from(guess, dae, scheme, Kc)
     else:
         w0 = _quasi_static_guess(model, gait, scheme, Kc, 0.0 if phi_anchor == "start" else phi_mean)
-    levels = [_solve_level(model, gait, Kc, d, scheme, phi_anchor, anchor, w0, max_iter, tol)]
+    # the coarse level serves the error estimate and the warm start; its monodromy is never wanted
+    levels = [_solve_level(model, gait, Kc, d, scheme, phi_anchor, anchor, w0, max_iter, tol, monodromy=False)]
     while True:
         levels.append(_solve_level(model, gait, K, d, scheme, phi_anchor, anchor,
                                    _w_from_level(levels[-1], scheme, K), max_iter, tol))

@@ -5,8 +5,7 @@ each of K intervals the collocation residuals at the d stages (``h f(X_j, Z_j,
 u_j) - sum_r C[r, j] X_r`` and ``g(X_j, Z_j, u_j)``), continuity
 ``x_{k+1} = x_end(k)``, periodicity of the periodic states and the anchors
 ``x_0[i] = anchor_i`` of the drift states.  One Newton step linearises them
-and eliminates the stage unknowns of every interval with one dense solve per
-interval (all K at once, batched):
+and eliminates the stage unknowns of every interval (all K at once, batched):
 
     ds_k = a_k + S_k dx_k,            dx_{k+1} = b_k + M_k dx_k,
 
@@ -18,15 +17,34 @@ linear in K; the stage function and its Jacobians are one mapped CasADi call
 
 What keeps a step cheap (issue #11):
 
-* the quadrature states (phi and Q: nothing but their own rates depends on
-  them, :func:`_quadrature_states`) make each interval's stage system block
-  lower triangular; the core block is solved first, then the small quadrature
-  block, instead of one dense solve of the whole system;
-* the local Jacobians are scattered from CasADi's output buffers in one indexed
-  assignment;
+* the stage elimination uses the structure of the local Jacobian instead of
+  one dense solve of all ``d (nx + nz)`` stage unknowns:
+
+  - the algebraic unknowns of each stage enter only their own stage's rows,
+    and their block ``dg/dz`` is inverted symbolically in the stage function
+    (``nz x nz``), so they are eliminated stage by stage (a Schur complement
+    formed with batched small products);
+  - the quadrature states (phi and Q: nothing but their own rates depends on
+    them, :func:`_quadrature_states`) follow from the core by forward
+    substitution: their own block is ``-C^T`` (a constant matrix, inverted
+    once) plus ``h df_q/dx_q``, which is nilpotent when the quadrature states
+    depend on each other without cycles (Q on phi), so a fixed number of
+    substitution sweeps is exact;
+
+  what remains per interval is one dense solve of the ``d n_core`` core stage
+  unknowns (24 instead of 42 for the internal swimmer with 8 modes).  Block
+  elimination gives the Newton step of the whole local system exactly (up to
+  round-off): the iterates are those of the dense stage solve
+  (``tests/test_solvers_newton.py`` compares them);
+* the constant inputs of the stage function (drive inputs, parameters) are
+  loaded into CasADi's buffers once per solve, the states are kept point-major
+  in the order [core; quadrature] so that no transposes are needed;
 * when the quadratic convergence of the last two residuals predicts that the
   new point meets the tolerance, it is checked by its residuals alone (about
-  half the instructions); the Jacobians follow only if the check fails;
+  half the instructions); the Jacobians follow only if the check fails.  A
+  solve whose monodromy is not wanted (the coarse level of the error
+  estimate) checks by residuals alone more eagerly: it has no use for the
+  Jacobians at the solution;
 * a cold start gets its algebraic unknowns solved from the states after the
   first step (``project``), often saving a step.
 
@@ -53,6 +71,10 @@ __all__ = ["CondensedNewton", "NewtonFailure", "MONODROMY_RESIDUAL"]
 MONODROMY_RESIDUAL = 1e-7
 #: Safety factor on the quadratic prediction of the next residual (residual-only convergence check).
 PREDICT_SAFETY = 100.0
+#: The same factor for a solve that needs no monodromy: a failed residual-only check then costs one
+#: residual evaluation, a check with Jacobians about two, so the check by residuals is tried even when
+#: the prediction misses the tolerance by up to 1/this (the early residuals overestimate the constant).
+PREDICT_SAFETY_WITHOUT_MONODROMY = 1e-3
 
 
 class NewtonFailure(RuntimeError):
@@ -74,17 +96,40 @@ class CondensedNewton:
     scheme : CollocationScheme
     K : int
         Intervals per period.
+
+    Internally the states are ordered [core; quadrature] (:attr:`order`, the
+    DAE's indices) and stored point-major: stage unknowns ``X (K d, nx)``,
+    ``Z (K d, nz)``, interval starts ``xs (K, nx)``.
     """
 
     def __init__(self, dae, psym, scheme, K: int) -> None:
-        self.nx, self.nz, self.nu = dae.nx, dae.nz, dae.nu
+        nx, nz = self.nx, self.nz = dae.nx, dae.nz
+        self.nu = dae.nu
         self.d, self.K, self.h = scheme.degree, int(K), 1.0 / int(K)
-        self.C, self.D = np.asarray(scheme.C), np.asarray(scheme.D)
-        self.periodic = np.array(dae.periodic, dtype=bool)
-        ins = [dae.x, dae.z, dae.u] + ([] if psym is None else [psym])
-        # residuals dense, Jacobians with their structural nonzeros only (scattered into the local Jacobian)
-        outs = [ca.densify(dae.ode), ca.densify(dae.alg), ca.jacobian(dae.ode, dae.x), ca.jacobian(dae.ode, dae.z),
-                ca.jacobian(dae.alg, dae.x), ca.jacobian(dae.alg, dae.z)]
+        d, P = self.d, self.K * scheme.degree
+        self.C, self.D = np.array(scheme.C, dtype=float), np.array(scheme.D, dtype=float)
+        quad = _quadrature_states(dae)
+        self.quad = quad
+        core = [i for i in range(nx) if i not in set(quad)]
+        self.order = np.array(core + quad, dtype=int)  # internal position -> DAE index
+        self.inv = np.argsort(self.order)  # DAE index -> internal position
+        self.ncx, self.nq = len(core), len(quad)
+        ncx, nq = self.ncx, self.nq
+        self.periodic = np.array(dae.periodic, dtype=bool)[self.order]
+        x = ca.vertcat(*[dae.x[int(i)] for i in self.order])
+        f = ca.vertcat(*[dae.ode[int(i)] for i in self.order])
+        xc, fc, xq, fq = x[:ncx], f[:ncx], x[ncx:], f[ncx:]
+        ins = [x, dae.z, dae.u] + ([] if psym is None else [psym])
+        # residuals, then the Jacobian blocks (transposed: CasADi's column-major buffers read row-major)
+        outs = [ca.densify(f), ca.densify(dae.alg),
+                ca.densify(ca.jacobian(fc, xc)).T,  # core rates / core states
+                ca.densify(ca.jacobian(fq, x)).T,  # quadrature rates / all states
+                ca.densify(ca.jacobian(f, dae.z)).T,  # rates / algebraic unknowns
+                ca.densify(ca.jacobian(dae.alg, xc)).T,  # algebraic rows / core states
+                ca.densify(ca.inv(ca.densify(ca.jacobian(dae.alg, dae.z))) if nz else ca.SX(0, 0)).T]
+        self._jac_shapes = [(ncx, ncx), (nq, nx), (nx, nz), (nz, ncx), (nz, nz)]
+        # structure of the quadrature block: forward substitution in `sweeps` passes when acyclic
+        self._sweeps = _nilpotency_index(ca.jacobian(fq, xq).sparsity(), nq)
         self._pfun = None
         if psym is not None:  # subexpressions of the parameters alone: once per solve, not at every stage point
             flat, syms, pexpr = ca.extract_parametric(ca.vertcat(*[ca.vec(o) for o in outs]), psym)
@@ -92,77 +137,32 @@ class CondensedNewton:
                 self._pfun = ca.Function("stage_params", [psym], [ca.vertcat(*pexpr)])
                 ins = ins + [ca.vertcat(*syms)]
                 sizes = np.cumsum([0] + [o.numel() for o in outs])
-                outs = [ca.reshape(flat[int(a):int(b)], o.size1(), o.size2())
+                outs = [ca.densify(ca.reshape(flat[int(a):int(b)], o.size1(), o.size2()))
                         for a, b, o in zip(sizes[:-1], sizes[1:], outs)]
-        patterns = [o.sparsity() for o in outs[2:]]
-        self.stage = ca.Function("stage_jac", ins, outs).map(self.K * self.d)
-        # the residuals alone (about half the instructions): the convergence check after a step
-        self.stage_res = ca.Function("stage_res", ins, outs[:2]).map(self.K * self.d)
+        self._stage_fn = ca.Function("stage_jac", ins, outs)
+        self.stage = self._stage_fn.map(P)
+        # the residuals alone (about a third of the instructions): the convergence check after a step
+        self.stage_res = ca.Function("stage_res", ins, outs[:2]).map(P)
         self._pkey = None
-        nx, nz, d = self.nx, self.nz, self.d
-        self._lock = threading.Lock()
+        self._lock = threading.RLock()
         self._buffers = {"jac": _buffers(self.stage), "res": _buffers(self.stage_res)}
-        self.ns = d * (nx + nz)
-        # the constant part of the local Jacobian: -C[r, j] I in the ode rows of stage j, columns X_r
-        A0 = np.zeros((self.ns, self.ns))
-        for j in range(d):
-            for r in range(d):
-                A0[j * nx:(j + 1) * nx, r * nx:(r + 1) * nx] -= self.C[r + 1, j + 1] * np.eye(nx)
-        Bx = np.zeros((self.ns, nx))  # d R / d x_k
-        for j in range(d):
-            Bx[j * nx:(j + 1) * nx] = -self.C[0, j + 1] * np.eye(nx)
-        E = np.zeros((nx, self.ns))  # x_end = D0 x_k + E s_k
-        for r in range(d):
-            E[:, r * nx:(r + 1) * nx] = self.D[r + 1] * np.eye(nx)
-        # stage unknowns (and residual rows) ordered [core; quadrature]: the quadrature states (e.g. phi, Q)
-        # enter no equation but their own, so the local Jacobian is block lower triangular in this order
-        quad = _quadrature_states(dae)
-        self.quad = quad
-        iq = [j * nx + i for j in range(d) for i in quad]
-        perm = np.array([i for i in range(self.ns) if i not in set(iq)] + iq, dtype=int)
-        self.perm, self.iperm = perm, np.argsort(perm)
-        self.nq = len(iq)
-        self.nc = self.ns - self.nq
-        self.core_states = np.array([i for i in range(nx) if i not in quad], dtype=int)
-        self.A0, self.Bx, self.E = A0[perm][:, perm], Bx[perm], E[:, perm]
-        # scatter of the stage Jacobians into the (permuted) local Jacobian: one indexed assignment per step
-        dest, scale = [], []
-        for sp, (ro, co, fac) in zip(patterns, [(0, 0, self.h), (0, d * nx, self.h), (d * nx, 0, 1.0),
-                                                (d * nx, d * nx, 1.0)]):
-            r, c = (np.asarray(v, dtype=int) for v in sp.get_triplet())  # nonzeros in CasADi's storage order
-            rstep, cstep = (nx if ro == 0 else nz), (nx if co == 0 else nz)
-            for j in range(d):
-                rows, cols = self.iperm[ro + j * rstep + r], self.iperm[co + j * cstep + c]
-                dest.append(rows * self.ns + cols)
-                scale.append(np.full(r.size, fac))
-        self._dest = np.concatenate(dest)
-        self._scale = np.concatenate(scale)
-        self._A0_dest = self.A0.ravel()[self._dest]
+        self._loaded = None  # the constant inputs (u, parameters) currently in the buffers
+        Cs = self.C[1:, 1:]
+        # core stage system of one interval: -C[r, j] I in the rows of stage j, columns of stage r, plus
+        # h dF_j on the diagonal blocks (indices of those in the flattened matrix: one assignment per step)
+        self._A0 = -np.kron(Cs.T, np.eye(ncx))
+        blk = np.arange(d)[:, None, None] * ncx
+        rows, cols = blk + np.arange(ncx)[None, :, None], blk + np.arange(ncx)[None, None, :]
+        self._diag = (rows * (d * ncx) + cols).ravel()
+        self._A0_diag = self._A0.ravel()[self._diag]
+        # right-hand sides of the interval-start unknowns: -dR/dx_k = C[0, j] I in the rows of stage j
+        self._Bc = np.kron(self.C[0, 1:, None], np.eye(ncx))  # (d ncx, ncx)
+        self._Bq = np.broadcast_to(self.C[0, 1:, None, None] * np.eye(nq), (self.K, d, nq, nq))
+        self._G = np.linalg.inv(-Cs.T)  # the quadrature block without its Jacobian, inverted
+        # Radau: the interval end is the last stage (x_end = X_d), no sum needed
+        self._last_stage = bool(np.array_equal(self.D, np.eye(d + 1)[d]))
 
     # ------------------------------------------------------------------ pieces
-    def _stage(self, args: list, which: str = "jac") -> list:
-        """The stage outputs (ode, alg and with ``which='jac'`` the nonzeros of their x/z Jacobians), raw buffers.
-
-        Call with :attr:`_lock` held when buffered: the arrays are the buffers themselves, valid
-        until the next evaluation.
-        """
-        buffers = self._buffers[which]
-        if buffers is None:
-            fn = self.stage if which == "jac" else self.stage_res
-            out = fn(*args)
-            return [np.asarray(v.nonzeros(), dtype=float) for v in (out if isinstance(out, (list, tuple)) else [out])]
-        fb, ev, bufs, res = buffers
-        for b, a in zip(bufs, args):
-            a = np.asarray(a, dtype=float).ravel(order="F")
-            if a.size == b.size:
-                b[:] = a
-            else:  # parameters: one per point
-                b.reshape(-1, a.size)[:] = a
-        ev()
-        if fb.ret() != 0:
-            raise NewtonFailure("evaluation_failed", float("nan"), 0)
-        return res
-
     def _parametric(self, pvals) -> np.ndarray:
         """The parameter-only subexpressions of the stage function at ``pvals`` (cached for the last values)."""
         p = np.asarray(pvals, dtype=float).ravel()
@@ -172,75 +172,149 @@ class CondensedNewton:
             hit = self._pkey = (key, np.asarray(self._pfun(p), dtype=float).ravel())
         return hit[1]
 
-    def _evaluate(self, xs, Xst, Zst, u, pvals, anchor_values, jac: bool = True):
-        """Residual pieces and (with ``jac``, else None) the local Jacobians at (xs, Xst, Zst),
-        in the [core; quadrature] order."""
-        K, d, nx, nz, h = self.K, self.d, self.nx, self.nz, self.h
-        args = [Xst, Zst, u] + ([] if pvals is None else [pvals])
-        if self._pfun is not None:
-            args.append(self._parametric(pvals))
-        xk = xs.T  # (K, nx)
-        Xk = Xst.T.reshape(K, d, nx)
-        xp = self.C[0, 1:][None, :, None] * xk[:, None, :] + np.einsum("rj,krn->kjn", self.C[1:, 1:], Xk)
-        R = np.empty((K, self.ns))  # stage order: ode rows of the d stages, then their alg rows
-        V = None
-        with self._lock:
-            out = self._stage(args, "jac" if jac else "res")
-            np.multiply(h, out[0].reshape(K, d * nx), out=R[:, :d * nx])
-            R[:, d * nx:] = out[1].reshape(K, d * nz)
-            if jac:  # local Jacobians d R_k / d s_k, s_k = (X_k1..X_kd, Z_k1..Z_kd): one scatter below
-                V = np.concatenate([o.reshape(K, -1) for o in out[2:]], axis=1)
-        R[:, :d * nx] -= xp.reshape(K, d * nx)
-        A = None
-        if V is not None:
-            V *= self._scale
-            V += self._A0_dest
-            A = np.empty((K, self.ns * self.ns))
-            A[:] = self.A0.ravel()
-            A[:, self._dest] = V
-            A = A.reshape(K, self.ns, self.ns)
-        x_end = self.D[0] * xk + np.einsum("r,krn->kn", self.D[1:], Xk)  # (K, nx)
-        e = xk[1:] - x_end[:-1]  # continuity residuals xs[k+1] - x_end(k)
-        close = xk[0] - x_end[-1]
-        closure = np.where(self.periodic, close, xk[0] - anchor_values)
-        res = max(float(np.abs(R).max()), float(np.abs(e).max()) if e.size else 0.0, float(np.abs(closure).max()))
-        return res, R[:, self.perm], e, close, x_end, A
+    def _load(self, u, pvals) -> None:
+        """Put the drive inputs ``u (nu, K d)`` and the parameters into the stage functions' inputs.
 
-    def _condense(self, R, e, A):
-        """``a_k, S_k`` (stage elimination) and the interval maps ``M_k``, ``b_k`` (block triangular solve)."""
-        K, nx, nc = self.K, self.nx, self.nc
-        if self.nq == 0:
-            rhs = np.concatenate([-R[:, :, None], -np.broadcast_to(self.Bx, (K,) + self.Bx.shape)], axis=2)
-            sol = np.linalg.solve(A, rhs)  # (K, ns, 1 + nx)
+        Call with :attr:`_lock` held (until the last evaluation that uses them).
+        """
+        u = np.asarray(u, dtype=float)
+        const = [u.T.ravel()] + ([] if pvals is None else [np.asarray(pvals, dtype=float).ravel()])
+        if self._pfun is not None:
+            const.append(self._parametric(pvals))
+        self._loaded = const
+        for which, buffers in self._buffers.items():
+            if buffers is None:
+                continue
+            for b, a in zip(buffers[2][2:], const):
+                if a.size == b.size:
+                    b[:] = a
+                else:  # parameters: one copy per point
+                    b.reshape(-1, a.size)[:] = a
+
+    def _stage(self, X, Z, which: str) -> list:
+        """The stage outputs at ``X (K d, nx), Z (K d, nz)`` (internal order) as flat arrays.
+
+        Call with :attr:`_lock` held, after :meth:`_load`: the arrays are the buffers themselves,
+        valid until the next evaluation.
+        """
+        buffers = self._buffers[which]
+        if buffers is None:  # no buffer interface: the ordinary call
+            fn = self.stage if which == "jac" else self.stage_res
+            P = self.K * self.d
+            const = [self._loaded[0].reshape(P, self.nu).T] + \
+                [np.tile(a[:, None], (1, P)) for a in self._loaded[1:]]
+            out = fn(X.T, Z.T, *const)
+            return [np.asarray(v.nonzeros(), dtype=float) for v in (out if isinstance(out, (list, tuple)) else [out])]
+        fb, ev, bufs, res = buffers
+        bufs[0][:] = X.ravel()
+        bufs[1][:] = Z.ravel()
+        ev()
+        if fb.ret() != 0:
+            raise NewtonFailure("evaluation_failed", float("nan"), 0)
+        return res
+
+    def _evaluate(self, xs, X, Z, anchor, jac: bool = True):
+        """Residuals and (with ``jac``, else None) the local Jacobian blocks at (xs, X, Z), internal order.
+
+        Returns ``res, Rf (K, d, nx), Rg (K d, nz), e (K-1, nx), close (nx,), J``; call with
+        :attr:`_lock` held, after :meth:`_load`.
+        """
+        K, d, nx, nz, h = self.K, self.d, self.nx, self.nz, self.h
+        P = K * d
+        out = self._stage(X, Z, "jac" if jac else "res")
+        Xk = X.reshape(K, d, nx)
+        Rf = out[0].reshape(K, d, nx) * h
+        Rf -= self.C[0, 1:, None] * xs[:, None, :]
+        Rf -= np.matmul(self.C[1:, 1:].T, Xk)
+        Rg = out[1].reshape(P, nz).copy()
+        J = None
+        if jac:  # copies: the buffers are overwritten by the next evaluation
+            J = [o.reshape((P,) + sh).copy() for o, sh in zip(out[2:], self._jac_shapes)]
+        x_end = self._end(xs, Xk)  # (K, nx)
+        e = xs[1:] - x_end[:-1]  # continuity residuals xs[k+1] - x_end(k)
+        close = xs[0] - x_end[-1]
+        closure = np.where(self.periodic, close, xs[0] - anchor)
+        res = max(float(np.abs(Rf).max()), float(np.abs(Rg).max()) if Rg.size else 0.0,
+                  float(np.abs(e).max()) if e.size else 0.0, float(np.abs(closure).max()))
+        return res, Rf, Rg, e, close, J
+
+    def _condense(self, Rf, Rg, J):
+        """The stage elimination of every interval: ``dX, dZ`` and the interval maps ``M_k``, ``E a_k``.
+
+        ``dX (K, d, nx, 1 + nx)``: the stage states' Newton step, column 0 its affine part, columns
+        ``1 + i`` its sensitivity to the interval start's state i (internal order); ``dZ (K, d, nz,
+        1 + ncx)`` the same for the algebraic unknowns (which depend on the core starts only).
+        """
+        K, d, nx, nz, ncx, nq, h = self.K, self.d, self.nx, self.nz, self.ncx, self.nq, self.h
+        P = K * d
+        Fcc, Fqx, Fz, Gx, Gzi = J
+        # algebraic unknowns of each stage: dZ = -(y + Y dXc) with Y = (dg/dz)^-1 dg/dxc, y = (dg/dz)^-1 g
+        Y = Gzi @ Gx  # (P, nz, ncx)
+        y = np.matmul(Gzi, Rg[:, :, None])[:, :, 0]  # (P, nz)
+        Rh = Rf.reshape(P, nx) - h * np.matmul(Fz, y[:, :, None])[:, :, 0]  # rates' residual, z eliminated
+        FzY = Fz @ Y  # (P, nx, ncx)
+        # core: one dense system per interval, the Schur complement h (Fcc - Fz_c Y) on the diagonal blocks
+        A = np.empty((K, (d * ncx) ** 2))
+        A[:] = self._A0.ravel()
+        A[:, self._diag] = self._A0_diag + h * (Fcc - FzY[:, :ncx]).reshape(K, -1)
+        rhs = np.empty((K, d * ncx, 1 + ncx))
+        rhs[:, :, 0] = -Rh[:, :ncx].reshape(K, d * ncx)
+        rhs[:, :, 1:] = self._Bc
+        sc = np.linalg.solve(A.reshape(K, d * ncx, d * ncx), rhs).reshape(P, ncx, 1 + ncx)
+        dZ = -(Y @ sc)
+        dZ[:, :, 0] -= y
+        dX = np.zeros((K, d, nx, 1 + nx))
+        dX[:, :, :ncx, :1 + ncx] = sc.reshape(K, d, ncx, 1 + ncx)
+        if nq:  # quadrature states, forced by the core: (h Nq - C^T) dXq = rq
+            Jqc = Fqx[:, :, :ncx] - FzY[:, ncx:]  # (P, nq, ncx)
+            N = Fqx[:, :, ncx:]  # (P, nq, nq)
+            rq = np.empty((P, nq, 1 + nx))
+            rq[:, :, :1 + ncx] = -h * (Jqc @ sc)
+            rq[:, :, 0] -= Rh[:, ncx:]
+            rq = rq.reshape(K, d, nq, 1 + nx)
+            rq[..., 1 + ncx:] = self._Bq
+            dX[:, :, ncx:] = self._quadrature_solve(rq, N)
+        if self._last_stage:
+            M, Ea = dX[:, d - 1, :, 1:], dX[:, d - 1, :, 0]
         else:
-            # the core block first (its rows depend neither on the quadrature unknowns nor on their starts) ...
-            cs = self.core_states
-            rc = np.empty((K, nc, 1 + cs.size))
-            rc[:, :, 0] = -R[:, :nc]
-            rc[:, :, 1:] = -self.Bx[:nc, cs]
-            solc = np.linalg.solve(A[:, :nc, :nc], rc)
-            sol = np.zeros((K, self.ns, 1 + nx))
-            sol[:, :nc, 0] = solc[:, :, 0]
-            sol[:, :nc, 1 + cs] = solc[:, :, 1:]
-            # ... then the quadrature block, forced by the core solution
-            rq = np.empty((K, self.nq, 1 + nx))
-            rq[:, :, 0] = -R[:, nc:]
-            rq[:, :, 1:] = -self.Bx[nc:]
-            rq -= A[:, nc:, :nc] @ sol[:, :nc]
-            sol[:, nc:] = np.linalg.solve(A[:, nc:, nc:], rq)
-        a, S = sol[:, :, 0], sol[:, :, 1:]
-        M = self.D[0] * np.eye(nx)[None] + self.E[None] @ S  # (K, nx, nx)
-        Ea = a @ self.E.T  # (K, nx)
-        return a, S, M, Ea
+            M = self.D[0] * np.eye(nx) + np.einsum("j,kjac->kac", self.D[1:], dX[..., 1:])  # (K, nx, nx)
+            Ea = np.einsum("j,kja->ka", self.D[1:], dX[..., 0])  # (K, nx)
+        return dX, dZ.reshape(K, d, nz, 1 + ncx), M, Ea
+
+    def _end(self, xs, Xk):
+        """The interval ends ``D_0 x_k + sum_r D_r X_kr`` (K, nx) from starts ``xs (K, nx)`` and stages ``Xk (K, d, nx)``."""
+        if self._last_stage:
+            return Xk[:, -1]
+        return self.D[0] * xs + np.einsum("r,krn->kn", self.D[1:], Xk)
+
+    def _quadrature_solve(self, rq, N):
+        """Solve ``(h N_j - sum_r C[r, j]) v_r = rq_j`` on every interval: ``rq (K, d, nq, m)``, ``N (K d, nq, nq)``."""
+        K, d, nq, h = self.K, self.d, self.nq, self.h
+        m = rq.shape[-1]
+        G = self._G
+        if self._sweeps is not None:  # h N nilpotent: v = G (rq - h N v) is exact after `sweeps` passes
+            v = np.matmul(G, rq.reshape(K, d, nq * m)).reshape(K, d, nq, m)
+            for _ in range(self._sweeps - 1):
+                w = rq - h * np.matmul(N, v.reshape(K * d, nq, m)).reshape(K, d, nq, m)
+                v = np.matmul(G, w.reshape(K, d, nq * m)).reshape(K, d, nq, m)
+            return v
+        Aq = np.zeros((K, d, nq, d, nq))  # a quadrature state depends on itself: the dense block
+        Aq[:] = -self.C[1:, 1:].T[:, None, :, None] * np.eye(nq)[None, :, None, :]
+        Nk = N.reshape(K, d, nq, nq)
+        for j in range(d):
+            Aq[:, j, :, j, :] += h * Nk[:, j]
+        v = np.linalg.solve(Aq.reshape(K, d * nq, d * nq), rq.reshape(K, d * nq, m))
+        return v.reshape(K, d, nq, m)
 
     # ------------------------------------------------------------------ solve
-    def solve(self, xs, Xst, Zst, u, pvals, anchor_values, tol: float, max_iter: int, project=None):
+    def solve(self, xs, Xst, Zst, u, pvals, anchor_values, tol: float, max_iter: int, project=None,
+              monodromy: bool = True):
         """Newton from (xs, Xst, Zst) until the max residual is at most ``tol``.
 
         Parameters
         ----------
         xs, Xst, Zst : arrays (nx, K), (nx, K d), (nz, K d)
-            Start (not modified).
+            Start (not modified), the DAE's state order.
         u : (nu, K d) stage inputs
         pvals : array or None
             Parameter values (with a parametric DAE).
@@ -253,80 +327,116 @@ class CondensedNewton:
             algebraic equations are affine in z).  Applied after the first step: from a distant
             start (e.g. zero) it removes the error of the linearised algebraic balances, and the
             Newton steps that follow start closer (often one step fewer).
+        monodromy : bool
+            Whether the monodromy at the solution is wanted (False: ``monodromy`` is None and the
+            final check is by residuals alone whenever plausible).
 
         Returns
         -------
         dict
             ``xs, Xst, Zst, res, iters`` and ``monodromy``: a callable returning the product of the
-            interval maps at the solution (computed on the first call).
+            interval maps at the solution (computed on the first call), or None.
 
         Raises
         ------
         NewtonFailure
         """
-        K, d, nx, nz = self.K, self.d, self.nx, self.nz
-        xs, Xst, Zst = (np.array(v, dtype=float) for v in (xs, Xst, Zst))
-        anchor_values = np.asarray(anchor_values, dtype=float)
+        K, d, nx, nz, ncx = self.K, self.d, self.nx, self.nz, self.ncx
+        P = K * d
+        o = self.order
+        xs = np.array(np.asarray(xs, dtype=float).T[:, o])  # (K, nx), internal order
+        X = np.array(np.asarray(Xst, dtype=float).T[:, o])  # (P, nx)
+        Z = np.array(np.asarray(Zst, dtype=float).T)  # (P, nz)
+        anchor = np.asarray(anchor_values, dtype=float)[o]
         per = self.periodic
+        eye = np.eye(nx)
+        safety = PREDICT_SAFETY if monodromy else PREDICT_SAFETY_WITHOUT_MONODROMY
         iters = 0
         jac, history, last = True, [], None
-        while True:
-            res, R, e, close, x_end, A = self._evaluate(xs, Xst, Zst, u, pvals, anchor_values, jac)
-            if not np.isfinite(res):
-                raise NewtonFailure("nonfinite", res, iters)
-            if res <= tol:
-                if A is not None:
-                    mono = _Monodromy(self, R, e, A)
-                elif last is not None and last[0] <= MONODROMY_RESIDUAL:
-                    mono = _Monodromy(self, value=last[1])  # the maps of the last step, at residual last[0]
-                else:  # the Jacobians at the solution, when asked for
-                    mono = _Monodromy(self, point=(xs, Xst, Zst, u, pvals, anchor_values))
-                return {"xs": xs, "Xst": Xst, "Zst": Zst, "res": res, "iters": iters, "monodromy": mono}
-            if A is None:  # the residual-only check failed: the Jacobians at this point
-                res, R, e, close, x_end, A = self._evaluate(xs, Xst, Zst, u, pvals, anchor_values, True)
-            if iters >= max_iter:
-                raise NewtonFailure("max_iteration_reached", res, iters)
-            try:
-                a, S, M, Ea = self._condense(R, e, A)
-            except np.linalg.LinAlgError:
-                raise NewtonFailure("singular", res, iters) from None
-            # dx_k = beta_k + Pi_k dx_0 through the continuity rows dx_{k+1} = (-e_k + E a_k) + M_k dx_k
-            # both recursions in one product per interval: W_k = [[Pi_k, beta_k], [0, 1]],
-            # W_{k+1} = [[M_k, -e_k + E a_k], [0, 1]] W_k
-            # all K prefix products at once (doubling: log2 K batched products instead of K - 1 single ones)
-            W = np.zeros((K, nx + 1, nx + 1))
-            W[0] = np.eye(nx + 1)
-            W[1:, :nx, :nx] = M[:-1]
-            W[1:, :nx, nx] = Ea[:-1] - e
-            W[1:, nx, nx] = 1.0
-            step = 1
-            while step < K:
-                W[step:] = W[step:] @ W[:-step]  # (the right side is evaluated before the assignment)
-                step *= 2
-            Pi, beta = W[:, :nx, :nx], W[:, :nx, nx]
-            be = Ea[-1] + M[-1] @ beta[-1]  # d x_end(K-1) = be + Pe dx_0
-            Pe = M[-1] @ Pi[-1]  # the product of the interval maps: the monodromy at this iterate
-            # closure: periodic rows dx_0 - dx_end = -(x_0 - x_end); anchor rows dx_0 = anchor - x_0
-            L = np.where(per[:, None], np.eye(nx) - Pe, np.eye(nx))
-            r = np.where(per, be - close, anchor_values - xs[:, 0])
-            try:
-                dx0 = np.linalg.solve(L, r)
-            except np.linalg.LinAlgError:
-                raise NewtonFailure("singular", res, iters) from None
-            dx = beta + Pi @ dx0  # (K, nx)
-            ds = (a + np.einsum("kij,kj->ki", S, dx))[:, self.iperm]  # back to the stage order
-            xs += dx.T
-            Xst += ds[:, :d * nx].reshape(K, d, nx).reshape(K * d, nx).T
-            Zst += ds[:, d * nx:].reshape(K, d, nz).reshape(K * d, nz).T
-            if project is not None and iters == 0:
-                Zst = np.array(project(Xst, u), dtype=float).reshape(nz, K * d)
-            iters += 1
-            last = (res, Pe)
-            history.append(res)
-            # Newton converges quadratically, r_next ~ c r^2 (c from the last two residuals): check the next
-            # point by its residuals alone when that predicts convergence (the Jacobians follow if not)
-            c = history[-1] / history[-2] ** 2 if len(history) >= 2 and history[-2] > 0 else 1.0 / max(res, tol)
-            jac = not (PREDICT_SAFETY * c * res * res <= tol)
+        with self._lock:
+            self._load(u, pvals)
+            while True:
+                res, Rf, Rg, e, close, J = self._evaluate(xs, X, Z, anchor, jac)
+                if not np.isfinite(res):
+                    raise NewtonFailure("nonfinite", res, iters)
+                if res <= tol:
+                    mono = None
+                    if not monodromy:
+                        pass
+                    elif J is not None:
+                        mono = _Monodromy(self, args=(Rf, Rg, J))
+                    elif last is not None and last[0] <= MONODROMY_RESIDUAL:
+                        mono = _Monodromy(self, value=last[1])  # the maps of the last step, at residual last[0]
+                    else:  # the Jacobians at the solution, when asked for
+                        mono = _Monodromy(self, point=(xs.copy(), X.copy(), Z.copy(), u, pvals, anchor))
+                    inv = self.inv
+                    return {"xs": xs[:, inv].T.copy(), "Xst": X[:, inv].T.copy(), "Zst": Z.T.copy(), "res": res,
+                            "iters": iters, "monodromy": mono}
+                if J is None:  # the residual-only check failed: the Jacobians at this point
+                    res, Rf, Rg, e, close, J = self._evaluate(xs, X, Z, anchor, True)
+                if iters >= max_iter:
+                    raise NewtonFailure("max_iteration_reached", res, iters)
+                try:
+                    dX, dZ, M, Ea = self._condense(Rf, Rg, J)
+                except np.linalg.LinAlgError:
+                    raise NewtonFailure("singular", res, iters) from None
+                # dx_k = beta_k + Pi_k dx_0 through the continuity rows dx_{k+1} = (-e_k + E a_k) + M_k dx_k
+                # both recursions in one product per interval: W_k = [[Pi_k, beta_k], [0, 1]],
+                # W_{k+1} = [[M_k, -e_k + E a_k], [0, 1]] W_k
+                # all K prefix products at once (doubling: log2 K batched products instead of K - 1 single ones)
+                W = np.zeros((K, nx + 1, nx + 1))
+                W[0] = np.eye(nx + 1)
+                W[1:, :nx, :nx] = M[:-1]
+                W[1:, :nx, nx] = Ea[:-1] - e
+                W[1:, nx, nx] = 1.0
+                step = 1
+                while step < K:
+                    W[step:] = W[step:] @ W[:-step]  # (the right side is evaluated before the assignment)
+                    step *= 2
+                Pi, beta = W[:, :nx, :nx], W[:, :nx, nx]
+                be = Ea[-1] + M[-1] @ beta[-1]  # d x_end(K-1) = be + Pe dx_0
+                Pe = M[-1] @ Pi[-1]  # the product of the interval maps: the monodromy at this iterate
+                # closure: periodic rows dx_0 - dx_end = -(x_0 - x_end); anchor rows dx_0 = anchor - x_0
+                L = np.where(per[:, None], eye - Pe, eye)
+                r = np.where(per, be - close, anchor - xs[0])
+                try:
+                    dx0 = np.linalg.solve(L, r)
+                except np.linalg.LinAlgError:
+                    raise NewtonFailure("singular", res, iters) from None
+                dx = beta + Pi @ dx0  # (K, nx)
+                xs += dx
+                X += (dX[..., 0] + np.matmul(dX[..., 1:], dx[:, None, :, None])[..., 0]).reshape(P, nx)
+                Z += (dZ[..., 0] + np.matmul(dZ[..., 1:], dx[:, None, :ncx, None])[..., 0]).reshape(P, nz)
+                if project is not None and iters == 0:
+                    Z = np.array(np.asarray(project(X[:, self.inv].T, u), dtype=float).reshape(nz, P).T)
+                iters += 1
+                last = (res, Pe)
+                history.append(res)
+                # Newton converges quadratically, r_next ~ c r^2 (c from the last two residuals): check the
+                # next point by its residuals alone when that predicts convergence (the Jacobians follow if not)
+                c = history[-1] / history[-2] ** 2 if len(history) >= 2 and history[-2] > 0 else 1.0 / max(res, tol)
+                jac = not (safety * c * res * res <= tol)
+
+
+def _nilpotency_index(sp: ca.Sparsity, n: int) -> int | None:
+    """Passes of forward substitution that solve a system with this dependency pattern exactly.
+
+    ``sp`` is the pattern of ``d rate_i / d x_j`` among the quadrature states: with no cycle
+    (e.g. Q depends on phi, phi on neither) the longest dependency chain plus one; None if some
+    state depends on itself through a cycle (then the block is solved densely).
+    """
+    if n == 0:
+        return 0
+    dep = np.zeros((n, n), dtype=bool)
+    rows, cols = sp.get_triplet()
+    dep[np.asarray(rows, dtype=int), np.asarray(cols, dtype=int)] = True
+    level = np.zeros(n, dtype=int)
+    for _ in range(n + 1):
+        new = np.array([1 + level[dep[i]].max() if dep[i].any() else 0 for i in range(n)])
+        if np.array_equal(new, level):
+            return int(level.max()) + 1
+        level = new
+    return None  # levels keep growing: a cycle
 
 
 def _quadrature_states(dae) -> list[int]:
@@ -354,23 +464,29 @@ class _Monodromy:
 
     From the local Jacobians there (``args``), given (``value``: the maps of the last Newton step,
     taken at residual <= :data:`MONODROMY_RESIDUAL`), or evaluated at ``point`` when asked for.
+    Returned in the DAE's state order.
     """
 
-    def __init__(self, solver: CondensedNewton, R=None, e=None, A=None, *, value=None, point=None) -> None:
-        self._args = None if A is None else (R, e, A)
-        self._solver, self._value, self._point = solver, value, point
+    def __init__(self, solver: CondensedNewton, *, args=None, value=None, point=None) -> None:
+        self._solver, self._args, self._value, self._point = solver, args, value, point
 
     def __call__(self) -> np.ndarray:
         if self._value is None:
+            s = self._solver
             if self._args is None:  # the Jacobians at the solution
-                r = self._solver._evaluate(*self._point, True)
+                xs, X, Z, u, pvals, anchor = self._point
+                with s._lock:
+                    s._load(u, pvals)
+                    r = s._evaluate(xs, X, Z, anchor, True)
                 self._args = (r[1], r[2], r[5])
-            M = self._solver._condense(*self._args)[2]
-            P = np.eye(self._solver.nx)
-            for k in range(self._solver.K):
+            M = s._condense(*self._args)[2]
+            P = np.eye(s.nx)
+            for k in range(s.K):
                 P = M[k] @ P
-            self._value, self._args, self._point = P, None, None
-        return self._value
+            self._value = P
+        self._args = self._point = None
+        inv = self._solver.inv
+        return self._value[np.ix_(inv, inv)]
 
 
 def _buffers(fn: ca.Function):
