@@ -166,6 +166,11 @@ def bench_internal(quick: bool) -> list[Figure]:
     model = InternalSwimmer(Params.paper(0.2, 0.7), "angle")
     periodic_orbit(model, gait, intervals=32)
     first = time.perf_counter() - t0
+    try:
+        from swimoc.solvers import jit
+        jit_status = jit.STATUS
+    except ImportError:  # an older swimoc (benchmarking a previous commit)
+        jit_status = "no JIT"
     second = []
     for i in range(rep):  # new parameter values: no rebuild (parameters are CasADi symbols)
         t0 = time.perf_counter()
@@ -207,7 +212,8 @@ def bench_internal(quick: bool) -> list[Figure]:
                                 "condensed Newton / whole-system Newton, same run")]
     return [
         _fig("internal.first_build_s", [first], "s", "first orbit of the session (K=32): CasADi builds of the "
-             "collocation systems at K=16 and 32 and of the Floquet interval map"),
+             f"condensed Newton's stage functions (compiled to C once per model class/drive/modes: {jit_status}) "
+             "and their maps at K=16 and 32"),
         _fig("internal.new_params_first_orbit_s", second, "s", "first orbit (K=32) of a new (rho, eps): model "
              "construction, no collocation rebuild"),
         f_orbit, *refs,

@@ -24,10 +24,10 @@ def _solver(model, K=8):
 
 
 def test_quadrature_states_are_the_ones_nothing_else_depends_on():
-    from swimoc.solvers.periodic_newton import _quadrature_states
+    from swimoc.solvers.newton_stage import quadrature_states
 
     p = Params.paper(0.2, 0.7)
-    names = lambda m: [m.dae.x_names[i] for i in _quadrature_states(m.dae)]  # noqa: E731
+    names = lambda m: [m.dae.x_names[i] for i in quadrature_states(m.dae)]  # noqa: E731
     assert names(InternalSwimmer(p, "angle", 5)) == ["phi", "Qx", "Qy"]
     assert names(InternalSwimmer(p, "torque", 5)) == ["phi", "Qx", "Qy"]  # alpha feeds back: not quadrature
     assert names(ExternalSwimmer(p, "angle", 5)) == ["Qx", "Qy"]
@@ -106,14 +106,14 @@ def test_structured_stage_elimination_equals_the_dense_stage_solve(drive, dense_
 def test_nilpotency_index_of_the_quadrature_block():
     import casadi as ca
 
-    from swimoc.solvers.periodic_newton import _nilpotency_index
+    from swimoc.solvers.newton_stage import nilpotency_index
 
     chain = ca.Sparsity.triplet(3, 3, [1, 2], [0, 1])  # x2 <- x1 <- x0: three substitution passes
-    assert _nilpotency_index(chain, 3) == 3
-    assert _nilpotency_index(ca.Sparsity.triplet(3, 3, [1, 2], [0, 0]), 3) == 2  # Q <- phi
-    assert _nilpotency_index(ca.Sparsity(3, 3), 3) == 1
-    assert _nilpotency_index(ca.Sparsity.triplet(2, 2, [0, 1], [1, 0]), 2) is None  # a cycle
-    assert _nilpotency_index(ca.Sparsity.triplet(2, 2, [1], [1]), 2) is None  # depends on itself
+    assert nilpotency_index(chain, 3) == 3
+    assert nilpotency_index(ca.Sparsity.triplet(3, 3, [1, 2], [0, 0]), 3) == 2  # Q <- phi
+    assert nilpotency_index(ca.Sparsity(3, 3), 3) == 1
+    assert nilpotency_index(ca.Sparsity.triplet(2, 2, [0, 1], [1, 0]), 2) is None  # a cycle
+    assert nilpotency_index(ca.Sparsity.triplet(2, 2, [1], [1]), 2) is None  # depends on itself
 
 
 def test_fast_paths_leave_the_orbit_unchanged(monkeypatch):
@@ -139,3 +139,26 @@ def test_fast_paths_leave_the_orbit_unchanged(monkeypatch):
     np.testing.assert_allclose(np.sort(np.abs(fast.floquet_multipliers)), np.sort(np.abs(plain.floquet_multipliers)),
                                rtol=1e-8, atol=1e-14)
     assert fast.stable == plain.stable and fast.residual <= 1e-10
+
+
+def test_compiled_stage_functions_equal_the_virtual_machine(monkeypatch):
+    """The C-compiled stage functions (swimoc.solvers.jit) evaluate the same numbers as CasADi's VM."""
+    import swimoc.solvers.jit as jit
+    from swimoc.solvers.newton_stage import StageFunctions, stage_functions
+
+    model = InternalSwimmer(Params.paper(0.2, 0.7), "angle", 5)
+    dae, psym = model.parametric_dae()
+    fast = stage_functions(dae, psym)
+    if not fast.compiled:
+        pytest.skip(f"stage functions not compiled here ({jit.STATUS})")
+    monkeypatch.setattr(jit, "ENABLED", False)
+    vm = StageFunctions(dae, psym)
+    assert not vm.compiled
+    rng = np.random.default_rng(3)
+    args = [rng.normal(scale=0.3, size=vm.jac.size_in(i)) for i in range(vm.jac.n_in())]
+    args[3] = model.param_values()
+    args[4] = np.asarray(vm.pfun(args[3]), dtype=float)
+    for fn_fast, fn_vm in ((fast.jac, vm.jac), (fast.res, vm.res)):
+        for a, b in zip(fn_fast.call(args), fn_vm.call(args)):
+            a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+            np.testing.assert_allclose(a, b, rtol=1e-14, atol=1e-14 * max(1.0, np.abs(b).max()))

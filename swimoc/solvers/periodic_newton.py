@@ -25,7 +25,7 @@ What keeps a step cheap (issue #11):
     (``nz x nz``), so they are eliminated stage by stage (a Schur complement
     formed with batched small products);
   - the quadrature states (phi and Q: nothing but their own rates depends on
-    them, :func:`_quadrature_states`) follow from the core by forward
+    them, :func:`~swimoc.solvers.newton_stage.quadrature_states`) follow from the core by forward
     substitution: their own block is ``-C^T`` (a constant matrix, inverted
     once) plus ``h df_q/dx_q``, which is nilpotent when the quadrature states
     depend on each other without cycles (Q on phi), so a fixed number of
@@ -60,8 +60,9 @@ from __future__ import annotations
 
 import threading
 
-import casadi as ca
 import numpy as np
+
+from swimoc.solvers.newton_stage import buffers, stage_functions
 
 __all__ = ["CondensedNewton", "NewtonFailure", "MONODROMY_RESIDUAL"]
 
@@ -108,44 +109,18 @@ class CondensedNewton:
         self.d, self.K, self.h = scheme.degree, int(K), 1.0 / int(K)
         d, P = self.d, self.K * scheme.degree
         self.C, self.D = np.array(scheme.C, dtype=float), np.array(scheme.D, dtype=float)
-        quad = _quadrature_states(dae)
-        self.quad = quad
-        core = [i for i in range(nx) if i not in set(quad)]
-        self.order = np.array(core + quad, dtype=int)  # internal position -> DAE index
-        self.inv = np.argsort(self.order)  # DAE index -> internal position
-        self.ncx, self.nq = len(core), len(quad)
+        sf = stage_functions(dae, psym)
+        self.quad, self.order, self.inv, self.ncx, self.nq = sf.quad, sf.order, sf.inv, sf.ncx, sf.nq
         ncx, nq = self.ncx, self.nq
         self.periodic = np.array(dae.periodic, dtype=bool)[self.order]
-        x = ca.vertcat(*[dae.x[int(i)] for i in self.order])
-        f = ca.vertcat(*[dae.ode[int(i)] for i in self.order])
-        xc, fc, xq, fq = x[:ncx], f[:ncx], x[ncx:], f[ncx:]
-        ins = [x, dae.z, dae.u] + ([] if psym is None else [psym])
-        # residuals, then the Jacobian blocks (transposed: CasADi's column-major buffers read row-major)
-        outs = [ca.densify(f), ca.densify(dae.alg),
-                ca.densify(ca.jacobian(fc, xc)).T,  # core rates / core states
-                ca.densify(ca.jacobian(fq, x)).T,  # quadrature rates / all states
-                ca.densify(ca.jacobian(f, dae.z)).T,  # rates / algebraic unknowns
-                ca.densify(ca.jacobian(dae.alg, xc)).T,  # algebraic rows / core states
-                ca.densify(ca.inv(ca.densify(ca.jacobian(dae.alg, dae.z))) if nz else ca.SX(0, 0)).T]
-        self._jac_shapes = [(ncx, ncx), (nq, nx), (nx, nz), (nz, ncx), (nz, nz)]
-        # structure of the quadrature block: forward substitution in `sweeps` passes when acyclic
-        self._sweeps = _nilpotency_index(ca.jacobian(fq, xq).sparsity(), nq)
-        self._pfun = None
-        if psym is not None:  # subexpressions of the parameters alone: once per solve, not at every stage point
-            flat, syms, pexpr = ca.extract_parametric(ca.vertcat(*[ca.vec(o) for o in outs]), psym)
-            if len(syms):
-                self._pfun = ca.Function("stage_params", [psym], [ca.vertcat(*pexpr)])
-                ins = ins + [ca.vertcat(*syms)]
-                sizes = np.cumsum([0] + [o.numel() for o in outs])
-                outs = [ca.densify(ca.reshape(flat[int(a):int(b)], o.size1(), o.size2()))
-                        for a, b, o in zip(sizes[:-1], sizes[1:], outs)]
-        self._stage_fn = ca.Function("stage_jac", ins, outs)
-        self.stage = self._stage_fn.map(P)
+        self._jac_shapes, self._sweeps, self._pfun = sf.jac_shapes, sf.sweeps, sf.pfun
+        self.compiled = sf.compiled
+        self.stage = sf.jac.map(P)
         # the residuals alone (about a third of the instructions): the convergence check after a step
-        self.stage_res = ca.Function("stage_res", ins, outs[:2]).map(P)
+        self.stage_res = sf.res.map(P)
         self._pkey = None
         self._lock = threading.RLock()
-        self._buffers = {"jac": _buffers(self.stage), "res": _buffers(self.stage_res)}
+        self._buffers = {"jac": buffers(self.stage), "res": buffers(self.stage_res)}
         self._loaded = None  # the constant inputs (u, parameters) currently in the buffers
         Cs = self.C[1:, 1:]
         # core stage system of one interval: -C[r, j] I in the rows of stage j, columns of stage r, plus
@@ -159,8 +134,8 @@ class CondensedNewton:
         self._Bc = np.kron(self.C[0, 1:, None], np.eye(ncx))  # (d ncx, ncx)
         self._Bq = np.broadcast_to(self.C[0, 1:, None, None] * np.eye(nq), (self.K, d, nq, nq))
         self._G = np.linalg.inv(-Cs.T)  # the quadrature block without its Jacobian, inverted
-        # Radau: the interval end is the last stage (x_end = X_d), no sum needed
-        self._last_stage = bool(np.array_equal(self.D, np.eye(d + 1)[d]))
+        # Radau: the last collocation point is the interval end, x_end = X_d (D = e_d up to round-off)
+        self._last_stage = float(scheme.tau[-1]) == 1.0
 
     # ------------------------------------------------------------------ pieces
     def _parametric(self, pvals) -> np.ndarray:
@@ -182,10 +157,10 @@ class CondensedNewton:
         if self._pfun is not None:
             const.append(self._parametric(pvals))
         self._loaded = const
-        for which, buffers in self._buffers.items():
-            if buffers is None:
+        for entry in self._buffers.values():
+            if entry is None:
                 continue
-            for b, a in zip(buffers[2][2:], const):
+            for b, a in zip(entry[2][2:], const):
                 if a.size == b.size:
                     b[:] = a
                 else:  # parameters: one copy per point
@@ -197,15 +172,15 @@ class CondensedNewton:
         Call with :attr:`_lock` held, after :meth:`_load`: the arrays are the buffers themselves,
         valid until the next evaluation.
         """
-        buffers = self._buffers[which]
-        if buffers is None:  # no buffer interface: the ordinary call
+        entry = self._buffers[which]
+        if entry is None:  # no buffer interface: the ordinary call
             fn = self.stage if which == "jac" else self.stage_res
             P = self.K * self.d
             const = [self._loaded[0].reshape(P, self.nu).T] + \
                 [np.tile(a[:, None], (1, P)) for a in self._loaded[1:]]
             out = fn(X.T, Z.T, *const)
             return [np.asarray(v.nonzeros(), dtype=float) for v in (out if isinstance(out, (list, tuple)) else [out])]
-        fb, ev, bufs, res = buffers
+        fb, ev, bufs, res = entry
         bufs[0][:] = X.ravel()
         bufs[1][:] = Z.ravel()
         ev()
@@ -418,47 +393,6 @@ class CondensedNewton:
                 jac = not (safety * c * res * res <= tol)
 
 
-def _nilpotency_index(sp: ca.Sparsity, n: int) -> int | None:
-    """Passes of forward substitution that solve a system with this dependency pattern exactly.
-
-    ``sp`` is the pattern of ``d rate_i / d x_j`` among the quadrature states: with no cycle
-    (e.g. Q depends on phi, phi on neither) the longest dependency chain plus one; None if some
-    state depends on itself through a cycle (then the block is solved densely).
-    """
-    if n == 0:
-        return 0
-    dep = np.zeros((n, n), dtype=bool)
-    rows, cols = sp.get_triplet()
-    dep[np.asarray(rows, dtype=int), np.asarray(cols, dtype=int)] = True
-    level = np.zeros(n, dtype=int)
-    for _ in range(n + 1):
-        new = np.array([1 + level[dep[i]].max() if dep[i].any() else 0 for i in range(n)])
-        if np.array_equal(new, level):
-            return int(level.max()) + 1
-        level = new
-    return None  # levels keep growing: a cycle
-
-
-def _quadrature_states(dae) -> list[int]:
-    """States that enter no equation but their own ode rows (e.g. phi and Q): the largest such set.
-
-    Found from the sparsity of the Jacobian of (ode, alg) in (x, z): a state stays
-    in the set while only ode rows of states in the set depend on it.
-    """
-    J = ca.jacobian(ca.vertcat(dae.ode, dae.alg), ca.vertcat(dae.x, dae.z)).sparsity()
-    nx = dae.x.numel()
-    dep = np.zeros((J.size1(), J.size2()), dtype=bool)
-    rows, cols = J.get_triplet()
-    dep[rows, cols] = True
-    quad = set(range(nx))
-    while True:
-        outside = [r for r in range(J.size1()) if r >= nx or r not in quad]  # alg rows and other states' rows
-        keep = {i for i in quad if not dep[outside, i].any()}
-        if keep == quad:
-            return sorted(quad)
-        quad = keep
-
-
 class _Monodromy:
     """The product of the interval maps at the solution, formed when first asked for (:meth:`__call__`).
 
@@ -487,17 +421,3 @@ class _Monodromy:
         self._args = self._point = None
         inv = self._solver.inv
         return self._value[np.ix_(inv, inv)]
-
-
-def _buffers(fn: ca.Function):
-    """``(buffer, eval, args, res)`` for evaluating ``fn`` on numpy arrays (no DM conversion), or None."""
-    if not hasattr(fn, "buffer"):
-        return None
-    fb, ev = fn.buffer()
-    args = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]  # (p repeated n times)
-    res = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
-    for i, a in enumerate(args):
-        fb.set_arg(i, memoryview(a))
-    for i, r in enumerate(res):
-        fb.set_res(i, memoryview(r))
-    return fb, ev, args, res
