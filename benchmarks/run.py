@@ -212,8 +212,8 @@ def bench_internal(quick: bool) -> list[Figure]:
                                 "condensed Newton / whole-system Newton, same run")]
     return [
         _fig("internal.first_build_s", [first], "s", "first orbit of the session (K=32): CasADi builds of the "
-             f"condensed Newton's stage functions (compiled to C once per model class/drive/modes: {jit_status}) "
-             "and their maps at K=16 and 32"),
+             "condensed Newton's stage functions and of the parametric outputs, compiled to C once per model "
+             f"class/drive/modes (swimoc.solvers.jit: {jit_status}), and their maps at K=16 and 32"),
         _fig("internal.new_params_first_orbit_s", second, "s", "first orbit (K=32) of a new (rho, eps): model "
              "construction, no collocation rebuild"),
         f_orbit, *refs,

@@ -29,6 +29,7 @@ import numpy as np
 from swimoc.solvers.accuracy import DEFAULT_RTOL, ROUNDOFF, check_rtol, needed_by_order, not_converged_message, verdict
 from swimoc.solvers.collocation import CollocationScheme, collocation_residuals, dae_callables  # noqa: F401
 from swimoc.solvers.floquet import floquet_collocation, floquet_from_monodromy
+from swimoc.solvers.parametric_outputs import parametric_outputs
 from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
 
 __all__ = ["collocation_orbit", "DEFAULT_INTERVALS", "MAX_INTERVALS"]
@@ -167,7 +168,7 @@ def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: flo
         targets[dae.x_names.index("phi")] = anchor
     try:
         sol = solver.solve(xs0, X0, Z0, u, None if psym is None else model.param_values(), targets, tol, max_iter,
-                           project=dae.algebraic_solution() if w0_given is None else None, monodromy=monodromy)
+                           project=_algebraic(model) if w0_given is None else None, monodromy=monodromy)
     except NewtonFailure as exc:
         raise SolverError(f"periodic collocation did not converge at intervals={K}: residual {exc.res:.3g} after "
                           f"{exc.iters} Newton iterations", status=exc.status,
@@ -183,6 +184,23 @@ def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: flo
     if sol["monodromy"] is not None:
         out["monodromy"] = sol["monodromy"]
     return out
+
+
+def _outputs(model, x: np.ndarray, z: np.ndarray, u: np.ndarray) -> dict:
+    """The model's outputs at sample columns: by the compiled parametric functions when the model has them."""
+    po = parametric_outputs(model)
+    if po is None:
+        return model.dae.evaluate_outputs(x, z, u)
+    return po.outputs(x, z, u, model.param_values())
+
+
+def _algebraic(model):
+    """``(x, u) -> z`` solving the algebraic equations (compiled parametric function when available)."""
+    po = parametric_outputs(model)
+    if po is None:
+        return model.dae.algebraic_solution()
+    p = model.param_values()
+    return lambda x, u: po.algebraic(x, u, p)
 
 
 def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
@@ -320,7 +338,7 @@ def collocation_orbit(model, gait, intervals: int | str = "auto", degree: int = 
                                    _w_from_level(levels[-1], scheme, K), max_iter, tol))
         e_dq, e_dphi, order = _estimate(levels, d)
         lv = levels[-1]
-        out_st = dae.evaluate_outputs(lv["Xst"], lv["Zst"], lv["u"])
+        out_st = _outputs(model, lv["Xst"], lv["Zst"], lv["u"])
         qpeak = float(np.max(np.linalg.norm(out_st["Qdot"], axis=0)))
         ppeak = float(np.max(np.abs(out_st["phidot"]))) if "phidot" in out_st else 0.0
         ok, rel = verdict(e_dq, e_dphi, lv["dQ"], lv["dphi"], ROUNDOFF * (qpeak + ppeak), rtol)
@@ -339,8 +357,8 @@ def collocation_orbit(model, gait, intervals: int | str = "auto", degree: int = 
     t = np.concatenate([[0.0], tk + 1.0 / K])
     x = np.hstack([xs[:, :1], x_end])
     uu = model.inputs(gait, t)
-    z = dae.algebraic_solution()(x, uu)
-    outputs = dae.evaluate_outputs(x, z, uu)
+    z = _algebraic(model)(x, uu)
+    outputs = _outputs(model, x, z, uu)
     traj = Trajectory(t=t, x=x, z=z, u=uu, outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
                       u_names=dae.u_names)
     torque = outputs["torque"]

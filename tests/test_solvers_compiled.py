@@ -1,0 +1,36 @@
+"""The parametric (compiled) outputs and algebraic solution equal the model's own DAE functions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swimoc import ExternalSwimmer, InternalSwimmer, Params
+
+
+@pytest.mark.parametrize("kind,drive", [("internal", "angle"), ("internal", "torque"), ("external", "angle")])
+def test_parametric_outputs_equal_the_models_own_functions(kind, drive):
+    from swimoc.solvers.parametric_outputs import parametric_outputs
+
+    model = (InternalSwimmer if kind == "internal" else ExternalSwimmer)(Params.paper(0.3, 0.45), drive, 5)
+    po = parametric_outputs(model)
+    assert po is not None and parametric_outputs(model) is po  # cached per (class, drive, modes)
+    dae = model.dae
+    rng = np.random.default_rng(4)
+    nt = 9
+    x, z, u = rng.normal(scale=0.3, size=(dae.nx, nt)), rng.normal(size=(dae.nz, nt)), \
+        rng.normal(scale=0.5, size=(dae.nu, nt))
+    ref = dae.evaluate_outputs(x, z, u)
+    got = po.outputs(x, z, u, model.param_values())
+    assert list(got) == list(ref)
+    for name in ref:
+        assert got[name].shape == ref[name].shape, name
+        np.testing.assert_allclose(got[name], ref[name], rtol=1e-13, atol=1e-13 * max(1.0, np.abs(ref[name]).max()))
+    zr = dae.algebraic_solution()(x, u)
+    np.testing.assert_allclose(po.algebraic(x, u, model.param_values()), zr, rtol=1e-13,
+                               atol=1e-13 * np.abs(zr).max())
+    # another parameter value through the same functions: the other model's own numbers
+    other = (InternalSwimmer if kind == "internal" else ExternalSwimmer)(Params.paper(0.15, 0.8), drive, 5)
+    assert parametric_outputs(other) is po
+    zo = other.dae.algebraic_solution()(x, u)
+    np.testing.assert_allclose(po.algebraic(x, u, other.param_values()), zo, rtol=1e-13, atol=1e-13 * np.abs(zo).max())
