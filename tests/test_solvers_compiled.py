@@ -34,3 +34,19 @@ def test_parametric_outputs_equal_the_models_own_functions(kind, drive):
     assert parametric_outputs(other) is po
     zo = other.dae.algebraic_solution()(x, u)
     np.testing.assert_allclose(po.algebraic(x, u, other.param_values()), zo, rtol=1e-13, atol=1e-13 * np.abs(zo).max())
+
+
+def test_jit_falls_back_to_none_when_compiling_is_impossible(monkeypatch):
+    import casadi as ca
+
+    import swimoc.solvers.jit as jit
+
+    x = ca.SX.sym("x", 2)
+    fns = [ca.Function("swimoc_test_f", [x], [ca.sin(x) * x[0]])]
+    monkeypatch.setattr(jit, "STATUS", jit.STATUS)  # restored afterwards
+    monkeypatch.setattr(jit, "_compiler", lambda: "false")  # a "compiler" that always fails
+    assert jit.compiled(fns, "swimoc_test") is None and jit.STATUS.startswith("failed")
+    monkeypatch.setattr(jit, "_compiler", lambda: None)
+    assert jit.compiled(fns, "swimoc_test") is None and jit.STATUS == "no compiler"
+    monkeypatch.setattr(jit, "ENABLED", False)
+    assert jit.compiled(fns, "swimoc_test") is None and jit.STATUS == "disabled"

@@ -65,8 +65,9 @@ def compiled(functions: list[ca.Function], name: str) -> list[ca.Function] | Non
     if cc is None:
         STATUS = "no compiler"
         return None
-    tmp = tempfile.mkdtemp(prefix="swimoc-jit-")
+    tmp = None
     try:
+        tmp = tempfile.mkdtemp(prefix="swimoc-jit-")
         gen = ca.CodeGenerator(name + ".c")
         for f in functions:
             gen.add(f)
@@ -78,6 +79,7 @@ def compiled(functions: list[ca.Function], name: str) -> list[ca.Function] | Non
         STATUS = f"failed: {str(exc).strip().splitlines()[-1][:200] if str(exc).strip() else type(exc).__name__}"
         return None
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)  # the loaded library stays mapped
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)  # the loaded library stays mapped
     STATUS = "compiled"
     return out
