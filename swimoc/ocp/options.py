@@ -271,6 +271,14 @@ class PhaseCollocation:
         right after a switch, where the tail relaxes).
     screen_modes, screen_per_phase : int
         The cheap screening resolution every start is solved at first.
+    screen_max_iter : int or None
+        IPOPT iteration cap of the screening level (None: ``ipopt.max_iter``).
+        A start that reaches it is stopped and listed with status
+        ``'screen_iteration_cap'``; it is resumed (to ``ipopt.max_iter``)
+        only if its last iterate's objective is within the refinement's
+        pruning gap of the best converged start's, or if no start converged
+        (:func:`swimoc.ocp.search.solve_phases`).  Depends on iteration counts
+        only: deterministic.
     keep : int
         Best distinct screened optima refined at the final resolution.
     refine : bool
@@ -313,6 +321,7 @@ class PhaseCollocation:
     grading: float = 1.5
     screen_modes: int = 4
     screen_per_phase: int = 3
+    screen_max_iter: int | None = 60
     keep: int = 2
     refine: bool = False
     formulation: str = "torque"
@@ -349,6 +358,8 @@ class PhaseCollocation:
         object.__setattr__(self, "tie_break", tb)
         if not isinstance(self.ipopt, IpoptOptions):
             raise ValueError(f"ipopt must be an IpoptOptions, got {type(self.ipopt).__name__}")
+        if self.screen_max_iter is not None:
+            object.__setattr__(self, "screen_max_iter", _positive_int("screen_max_iter", self.screen_max_iter))
         if self.pieces is not None:
             object.__setattr__(self, "pieces", _positive_int("pieces", self.pieces, 2 * self.strokes))
 
@@ -372,7 +383,8 @@ class PhaseCollocation:
         return {"kind": "phase_collocation", "strokes": self.strokes, "phases": self.phases,
                 "per_phase": self.per_phase, "intervals": self.intervals, "degree": self.degree,
                 "grading": self.grading, "screen_modes": self.screen_modes,
-                "screen_per_phase": self.screen_per_phase, "keep": self.keep, "refine": self.refine,
+                "screen_per_phase": self.screen_per_phase, "screen_max_iter": self.screen_max_iter,
+                "keep": self.keep, "refine": self.refine,
                 "formulation": self.formulation, "tie_break": self.tie_break, "scheme": "radau",
                 "controls": self.controls, "transitions": self.transitions,
                 "max_refinements": self.max_refinements, "pieces": self.pieces,

@@ -70,61 +70,63 @@ def realisation(problem, method, val, open_loop=None) -> str:
     if open_loop is None or open_loop.get("stable") is None:
         return s + " Under the open-loop joint torque the same orbit need not be stable (not analysed)."
     ol = open_loop
-    return s + (f" Under the open-loop joint torque (the re-simulated tau~(t) applied without feedback) the orbit is "
+    return s + (f" Under the open-loop joint torque (the servo's joint torque tau~(t) applied as a fixed signal, "
+                f"without feedback) the orbit is "
                 f"{'stable' if ol['stable'] else 'UNSTABLE'} (largest Floquet multiplier |mu| = {ol['leading']:.4g}"
                 + (")." if ol["stable"] else "): it must be realised with the servo."))
 
 
-#: Re-simulated torque samples averaged into one piece of the open-loop torque (cost against fidelity).
-OPEN_LOOP_GROUP = 6
-
-
-def open_loop_stability(problem, val) -> dict | None:
+def open_loop_stability(problem, val, edges, rates) -> dict | None:
     """Floquet stability of an angle-formulation optimum under its open-loop joint torque.
 
     The servo orbit is also a periodic orbit of the torque drive under the joint torque it needs; its
-    multipliers under that open-loop torque are the eigenvalues of the torque drive's monodromy along it.
-    One period of the torque drive is integrated from the servo orbit's state (CVODES with sensitivities)
-    under the re-simulated joint torque (exact averages over groups of :data:`OPEN_LOOP_GROUP` samples,
-    piecewise constant); ``periodicity_residual`` and ``dphi_difference`` (relative) say how closely that
-    period reproduces the servo orbit.  None if the re-simulation has no orbit.
+    multipliers under that torque applied open loop are the eigenvalues of the torque drive's monodromy
+    linearised along the servo orbit (:class:`~swimoc.ocp.open_loop.OpenLoopLinearisation`: one period of
+    the servo orbit from the re-simulated state, CVODES at the re-simulation's tolerance, with the torque
+    drive's variational equation at the servo's exact joint torque).  ``periodicity_residual``,
+    ``dphi_difference`` (relative) and ``alpha_drift`` say how closely that period reproduces the
+    re-simulated orbit.  None if the re-simulation has no orbit.
+
+    Parameters
+    ----------
+    problem : GaitOCP
+    val : Validation
+        The re-simulation (its ``orbit`` and ``modes``).
+    edges, rates : arrays
+        The optimum's piece boundaries and joint-angle rates (``PhaseNLP.unscaled``).
     """
+    from swimoc.ocp.open_loop import OpenLoopLinearisation
     from swimoc.ocp.shooting import Shooting
 
     orb = getattr(val, "orbit", None)
     if orb is None:
         return None
     tr = orb.trajectory
-    t = np.asarray(tr.t, float)
-    tau = np.asarray(orb.torque, float)
-    te = np.concatenate([t, [1.0]])
-    cell = 0.5 * (tau + np.roll(tau, -1)) * np.diff(te)  # trapezoid integral over each sample interval
-    k = OPEN_LOOP_GROUP
-    edges = np.concatenate([te[:-1:k], [1.0]])
-    ctrl = np.add.reduceat(cell, np.arange(0, cell.size, k)) / np.diff(edges)  # exact averages of groups
     x0 = {n: float(tr.x[i, 0]) for i, n in enumerate(tr.x_names)}
     x0.update({n: float(tr.u[i, 0]) for i, n in enumerate(tr.u_names)})
     scale = {n: max(float(np.max(np.abs(tr.x[i]))), 1e-12) for i, n in enumerate(tr.x_names)}
     scale["alpha"] = max(float(np.max(np.abs(tr.u[list(tr.u_names).index("alpha")]))), 1e-12)
+    rates = np.asarray(rates, float)
     try:
-        sh = Shooting(problem, "torque", val.modes, scale, problem.tau_max)
-        res = sh.orbit(edges, ctrl, x0, max_newton=1, tol=np.inf)  # one period from the servo orbit's state
+        sh = Shooting(problem, "angle", val.modes, scale, max(float(np.max(np.abs(rates))), 1e-12))
+        lin = OpenLoopLinearisation(sh)
+        res = lin.period(edges, rates, x0)
     except Exception as exc:  # noqa: BLE001 - reported, never an answer
         return {"stable": None, "floquet_multipliers": [], "leading": None, "status": f"failed: {exc}"}
-    mu = np.asarray(res.floquet_multipliers, complex)
+    mu = np.asarray(res["floquet_multipliers"], complex)
     ref = abs(val.dphi) if abs(val.dphi) > 0 else 1.0
-    a = np.asarray(res.samples["alpha"])
-    return {"stable": bool(res.stable), "leading": float(np.max(np.abs(mu))) if mu.size else None,
+    dphi = float(res["x_end"]["phi"] - res["x_start"]["phi"])
+    return {"stable": bool(res["stable"]), "leading": float(np.max(np.abs(mu))) if mu.size else None,
             "floquet_multipliers": [[float(m.real), float(m.imag)] for m in mu],
-            "dphi": float(res.dphi), "dphi_difference": float(abs(res.dphi - val.dphi) / ref),
-            "alpha_drift": float(abs(a[-1] - a[0])), "periodicity_residual": float(res.periodicity_residual),
-            "note": "the sampled torque does not resolve the tail's fast response right after each rate switch, "
-                    "so this open-loop period drifts from the servo orbit (alpha_drift, dphi_difference: the "
-                    "mean joint angle is nearly neutral open loop); the multipliers, of the linearisation along "
-                    "it, change by < 1e-3 when the torque's sampling is refined 6x",
-            "method": f"monodromy of the torque drive along the servo orbit (one period, CVODES with sensitivities, "
-                      f"{val.modes} modes) under its re-simulated joint torque ({edges.size - 1} piecewise-constant "
-                      f"averages per period)"}
+            "dphi": dphi, "dphi_difference": float(abs(dphi - val.dphi) / ref),
+            "alpha_drift": float(abs(res["x_end"]["alpha"] - res["x_start"]["alpha"])),
+            "periodicity_residual": float(res["periodicity_residual"]),
+            "note": "the open-loop torque is the servo's exact joint torque (its fast response right after every "
+                    "rate switch included), so the period reproduces the servo orbit (periodicity_residual, "
+                    "dphi_difference); the multipliers are those of the torque drive linearised along it",
+            "method": f"monodromy of the torque drive linearised along the servo orbit (one period, CVODES rtol "
+                      f"{sh.rtol:g} with the variational equation, {val.modes} modes, {res['pieces']} pieces of "
+                      f"constant joint-angle rate) under the servo's joint torque"}
 
 
 def _first_order(problem, gait, samples, t):
@@ -158,7 +160,8 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all, t
         ag = np.interp(tg, t, smp["alpha"])
         gait = PeriodicSpline(tg[:-1], ag[:-1], degree=1)
         fo = FirstOrderCheck(status="angle formulation: see the torque formulation's first-order check")
-        open_loop = open_loop_stability(problem, val) if np.isfinite(val.objective) else None
+        open_loop = open_loop_stability(problem, val, u["edges"], u["controls"]) if np.isfinite(val.objective) \
+            else None
     warns, status, success = [], best.return_status, True
     if val.status:
         warns.append(val.status)

@@ -2,7 +2,10 @@
 
 1. **Screening.** Every start of :func:`swimoc.ocp.phase_starts.start_names`
    (1..M equal strokes, then mixed ones) is solved cheaply: ``screen_modes``
-   tail modes, ``screen_per_phase`` intervals per phase.
+   tail modes, ``screen_per_phase`` intervals per phase, at most
+   ``screen_max_iter`` IPOPT iterations.  A start stopped by that cap is
+   listed (status :data:`SCREEN_CAP_STATUS`) and resumed without the cap only
+   if it may still compete (:func:`_to_resume`).
 2. **Ranking.** Successful, non-trivial candidates are sorted by objective;
    objectives within :data:`SAME_RTOL` count as the same optimum and the one
    found by the earlier start (fixed order) stands for it.  Nothing depends on
@@ -47,7 +50,7 @@ from swimoc.ocp.shooting import ShootingOrbit, cell_averaged, merge_pieces, orbi
 from swimoc.ocp.switched_check import switched_check, uses_switched_check
 from swimoc.solvers.result import SolverError
 
-__all__ = ["solve_phases", "SAME_RTOL", "TRIVIAL_FRACTION", "RESIM_TOL", "BOUND_RTOL"]
+__all__ = ["solve_phases", "SAME_RTOL", "TRIVIAL_FRACTION", "RESIM_TOL", "BOUND_RTOL", "SCREEN_CAP_STATUS"]
 
 #: Objectives closer than this (relative) are the same optimum.
 SAME_RTOL = 1e-4
@@ -82,8 +85,9 @@ class _Levels:
         self.kernels: dict = {}  # interval kernels shared by the levels' NLPs (swimoc.ocp.assembly.Kernel)
         self.screen_max = method.strokes
 
-    def nlp(self, modes: int, per_phase: int, phases: int) -> PhaseNLP:
-        key = (modes, per_phase, phases)
+    def nlp(self, modes: int, per_phase: int, phases: int, max_iter: int | None = None) -> PhaseNLP:
+        """The NLP at this resolution; ``max_iter``: with that IPOPT iteration cap (the screening's)."""
+        key = (modes, per_phase, phases) + ((int(max_iter),) if max_iter is not None else ())
         if key not in self.cache:
             if (modes, "form") not in self.cache:
                 self.cache[(modes, "form")] = Formulation.build(self.problem, self.method.formulation, modes)
@@ -92,7 +96,8 @@ class _Levels:
             m = self.method
             strokes = phases // (4 if m.transitions and phases % 4 == 0 and phases > 2 * self.screen_max else 2)
             g = grading_for(1.0 / (2 * max(strokes, 1)), per_phase, m.grading)
-            self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, m.ipopt,
+            ipopt = m.ipopt if max_iter is None else replace(m.ipopt, max_iter=int(max_iter))
+            self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, ipopt,
                                        phase_controls=m.phase_controls(self.problem), kernels=self.kernels)
         return self.cache[key]
 
@@ -216,6 +221,33 @@ def _worth_refining(kept: list) -> list:
     return out
 
 
+#: Periodicity tolerance of the validation's shooting Newton (scaled states): 10x the integrator's rtol
+#: (1e-10); below it the residual is integration noise (measured at 8 modes on the default internal turn:
+#: 7e-11, 2e-11, 6e-11, 1e-12 in successive Newton periods), so a tighter one only repeats periods.
+VALIDATION_NEWTON_TOL = 1e-9
+#: Status of a screening start stopped at the screening's iteration cap (``PhaseCollocation.screen_max_iter``).
+SCREEN_CAP_STATUS = "screen_iteration_cap"
+
+
+def _screen_cap(method) -> int | None:
+    """The screening level's IPOPT iteration cap (None: no cap below ``ipopt.max_iter``)."""
+    cap = getattr(method, "screen_max_iter", None)
+    return int(cap) if cap is not None and cap < method.ipopt.max_iter else None
+
+
+def _to_resume(cands: list, capped: list) -> list:
+    """The capped screening starts that may still compete, in start order: all of them when no start
+    converged; else those whose last iterate's objective (the NLP's, feasible or not) reaches within
+    :data:`PRUNE_GAP` of the best converged start's exact objective (the rule that prunes the refinement).
+    Decided after every start has run, from iteration counts and values only: deterministic."""
+    good = [c.score for c in cands if c.success]
+    if not good:
+        return [(c, st) for c, st in capped if c.w is not None and c.w.size]
+    top = max(good)
+    return [(c, st) for c, st in capped
+            if c.w is not None and c.w.size and (not np.isfinite(c.objective) or c.objective >= (1.0 - PRUNE_GAP) * top)]
+
+
 def _validation_modes(nlp) -> int:
     """Tail modes of the re-simulation: 4 more than the optimiser's (at most 40)."""
     return min(int(nlp.form.model.nodes) + 4, 40)
@@ -232,7 +264,7 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
             orb = switched_check(problem, u["edges"], u["controls"], modes)
         else:
             shooters = {} if shooters is None else shooters
-            orb = shoot_cached(shooters, problem, nlp, modes, u)
+            orb = shoot_cached(shooters, problem, nlp, modes, u, tol=VALIDATION_NEWTON_TOL)
     except Exception as exc:  # noqa: BLE001 - any solver failure is reported, never returned as an answer
         return Validation(objective=float("nan"), dQ=(float("nan"),) * 2, dphi=float("nan"), energy=float("nan"),
                           objective_error=float("inf"), torque_peak=float("nan"), bound_excess=float("nan"),
@@ -384,6 +416,8 @@ def solve_phases(problem, method, verbose: bool = False):
     cands: list[Candidate] = []
     shooters: dict = {}
     m_s, modes_s = method.screen_per_phase, min(method.screen_modes, problem.nodes)
+    cap = _screen_cap(method)
+    capped: list[tuple[Candidate, PhaseStart]] = []
     for order, name in enumerate(phase_start_names(problem, method)):
         try:
             if name == "sine":
@@ -391,18 +425,31 @@ def solve_phases(problem, method, verbose: bool = False):
             else:
                 st = stroke_pattern(name, phases=method.pieces)
                 _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
-            nlp_s = levels.nlp(modes_s, m_s, st.H.size)
+            nlp_s = levels.nlp(modes_s, m_s, st.H.size, cap)
             w0 = guess_from_samples(nlp_s, st, t, with_quadratures(nlp_s.form, t, smp))
         except (ValueError, RuntimeError) as exc:
             _log(verbose, f"start {name}: could not be built ({exc})")
             continue
         raw = nlp_s.solve(w0, scale, min_thrust, method.tie_break)
         c = _candidate(nlp_s, raw, st, "screen", order, scale)
-        if c.success:
+        if cap is not None and raw.return_status == "Maximum_Iterations_Exceeded":
+            c = replace(c, success=False, return_status=SCREEN_CAP_STATUS)
+            capped.append((c, st))
+        elif c.success:
             c = replace(c, exact_objective=_exact(problem, nlp_s, c.w, shooters))
         cands.append(c)
         _log(verbose, f"screen {name}: {c.return_status}, objective {c.objective:.6g} (exact {c.exact_objective:.6g}), "
                       f"{c.iterations} it")
+    for c, st in _to_resume(cands, capped):
+        # a stopped start that may still compete: resumed from its last iterate without the cap
+        nlp_s = levels.nlp(modes_s, m_s, c.nlp.layout.phases)
+        raw = nlp_s.solve(c.w, scale, min_thrust, method.tie_break)
+        cr = _candidate(nlp_s, raw, st, "screen", c.order, scale)
+        if cr.success:
+            cr = replace(cr, exact_objective=_exact(problem, nlp_s, cr.w, shooters))
+        cands.append(cr)
+        _log(verbose, f"screen {c.start} (resumed after the cap): {cr.return_status}, objective {cr.objective:.6g} "
+                      f"(exact {cr.exact_objective:.6g}), {cr.iterations} it")
     ranked = rank(cands)
     if not ranked:
         return failure(problem, method, _failed_status(cands), "no start converged to a non-trivial optimum: "

@@ -97,7 +97,7 @@ class ShootingOrbit:
     dphi: float
     energy: float
     objective: float
-    monodromy: np.ndarray = field(repr=False)
+    monodromy: np.ndarray = field(repr=False)  # d x(1) / d x(0), scaled states (shooting: nan outside Shooting.var)
     floquet_multipliers: np.ndarray
     neutral: dict
     stable: bool
@@ -150,10 +150,27 @@ def orbit_stability(monodromy: np.ndarray, periodic_idx, neutral_idx) -> tuple[n
     return mu, neutral, stable
 
 
+def _dependence_closure(jac, start) -> list[int]:
+    """The states ``start`` and every state their right-hand sides depend on, recursively (sorted):
+    ``jac`` is the Jacobian of the right-hand side (its sparsity pattern is used)."""
+    sp = jac.sparsity()
+    rows, cols = sp.get_triplet()
+    deps: dict[int, set] = {}
+    for r, c in zip(rows, cols):
+        deps.setdefault(int(r), set()).add(int(c))
+    out, todo = set(start), list(start)
+    while todo:
+        for j in deps.get(todo.pop(), ()):
+            if j not in out:
+                out.add(j)
+                todo.append(j)
+    return sorted(out)
+
+
 class Shooting:
     """Shooting re-simulation of ``problem`` in formulation ``kind`` with ``modes`` tail modes."""
 
-    def __init__(self, problem, kind: str, modes: int, x_scale: dict, c_scale: float) -> None:
+    def __init__(self, problem, kind: str, modes: int, x_scale: dict, c_scale: float, rtol: float = 1e-10) -> None:
         self.problem = problem
         form = Formulation.build(problem, kind, modes)
         self.form, self.modes = form, modes
@@ -169,22 +186,32 @@ class Shooting:
         z_expr = -ca.solve(Jz, ca.substitute(g, zs, ca.DM.zeros(nz)))
         rhs = ca.substitute(form.ode(x, zs, c), zs, z_expr) / ca.DM(S)
         self.z_of = ca.Function("z_of", [xh, ch], [z_expr])
-        self.tau_of = ca.Function("tau_of", [xh, ch], [ca.substitute(form.torque(x, zs, c), zs, z_expr)])
+        tau_expr = ca.substitute(form.torque(x, zs, c), zs, z_expr)
+        self.tau_of = ca.Function("tau_of", [xh, ch], [tau_expr])
+        self._sym = (xh, ch, h, x, rhs, tau_expr)  # for swimoc.ocp.open_loop
+        self.rtol = float(rtol)
         grid = list(np.linspace(0.0, 1.0, SAMPLES_PER_PIECE + 1)[1:])
-        opts = {"abstol": 1e-10, "reltol": 1e-10, "max_num_steps": 200000}
+        opts = {"abstol": rtol, "reltol": rtol, "max_num_steps": 200000}
         # the state and its variational equation Phi' = (df/dx) Phi, Phi(0) = I, as one ODE: Phi at the
         # piece's end is the piece's exact Jacobian (a third of the cost of the integrator's own forward
-        # sensitivities, measured; both under the same tolerances)
+        # sensitivities, measured; both under the same tolerances).  Only the block of the periodic states
+        # and of every state their dynamics depend on (``var``, closed under that dependence: the swimmer's
+        # equations do not involve its position, orientation or the quadratures) is integrated: the Newton
+        # step and the Floquet multipliers need no other entry
         f = h * rhs
-        Phi = ca.SX.sym("Phi", na, na)
+        per = [i for i, p in enumerate(form.periodic) if p]
+        var = _dependence_closure(ca.jacobian(rhs, xh), per)
+        self.var = var
+        nv = len(var)
+        xv = ca.vertcat(*[xh[i] for i in var])
+        Phi = ca.SX.sym("Phi", nv, nv)
         F = ca.integrator("piece", "cvodes", {"x": ca.vertcat(xh, ca.vec(Phi)), "p": ca.vertcat(ch, h),
-                                              "ode": ca.vertcat(f, ca.vec(ca.mtimes(ca.jacobian(f, xh), Phi)))},
+                                              "ode": ca.vertcat(f, ca.vec(ca.mtimes(ca.jacobian(f[var], xv), Phi)))},
                           0.0, grid, opts)
         X0, P = ca.MX.sym("x0", na), ca.MX.sym("p", 2)
-        out = F(x0=ca.vertcat(X0, ca.vec(ca.DM.eye(na))), p=P)["xf"]
-        self.step = ca.Function("step", [X0, P], [out[:na, :], ca.reshape(out[na:, -1], na, na)])
+        out = F(x0=ca.vertcat(X0, ca.vec(ca.DM.eye(nv))), p=P)["xf"]
+        self.step = ca.Function("step", [X0, P], [out[:na, :], ca.reshape(out[na:, -1], nv, nv)])
         self.c_scale = float(c_scale)
-        per = [i for i, p in enumerate(form.periodic) if p]
         # a periodic phi (the clamped tail's beat angle): a rotation of the swimmer is a neutral direction
         self.neutral = {"orientation (phi)": form.index("phi")} if not problem.family.turns else {}
         if kind == "angle":
@@ -195,18 +222,22 @@ class Shooting:
         self.newton = [i for i in per if i not in self.neutral.values()]
 
     def _period(self, x0h, pieces):
+        """One period: end state, monodromy (scaled states; the entries outside the ``var`` block are nan:
+        not integrated), sample times and samples."""
         e, v = pieces
         x = x0h.copy()
-        M = np.eye(x.size)
+        Mv = np.eye(len(self.var))
         ts, xsamp = [0.0], [x.copy()]
         for k in range(v.size):
             h = e[k + 1] - e[k]
             xf, J = self.step(x, [v[k] / self.c_scale, h])
             xf = np.array(xf)
-            M = np.array(J) @ M
+            Mv = np.array(J) @ Mv
             ts += list(e[k] + h * np.linspace(0, 1, SAMPLES_PER_PIECE + 1)[1:])
             xsamp += list(xf.T)
             x = xf[:, -1].copy()
+        M = np.full((x.size, x.size), np.nan)
+        M[np.ix_(self.var, self.var)] = Mv
         return x, M, np.array(ts), np.array(xsamp)
 
     def orbit(self, edges, controls, x0: dict, max_newton: int = 12, tol: float = 1e-11) -> ShootingOrbit:
