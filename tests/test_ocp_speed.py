@@ -2,7 +2,7 @@
 
 * **Screening cap.** A screening start that reaches ``screen_max_iter`` IPOPT iterations is stopped and
   listed (status ``'screen_iteration_cap'``), and resumed only if it may still compete
-  (:func:`swimoc.ocp.search._to_resume`: a rule on values only, whatever the order of the starts).  With
+  (:func:`swimoc.ocp.screening._to_resume`: a rule on values only, whatever the order of the starts).  With
   every start capped (all resumed) the search finds the uncapped search's optimum; the default external
   thrust problem never reaches the default cap, so its answer is the uncapped one.
 * **Open-loop stability of a servo orbit** (:mod:`swimoc.ocp.open_loop`, the torque drive linearised along
@@ -28,7 +28,7 @@ from swimoc.ocp import GaitOCP
 from swimoc.ocp.open_loop import OpenLoopLinearisation
 from swimoc.ocp.options import PhaseCollocation
 from swimoc.ocp.records import Candidate
-from swimoc.ocp.search import PRUNE_GAP, SCREEN_CAP_STATUS, _to_resume
+from swimoc.ocp.screening import PRUNE_GAP, SCREEN_CAP_STATUS, _to_resume
 from swimoc.ocp.shooting import Shooting, merge_pieces
 from swimoc.registry import reference_torque
 

@@ -277,7 +277,7 @@ class PhaseCollocation:
         ``'screen_iteration_cap'``; it is resumed (to ``ipopt.max_iter``)
         only if its last iterate's objective is within the refinement's
         pruning gap of the best converged start's, or if no start converged
-        (:func:`swimoc.ocp.search.solve_phases`).  Depends on iteration counts
+        (:mod:`swimoc.ocp.screening`).  Depends on iteration counts
         only: deterministic.
     keep : int
         Best distinct screened optima refined at the final resolution.

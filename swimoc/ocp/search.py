@@ -3,9 +3,9 @@
 1. **Screening.** Every start of :func:`swimoc.ocp.phase_starts.start_names`
    (1..M equal strokes, then mixed ones) is solved cheaply: ``screen_modes``
    tail modes, ``screen_per_phase`` intervals per phase, at most
-   ``screen_max_iter`` IPOPT iterations.  A start stopped by that cap is
-   listed (status :data:`SCREEN_CAP_STATUS`) and resumed without the cap only
-   if it may still compete (:func:`_to_resume`).
+   ``screen_max_iter`` IPOPT iterations; a start stopped by that cap is
+   listed and resumed only if it may still compete
+   (:mod:`swimoc.ocp.screening`).
 2. **Ranking.** Successful, non-trivial candidates are sorted by objective;
    objectives within :data:`SAME_RTOL` count as the same optimum and the one
    found by the earlier start (fixed order) stands for it.  Nothing depends on
@@ -43,9 +43,10 @@ from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.options import DirectCollocation
 from swimoc.ocp.phase_nlp import PhaseNLP, Scales
 from swimoc.ocp.angle_checks import back_off, switch_torque_peak
-from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, phase_start_names,
-                                     sine_start, stroke_pattern, with_quadratures)
+from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, stroke_pattern,
+                                     with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
+from swimoc.ocp.screening import PRUNE_GAP, SCREEN_CAP_STATUS, screen_starts
 from swimoc.ocp.shooting import ShootingOrbit, cell_averaged, merge_pieces, orbit_stability, shoot_cached
 from swimoc.ocp.switched_check import switched_check, uses_switched_check
 from swimoc.solvers.result import SolverError
@@ -60,8 +61,6 @@ TRIVIAL_FRACTION = 1e-2
 RESIM_TOL = 5e-3
 #: A bound exceeded by more than this (relative) on the re-simulated orbit is a failure.
 BOUND_RTOL = 1e-3
-#: A screened optimum that stays this far (relative) below the best, even with its mesh error, is not refined.
-PRUNE_GAP = 0.10
 #: Angle formulation: a torque excess up to this (relative) between the collocation points is refined away.
 REFINABLE_EXCESS = 0.05
 
@@ -225,29 +224,6 @@ def _worth_refining(kept: list) -> list:
 #: (1e-10); below it the residual is integration noise (measured at 8 modes on the default internal turn:
 #: 7e-11, 2e-11, 6e-11, 1e-12 in successive Newton periods), so a tighter one only repeats periods.
 VALIDATION_NEWTON_TOL = 1e-9
-#: Status of a screening start stopped at the screening's iteration cap (``PhaseCollocation.screen_max_iter``).
-SCREEN_CAP_STATUS = "screen_iteration_cap"
-
-
-def _screen_cap(method) -> int | None:
-    """The screening level's IPOPT iteration cap (None: no cap below ``ipopt.max_iter``)."""
-    cap = getattr(method, "screen_max_iter", None)
-    return int(cap) if cap is not None and cap < method.ipopt.max_iter else None
-
-
-def _to_resume(cands: list, capped: list) -> list:
-    """The capped screening starts that may still compete, in start order: all of them when no start
-    converged; else those whose last iterate's objective (the NLP's, feasible or not) reaches within
-    :data:`PRUNE_GAP` of the best converged start's exact objective (the rule that prunes the refinement).
-    Decided after every start has run, from iteration counts and values only: deterministic."""
-    good = [c.score for c in cands if c.success]
-    if not good:
-        return [(c, st) for c, st in capped if c.w is not None and c.w.size]
-    top = max(good)
-    return [(c, st) for c, st in capped
-            if c.w is not None and c.w.size and (not np.isfinite(c.objective) or c.objective >= (1.0 - PRUNE_GAP) * top)]
-
-
 def _validation_modes(nlp) -> int:
     """Tail modes of the re-simulation: 4 more than the optimiser's (at most 40)."""
     return min(int(nlp.form.model.nodes) + 4, 40)
@@ -413,43 +389,10 @@ def solve_phases(problem, method, verbose: bool = False):
     ref = with_quadratures(form_ref, t, smp)
     c_scale = problem.tau_max if method.formulation == "torque" else float(np.max(np.abs(smp["alphadot"])))
     levels = _Levels(problem, method, ref, c_scale)
-    cands: list[Candidate] = []
     shooters: dict = {}
     m_s, modes_s = method.screen_per_phase, min(method.screen_modes, problem.nodes)
-    cap = _screen_cap(method)
-    capped: list[tuple[Candidate, PhaseStart]] = []
-    for order, name in enumerate(phase_start_names(problem, method)):
-        try:
-            if name == "sine":
-                st, t, smp = sine_start(problem, baseline, modes_s, method.pieces or 2)
-            else:
-                st = stroke_pattern(name, phases=method.pieces)
-                _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
-            nlp_s = levels.nlp(modes_s, m_s, st.H.size, cap)
-            w0 = guess_from_samples(nlp_s, st, t, with_quadratures(nlp_s.form, t, smp))
-        except (ValueError, RuntimeError) as exc:
-            _log(verbose, f"start {name}: could not be built ({exc})")
-            continue
-        raw = nlp_s.solve(w0, scale, min_thrust, method.tie_break)
-        c = _candidate(nlp_s, raw, st, "screen", order, scale)
-        if cap is not None and raw.return_status == "Maximum_Iterations_Exceeded":
-            c = replace(c, success=False, return_status=SCREEN_CAP_STATUS)
-            capped.append((c, st))
-        elif c.success:
-            c = replace(c, exact_objective=_exact(problem, nlp_s, c.w, shooters))
-        cands.append(c)
-        _log(verbose, f"screen {name}: {c.return_status}, objective {c.objective:.6g} (exact {c.exact_objective:.6g}), "
-                      f"{c.iterations} it")
-    for c, st in _to_resume(cands, capped):
-        # a stopped start that may still compete: resumed from its last iterate without the cap
-        nlp_s = levels.nlp(modes_s, m_s, c.nlp.layout.phases)
-        raw = nlp_s.solve(c.w, scale, min_thrust, method.tie_break)
-        cr = _candidate(nlp_s, raw, st, "screen", c.order, scale)
-        if cr.success:
-            cr = replace(cr, exact_objective=_exact(problem, nlp_s, cr.w, shooters))
-        cands.append(cr)
-        _log(verbose, f"screen {c.start} (resumed after the cap): {cr.return_status}, objective {cr.objective:.6g} "
-                      f"(exact {cr.exact_objective:.6g}), {cr.iterations} it")
+    cands = screen_starts(problem, method, levels, baseline, scale, min_thrust, candidate=_candidate,
+                          exact=lambda nlp, w: _exact(problem, nlp, w, shooters), log=lambda msg: _log(verbose, msg))
     ranked = rank(cands)
     if not ranked:
         return failure(problem, method, _failed_status(cands), "no start converged to a non-trivial optimum: "
