@@ -2,7 +2,10 @@
 
 1. **Screening.** Every start of :func:`swimoc.ocp.phase_starts.start_names`
    (1..M equal strokes, then mixed ones) is solved cheaply: ``screen_modes``
-   tail modes, ``screen_per_phase`` intervals per phase.
+   tail modes, ``screen_per_phase`` intervals per phase, at most
+   ``screen_max_iter`` IPOPT iterations; a start stopped by that cap is
+   listed and resumed only if it may still compete
+   (:mod:`swimoc.ocp.screening`).
 2. **Ranking.** Successful, non-trivial candidates are sorted by objective;
    objectives within :data:`SAME_RTOL` count as the same optimum and the one
    found by the earlier start (fixed order) stands for it.  Nothing depends on
@@ -40,14 +43,15 @@ from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.options import DirectCollocation
 from swimoc.ocp.phase_nlp import PhaseNLP, Scales
 from swimoc.ocp.angle_checks import back_off, switch_torque_peak
-from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, phase_start_names,
-                                     sine_start, stroke_pattern, with_quadratures)
+from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, stroke_pattern,
+                                     with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
+from swimoc.ocp.screening import PRUNE_GAP, SCREEN_CAP_STATUS, screen_starts
 from swimoc.ocp.shooting import ShootingOrbit, cell_averaged, merge_pieces, orbit_stability, shoot_cached
 from swimoc.ocp.switched_check import switched_check, uses_switched_check
 from swimoc.solvers.result import SolverError
 
-__all__ = ["solve_phases", "SAME_RTOL", "TRIVIAL_FRACTION", "RESIM_TOL", "BOUND_RTOL"]
+__all__ = ["solve_phases", "SAME_RTOL", "TRIVIAL_FRACTION", "RESIM_TOL", "BOUND_RTOL", "SCREEN_CAP_STATUS"]
 
 #: Objectives closer than this (relative) are the same optimum.
 SAME_RTOL = 1e-4
@@ -57,8 +61,6 @@ TRIVIAL_FRACTION = 1e-2
 RESIM_TOL = 5e-3
 #: A bound exceeded by more than this (relative) on the re-simulated orbit is a failure.
 BOUND_RTOL = 1e-3
-#: A screened optimum that stays this far (relative) below the best, even with its mesh error, is not refined.
-PRUNE_GAP = 0.10
 #: Angle formulation: a torque excess up to this (relative) between the collocation points is refined away.
 REFINABLE_EXCESS = 0.05
 
@@ -82,8 +84,9 @@ class _Levels:
         self.kernels: dict = {}  # interval kernels shared by the levels' NLPs (swimoc.ocp.assembly.Kernel)
         self.screen_max = method.strokes
 
-    def nlp(self, modes: int, per_phase: int, phases: int) -> PhaseNLP:
-        key = (modes, per_phase, phases)
+    def nlp(self, modes: int, per_phase: int, phases: int, max_iter: int | None = None) -> PhaseNLP:
+        """The NLP at this resolution; ``max_iter``: with that IPOPT iteration cap (the screening's)."""
+        key = (modes, per_phase, phases) + ((int(max_iter),) if max_iter is not None else ())
         if key not in self.cache:
             if (modes, "form") not in self.cache:
                 self.cache[(modes, "form")] = Formulation.build(self.problem, self.method.formulation, modes)
@@ -92,7 +95,8 @@ class _Levels:
             m = self.method
             strokes = phases // (4 if m.transitions and phases % 4 == 0 and phases > 2 * self.screen_max else 2)
             g = grading_for(1.0 / (2 * max(strokes, 1)), per_phase, m.grading)
-            self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, m.ipopt,
+            ipopt = m.ipopt if max_iter is None else replace(m.ipopt, max_iter=int(max_iter))
+            self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, ipopt,
                                        phase_controls=m.phase_controls(self.problem), kernels=self.kernels)
         return self.cache[key]
 
@@ -216,6 +220,10 @@ def _worth_refining(kept: list) -> list:
     return out
 
 
+#: Periodicity tolerance of the validation's shooting Newton (scaled states): 10x the integrator's rtol
+#: (1e-10); below it the residual is integration noise (measured at 8 modes on the default internal turn:
+#: 7e-11, 2e-11, 6e-11, 1e-12 in successive Newton periods), so a tighter one only repeats periods.
+VALIDATION_NEWTON_TOL = 1e-9
 def _validation_modes(nlp) -> int:
     """Tail modes of the re-simulation: 4 more than the optimiser's (at most 40)."""
     return min(int(nlp.form.model.nodes) + 4, 40)
@@ -232,7 +240,7 @@ def _validate(problem, method, nlp, w, reference: float, shooters: dict | None =
             orb = switched_check(problem, u["edges"], u["controls"], modes)
         else:
             shooters = {} if shooters is None else shooters
-            orb = shoot_cached(shooters, problem, nlp, modes, u)
+            orb = shoot_cached(shooters, problem, nlp, modes, u, tol=VALIDATION_NEWTON_TOL)
     except Exception as exc:  # noqa: BLE001 - any solver failure is reported, never returned as an answer
         return Validation(objective=float("nan"), dQ=(float("nan"),) * 2, dphi=float("nan"), energy=float("nan"),
                           objective_error=float("inf"), torque_peak=float("nan"), bound_excess=float("nan"),
@@ -381,28 +389,10 @@ def solve_phases(problem, method, verbose: bool = False):
     ref = with_quadratures(form_ref, t, smp)
     c_scale = problem.tau_max if method.formulation == "torque" else float(np.max(np.abs(smp["alphadot"])))
     levels = _Levels(problem, method, ref, c_scale)
-    cands: list[Candidate] = []
     shooters: dict = {}
     m_s, modes_s = method.screen_per_phase, min(method.screen_modes, problem.nodes)
-    for order, name in enumerate(phase_start_names(problem, method)):
-        try:
-            if name == "sine":
-                st, t, smp = sine_start(problem, baseline, modes_s, method.pieces or 2)
-            else:
-                st = stroke_pattern(name, phases=method.pieces)
-                _, t, smp = orbit_of_pattern(problem, st, modes_s, method.formulation)
-            nlp_s = levels.nlp(modes_s, m_s, st.H.size)
-            w0 = guess_from_samples(nlp_s, st, t, with_quadratures(nlp_s.form, t, smp))
-        except (ValueError, RuntimeError) as exc:
-            _log(verbose, f"start {name}: could not be built ({exc})")
-            continue
-        raw = nlp_s.solve(w0, scale, min_thrust, method.tie_break)
-        c = _candidate(nlp_s, raw, st, "screen", order, scale)
-        if c.success:
-            c = replace(c, exact_objective=_exact(problem, nlp_s, c.w, shooters))
-        cands.append(c)
-        _log(verbose, f"screen {name}: {c.return_status}, objective {c.objective:.6g} (exact {c.exact_objective:.6g}), "
-                      f"{c.iterations} it")
+    cands = screen_starts(problem, method, levels, baseline, scale, min_thrust, candidate=_candidate,
+                          exact=lambda nlp, w: _exact(problem, nlp, w, shooters), log=lambda msg: _log(verbose, msg))
     ranked = rank(cands)
     if not ranked:
         return failure(problem, method, _failed_status(cands), "no start converged to a non-trivial optimum: "
