@@ -290,6 +290,10 @@ def bench_ocp(quick: bool) -> list[Figure]:
                         f"NLP construction inside ocp.{name}_s (every NLP the solve built)"))
         for key, unit, hlp in (("iterations", "IPOPT iterations", "the winner's IPOPT iterations (all its levels)"),
                                ("iterations_total", "IPOPT iterations", "IPOPT iterations over all starts and levels"),
+                               ("ipopt_s", "s", "IPOPT wall time over all starts and levels (a part of the end-to-end figure)"),
+                               ("screen_capped", "starts", "screening starts stopped at the screening's IPOPT "
+                                "iteration cap (PhaseCollocation.screen_max_iter; listed in the result's starts "
+                                "as screen_iteration_cap), their iterations counted in iterations_total"),
                                ("nlp_variables", "variables", "NLP variables (final level)"),
                                ("nlp_constraints", "constraints", "NLP constraints (final level)")):
             if key in r:

@@ -1,10 +1,11 @@
 """The cheap parts of the phase-transcription search (issue #11) keep its answers.
 
 * **Screening cap.** A screening start that reaches ``screen_max_iter`` IPOPT iterations is stopped and
-  listed (status ``'screen_iteration_cap'``), and resumed only if it may still compete
-  (:func:`swimoc.ocp.screening._to_resume`: a rule on values only, whatever the order of the starts).  With
-  every start capped (all resumed) the search finds the uncapped search's optimum; the default external
-  thrust problem never reaches the default cap, so its answer is the uncapped one.
+  listed (status ``'screen_iteration_cap'``), and solved again without the cap only if it may still
+  compete (:func:`swimoc.ocp.screening._to_resume`: a rule on values only, whatever the order of the
+  starts).  With every start capped (so every start solved again) the search returns the uncapped
+  search's answer exactly; the default external thrust problem never reaches the default cap, so its
+  answer is the uncapped one.
 * **Open-loop stability of a servo orbit** (:mod:`swimoc.ocp.open_loop`, the torque drive linearised along
   the servo orbit) against the periodic shooting of the torque drive itself: a servo orbit that follows
   the angle of a known open-loop orbit (a piecewise-constant joint torque; its multipliers by CVODES
@@ -59,17 +60,17 @@ def test_resume_rule_depends_on_values_only():
     far = _cand("c", 2, 1.0 - 2.0 * PRUNE_GAP, False, SCREEN_CAP_STATUS)
     failed = _cand("d", 3, 0.5, False, "Infeasible_Problem_Detected")
     cands = [best, near, far, failed]
-    capped = [(near, "st_b"), (far, "st_c")]
-    assert [c.start for c, _ in _to_resume(cands, capped)] == ["b"]
+    capped = [(near, "st_b", "w0_b"), (far, "st_c", "w0_c")]
+    assert [c.start for c, *_ in _to_resume(cands, capped)] == ["b"]
     for seed in range(4):  # the order the starts are listed in changes nothing
         rng = random.Random(seed)
         shuffled = rng.sample(cands, len(cands))
-        assert [c.start for c, _ in _to_resume(shuffled, capped)] == ["b"]
-    # no start converged: every capped start is resumed, in start order
-    assert [c.start for c, _ in _to_resume([near, far, failed], capped)] == ["b", "c"]
+        assert [c.start for c, *_ in _to_resume(shuffled, capped)] == ["b"]
+    # no start converged: every capped start is solved again, in start order
+    assert [c.start for c, *_ in _to_resume([near, far, failed], capped)] == ["b", "c"]
 
 
-def test_every_start_capped_still_finds_the_uncapped_optimum(external):
+def test_every_start_capped_gives_the_uncapped_answer(external):
     free = external.solve(replace(SMALL, screen_max_iter=None))
     capped = external.solve(replace(SMALL, screen_max_iter=3))
     assert free.success and capped.success
@@ -77,10 +78,15 @@ def test_every_start_capped_still_finds_the_uncapped_optimum(external):
     screened = {c.start for c in capped.starts if c.level == "screen"}
     # listed, never silent: every start hit the 3-iteration cap, none counts as a success ...
     assert {c.start for c in stopped} == screened and all(c.iterations == 3 and not c.success for c in stopped)
-    # ... and, since none converged, each was resumed (a second screening row of the same start)
-    resumed = [c for c in capped.starts if c.level == "screen" and c.return_status != SCREEN_CAP_STATUS]
-    assert sorted(c.start for c in resumed) == sorted(screened)
-    assert capped.objective_value == pytest.approx(free.objective_value, rel=1e-4)
+    # ... and, since none converged, each was solved again without the cap: the uncapped run's result
+    again = [c for c in capped.starts if c.level == "screen" and c.return_status != SCREEN_CAP_STATUS]
+    first = {c.start: c for c in free.starts if c.level == "screen"}
+    assert sorted(c.start for c in again) == sorted(first)
+    for c in again:
+        assert (c.objective, c.iterations, c.return_status) == (first[c.start].objective,
+                                                                first[c.start].iterations, first[c.start].return_status)
+    assert capped.start_used == free.start_used
+    assert capped.objective_value == pytest.approx(free.objective_value, rel=1e-12)
     assert capped.to_dict()["method"]["screen_max_iter"] == 3
 
 

@@ -3,7 +3,9 @@
 Each hook solves a default problem and returns a dict with the wall time of
 the whole ``solve`` (NLP construction, baseline, every start, validation), the
 NLP construction inside it, the IPOPT time, the winner's and the total IPOPT
-iterations, the NLP size and which problem was solved (``problem_solved``).
+iterations, the screening starts stopped by the screening's iteration cap
+(``screen_capped``), the NLP size and which problem was solved
+(``problem_solved``).
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ def _default_solve(problem: GaitOCP) -> dict:
     """``problem.solve()`` with its default method, end to end (NLP builds, baseline, every start,
     refinement, validation), from cold caches of the transcriptions; the figures of the benchmark lines."""
     from swimoc.ocp.options import PhaseCollocation
+    from swimoc.ocp.screening import SCREEN_CAP_STATUS
     from swimoc.ocp.transcription import build_nlp
 
     build_nlp.cache_clear()
@@ -55,16 +58,18 @@ def _default_solve(problem: GaitOCP) -> dict:
         it_win = int(win[-1].iterations) if win else -1
         it_all = int(sum(c.iterations for c in res.starts))
         ipopt = float(sum(c.wall_s for c in res.starts))
+        capped = sum(1 for c in res.starts if c.return_status == SCREEN_CAP_STATUS)
     else:  # DirectCollocation: one NLP (cached by build_nlp during the solve), one IPOPT run per start
         build = float(build_nlp(res.problem, res.method).build_s)
         it_win = int(res.iterations)
         it_all = int(sum(int(c.iterations) for c in res.starts))
         ipopt = float(sum(float(c.wall_s) for c in res.starts))
+        capped = 0
     return {
         "problem": f"{problem.swimmer}/{problem.objective}", "problem_solved": _statement(res),
         "start_used": res.start_used, "success": bool(res.success), "return_status": res.return_status,
         "wall_s": wall, "build_s": build, "solve_s": wall, "ipopt_s": ipopt,
-        "iterations": it_win, "iterations_total": it_all,
+        "iterations": it_win, "iterations_total": it_all, "screen_capped": capped,
         "nlp_variables": int(res.nlp_size.get("variables", -1)),
         "nlp_constraints": int(res.nlp_size.get("constraints", -1)),
         "objective_value": float(res.objective_value), "ratio_vs_baseline": float(res.ratio_vs_baseline),

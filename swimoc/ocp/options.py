@@ -274,11 +274,11 @@ class PhaseCollocation:
     screen_max_iter : int or None
         IPOPT iteration cap of the screening level (None: ``ipopt.max_iter``).
         A start that reaches it is stopped and listed with status
-        ``'screen_iteration_cap'``; it is resumed (to ``ipopt.max_iter``)
-        only if its last iterate's objective is within the refinement's
-        pruning gap of the best converged start's, or if no start converged
-        (:mod:`swimoc.ocp.screening`).  Depends on iteration counts
-        only: deterministic.
+        ``'screen_iteration_cap'``; it is solved again without the cap (same
+        guess, so the uncapped result) only if its last iterate's objective
+        is within the refinement's pruning gap of the best converged start's,
+        or if no start converged (:mod:`swimoc.ocp.screening`).  Depends on
+        iteration counts and values only: deterministic.
     keep : int
         Best distinct screened optima refined at the final resolution.
     refine : bool

@@ -5,10 +5,12 @@ cheaply (``screen_modes`` tail modes, ``screen_per_phase`` intervals per
 phase) with at most ``screen_max_iter`` IPOPT iterations.  A start that
 reaches the cap is stopped and listed with status :data:`SCREEN_CAP_STATUS`
 (never silently dropped).  Once every start has run, a stopped start is
-resumed without the cap (from its last iterate) only if it may still compete
-(:func:`_to_resume`).  The decision uses iteration counts and objective
-values only, so it does not depend on timing, thread count or the order in
-which starts are listed.
+solved again without the cap, from the same initial guess, only if it may
+still compete (:func:`_to_resume`): IPOPT then takes the uncapped run's
+path, so the cap never changes a start's result, it only drops starts that
+cannot win.  The decision uses iteration counts and objective values only,
+so it does not depend on timing, thread count or the order in which starts
+are listed.
 """
 
 from __future__ import annotations
@@ -37,23 +39,24 @@ def screen_cap(method) -> int | None:
 
 
 def _to_resume(cands: list, capped: list) -> list:
-    """The capped screening starts ``(candidate, start)`` that may still compete, in start order.
+    """The capped screening starts ``(candidate, ...)`` that may still compete, in start order.
 
     All of them when no start converged; else those whose last iterate's objective (the NLP's, feasible
     or not) reaches within :data:`PRUNE_GAP` of the best converged start's ranking value (its exact
     objective: the rule that prunes the refinement).
     """
-    live = [(c, st) for c, st in capped if c.w is not None and c.w.size]
     good = [c.score for c in cands if c.success]
     if not good:
-        return live
+        return list(capped)
     top = max(good)
-    return [(c, st) for c, st in live if not np.isfinite(c.objective) or c.objective >= (1.0 - PRUNE_GAP) * top]
+    return [item for item in capped
+            if not np.isfinite(item[0].objective) or item[0].objective >= (1.0 - PRUNE_GAP) * top]
 
 
 def screen_starts(problem, method, levels, baseline, scale: float, min_thrust: float, *, candidate, exact,
                   log) -> list:
-    """Solve every start at the screening resolution; the candidates, in start order (resumed ones last).
+    """Solve every start at the screening resolution; the candidates, in start order (those solved again
+    without the cap last).
 
     Parameters
     ----------
@@ -95,20 +98,20 @@ def screen_starts(problem, method, levels, baseline, scale: float, min_thrust: f
         c = candidate(nlp_s, raw, st, "screen", order, scale)
         if cap is not None and raw.return_status == "Maximum_Iterations_Exceeded":
             c = replace(c, success=False, return_status=SCREEN_CAP_STATUS)
-            capped.append((c, st))
+            capped.append((c, st, w0))
         elif c.success:
             c = replace(c, exact_objective=exact(nlp_s, c.w))
         cands.append(c)
         log(f"screen {name}: {c.return_status}, objective {c.objective:.6g} (exact {c.exact_objective:.6g}), "
             f"{c.iterations} it")
-    for c, st in _to_resume(cands, capped):
-        # a stopped start that may still compete: resumed from its last iterate without the cap
+    for c, st, w0 in _to_resume(cands, capped):
+        # a stopped start that may still compete: the same start again without the cap
         nlp_s = levels.nlp(modes_s, m_s, c.nlp.layout.phases)
-        raw = nlp_s.solve(c.w, scale, min_thrust, method.tie_break)
+        raw = nlp_s.solve(w0, scale, min_thrust, method.tie_break)
         cr = candidate(nlp_s, raw, st, "screen", c.order, scale)
         if cr.success:
             cr = replace(cr, exact_objective=exact(nlp_s, cr.w))
         cands.append(cr)
-        log(f"screen {c.start} (resumed after the cap): {cr.return_status}, objective {cr.objective:.6g} "
+        log(f"screen {c.start} (again without the cap): {cr.return_status}, objective {cr.objective:.6g} "
             f"(exact {cr.exact_objective:.6g}), {cr.iterations} it")
     return cands

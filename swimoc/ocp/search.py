@@ -4,7 +4,7 @@
    (1..M equal strokes, then mixed ones) is solved cheaply: ``screen_modes``
    tail modes, ``screen_per_phase`` intervals per phase, at most
    ``screen_max_iter`` IPOPT iterations; a start stopped by that cap is
-   listed and resumed only if it may still compete
+   listed and solved again without the cap only if it may still compete
    (:mod:`swimoc.ocp.screening`).
 2. **Ranking.** Successful, non-trivial candidates are sorted by objective;
    objectives within :data:`SAME_RTOL` count as the same optimum and the one
