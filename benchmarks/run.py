@@ -171,6 +171,16 @@ def bench_internal(quick: bool) -> list[Figure]:
         jit_status = jit.STATUS
     except ImportError:  # an older swimoc (benchmarking a previous commit)
         jit_status = "no JIT"
+    uncached = []
+    if jit_status in ("compiled", "cached"):
+        code = ("import time; from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit; "
+                "t0 = time.perf_counter(); periodic_orbit(InternalSwimmer(Params.paper(0.2, 0.7), 'angle'), "
+                "Sinusoid(0.8, offset=-0.3), intervals=32); print(time.perf_counter() - t0)")
+        env = dict(_env(), SWIMOC_JIT_CACHE="0")
+        for _ in range(1 if quick else 3):
+            r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+            if r.returncode == 0:
+                uncached.append(float(r.stdout.strip().splitlines()[-1]))
     second = []
     for i in range(rep):  # new parameter values: no rebuild (parameters are CasADi symbols)
         t0 = time.perf_counter()
@@ -213,7 +223,11 @@ def bench_internal(quick: bool) -> list[Figure]:
     return [
         _fig("internal.first_build_s", [first], "s", "first orbit of the session (K=32): CasADi builds of the "
              "condensed Newton's stage functions and of the parametric outputs, compiled to C once per model "
-             f"class/drive/modes (swimoc.solvers.jit: {jit_status}), and their maps at K=16 and 32"),
+             f"class/drive/modes and machine (swimoc.solvers.jit, on-disk cache: {jit_status}), and their maps at "
+             "K=16 and 32"),
+        *([_fig("internal.first_build_uncached_s", uncached, "s", "the same first orbit in a fresh process with "
+                "SWIMOC_JIT_CACHE=0 (the C compiler runs: the cost of the first process on a machine), measured "
+                "inside after import")] if uncached else []),
         _fig("internal.new_params_first_orbit_s", second, "s", "first orbit (K=32) of a new (rho, eps): model "
              "construction, no collocation rebuild"),
         f_orbit, *refs,

@@ -44,9 +44,38 @@ def test_jit_falls_back_to_none_when_compiling_is_impossible(monkeypatch):
     x = ca.SX.sym("x", 2)
     fns = [ca.Function("swimoc_test_f", [x], [ca.sin(x) * x[0]])]
     monkeypatch.setattr(jit, "STATUS", jit.STATUS)  # restored afterwards
-    monkeypatch.setattr(jit, "_compiler", lambda: "false")  # a "compiler" that always fails
+    import shutil
+
+    monkeypatch.setattr(jit, "_compiler", lambda: shutil.which("false"))  # a "compiler" that always fails
     assert jit.compiled(fns, "swimoc_test") is None and jit.STATUS.startswith("failed")
     monkeypatch.setattr(jit, "_compiler", lambda: None)
     assert jit.compiled(fns, "swimoc_test") is None and jit.STATUS == "no compiler"
     monkeypatch.setattr(jit, "ENABLED", False)
     assert jit.compiled(fns, "swimoc_test") is None and jit.STATUS == "disabled"
+
+
+def test_jit_cache_compiles_once_then_loads(monkeypatch, tmp_path):
+    import casadi as ca
+
+    import swimoc.solvers.jit as jit
+
+    if jit._compiler() is None or not jit.ENABLED:
+        pytest.skip("no C compiler here")
+    monkeypatch.setattr(jit, "STATUS", jit.STATUS)
+    monkeypatch.setenv("SWIMOC_JIT_CACHE", str(tmp_path))
+    x = ca.SX.sym("x", 3)
+    f = ca.Function("swimoc_test_g", [x], [ca.sin(x) * x[0] + ca.exp(x[2])])
+    first = jit.compiled([f], "swimoc_test_cache")
+    assert first is not None and jit.STATUS == "compiled"
+    assert [p.name for p in tmp_path.iterdir() if p.suffix == ".so"][0].startswith("swimoc_test_cache-")
+    second = jit.compiled([f], "swimoc_test_cache")
+    assert second is not None and jit.STATUS == "cached" and len(list(tmp_path.iterdir())) == 1
+    v = np.array([0.3, -1.2, 0.7])
+    ref = np.array(f(v), dtype=float)
+    for g in (first[0], second[0]):
+        np.testing.assert_allclose(np.array(g(v), dtype=float), ref, rtol=1e-15, atol=0)
+    g = ca.Function("swimoc_test_g", [x], [ca.cos(x)])  # other source: another library
+    assert jit.compiled([g], "swimoc_test_cache") is not None and jit.STATUS == "compiled"
+    monkeypatch.setenv("SWIMOC_JIT_CACHE", "0")  # no cache: compiled in a temporary directory
+    assert jit.cache_dir() is None
+    assert jit.compiled([f], "swimoc_test_cache") is not None and jit.STATUS == "compiled"
