@@ -224,16 +224,22 @@ def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
         t_all = np.concatenate([tk, t_st])
         cell = np.minimum((t_all * Ko).astype(int), Ko - 1)
         s = t_all * Ko - cell  # local time in the old interval, in [0, 1]
-        hit = (cell, _lagrange(tau, s), _lagrange(tau[1:], s))  # weights (npts, d + 1) and (npts, d)
+        wx, wz = _lagrange(tau, s), _lagrange(tau[1:], s)  # weights (npts, d + 1) and (npts, d)
+        # as matrices from the old level's values (interval by interval) to the new points
+        Wx = np.zeros((Ko, d + 1, t_all.size))
+        Wz = np.zeros((Ko, d, t_all.size))
+        pts = np.arange(t_all.size)
+        Wx[cell, :, pts] = wx
+        Wz[cell, :, pts] = wz
+        hit = (Wx.reshape(Ko * (d + 1), -1), Wz.reshape(Ko * d, -1)[:, K:])
         if len(_REFINE) >= 32:
             _REFINE.pop(next(iter(_REFINE)))
         _REFINE[key] = hit
-    cell, wx, wz = hit
+    Wx, Wz = hit
     nx = lv["xs"].shape[0]
     xx = np.concatenate([lv["xs"][:, :, None], lv["Xst"].reshape(nx, Ko, d)], axis=2)  # (nx, Ko, d + 1)
-    zz = lv["Zst"].reshape(lv["Zst"].shape[0], Ko, d)
-    x_new = np.einsum("npj,pj->np", xx[:, cell], wx)
-    z_new = np.einsum("npj,pj->np", zz[:, cell], wz)[:, K:]
+    x_new = xx.reshape(nx, -1) @ Wx
+    z_new = lv["Zst"] @ Wz  # (nz, Ko d): stage columns interval by interval
     xs, Xst = x_new[:, :K], x_new[:, K:]
     return np.concatenate([xs.T.ravel(), Xst.T.ravel(), z_new.T.ravel()])
 

@@ -124,12 +124,8 @@ class CondensedNewton:
         self._loaded = None  # the constant inputs (u, parameters) currently in the buffers
         Cs = self.C[1:, 1:]
         # core stage system of one interval: -C[r, j] I in the rows of stage j, columns of stage r, plus
-        # h dF_j on the diagonal blocks (indices of those in the flattened matrix: one assignment per step)
-        self._A0 = -np.kron(Cs.T, np.eye(ncx))
-        blk = np.arange(d)[:, None, None] * ncx
-        rows, cols = blk + np.arange(ncx)[None, :, None], blk + np.arange(ncx)[None, None, :]
-        self._diag = (rows * (d * ncx) + cols).ravel()
-        self._A0_diag = self._A0.ravel()[self._diag]
+        # h dF_j on the diagonal blocks, as (d, ncx, d, ncx)
+        self._A0 = -np.kron(Cs.T, np.eye(ncx)).reshape(d, ncx, d, ncx)
         # right-hand sides of the interval-start unknowns: -dR/dx_k = C[0, j] I in the rows of stage j
         self._Bc = np.kron(self.C[0, 1:, None], np.eye(ncx))  # (d ncx, ncx)
         self._Bq = np.broadcast_to(self.C[0, 1:, None, None] * np.eye(nq), (self.K, d, nq, nq))
@@ -201,10 +197,9 @@ class CondensedNewton:
         Rf = out[0].reshape(K, d, nx) * h
         Rf -= self.C[0, 1:, None] * xs[:, None, :]
         Rf -= np.matmul(self.C[1:, 1:].T, Xk)
-        Rg = out[1].reshape(P, nz).copy()
-        J = None
-        if jac:  # copies: the buffers are overwritten by the next evaluation
-            J = [o.reshape((P,) + sh).copy() for o, sh in zip(out[2:], self._jac_shapes)]
+        Rg = out[1].reshape(P, nz)
+        # (views of the buffers, valid until the next evaluation: copied where kept longer)
+        J = [o.reshape((P,) + sh) for o, sh in zip(out[2:], self._jac_shapes)] if jac else None
         x_end = self._end(xs, Xk)  # (K, nx)
         e = xs[1:] - x_end[:-1]  # continuity residuals xs[k+1] - x_end(k)
         close = xs[0] - x_end[-1]
@@ -229,9 +224,12 @@ class CondensedNewton:
         Rh = Rf.reshape(P, nx) - h * np.matmul(Fz, y[:, :, None])[:, :, 0]  # rates' residual, z eliminated
         FzY = Fz @ Y  # (P, nx, ncx)
         # core: one dense system per interval, the Schur complement h (Fcc - Fz_c Y) on the diagonal blocks
-        A = np.empty((K, (d * ncx) ** 2))
-        A[:] = self._A0.ravel()
-        A[:, self._diag] = self._A0_diag + h * (Fcc - FzY[:, :ncx]).reshape(K, -1)
+        A = np.empty((K, d, ncx, d, ncx))
+        A[:] = self._A0
+        Jh = (Fcc - FzY[:, :ncx]).reshape(K, d, ncx, ncx)
+        Jh *= h
+        for j in range(d):
+            A[:, j, :, j, :] += Jh[:, j]
         rhs = np.empty((K, d * ncx, 1 + ncx))
         rhs[:, :, 0] = -Rh[:, :ncx].reshape(K, d * ncx)
         rhs[:, :, 1:] = self._Bc
@@ -339,7 +337,7 @@ class CondensedNewton:
                     if not monodromy:
                         pass
                     elif J is not None:
-                        mono = _Monodromy(self, args=(Rf, Rg, J))
+                        mono = _Monodromy(self, args=(Rf, Rg.copy(), [a.copy() for a in J]))
                     elif last is not None and last[0] <= MONODROMY_RESIDUAL:
                         mono = _Monodromy(self, value=last[1])  # the maps of the last step, at residual last[0]
                     else:  # the Jacobians at the solution, when asked for
@@ -378,10 +376,12 @@ class CondensedNewton:
                     dx0 = np.linalg.solve(L, r)
                 except np.linalg.LinAlgError:
                     raise NewtonFailure("singular", res, iters) from None
-                dx = beta + Pi @ dx0  # (K, nx)
-                xs += dx
-                X += (dX[..., 0] + np.matmul(dX[..., 1:], dx[:, None, :, None])[..., 0]).reshape(P, nx)
-                Z += (dZ[..., 0] + np.matmul(dZ[..., 1:], dx[:, None, :ncx, None])[..., 0]).reshape(P, nz)
+                dx1 = np.empty((K, 1 + nx))  # (1, dx_k): the stage steps a_k + S_k dx_k in one product
+                dx1[:, 0] = 1.0
+                dx1[:, 1:] = beta + Pi @ dx0
+                xs += dx1[:, 1:]
+                X += np.matmul(dX, dx1[:, None, :, None]).reshape(P, nx)
+                Z += np.matmul(dZ, dx1[:, None, :1 + ncx, None]).reshape(P, nz)
                 if project is not None and iters == 0:
                     Z = np.array(np.asarray(project(X[:, self.inv].T, u), dtype=float).reshape(nz, P).T)
                 iters += 1
@@ -409,11 +409,12 @@ class _Monodromy:
             s = self._solver
             if self._args is None:  # the Jacobians at the solution
                 xs, X, Z, u, pvals, anchor = self._point
-                with s._lock:
+                with s._lock:  # (the Jacobians are views of the buffers: condensed under the lock)
                     s._load(u, pvals)
                     r = s._evaluate(xs, X, Z, anchor, True)
-                self._args = (r[1], r[2], r[5])
-            M = s._condense(*self._args)[2]
+                    M = s._condense(r[1], r[2], r[5])[2]
+            else:
+                M = s._condense(*self._args)[2]
             P = np.eye(s.nx)
             for k in range(s.K):
                 P = M[k] @ P
