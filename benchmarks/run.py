@@ -206,7 +206,7 @@ def bench_internal(quick: bool) -> list[Figure]:
             finally:
                 oc.NEWTON = newton
     auto = [np.mean([_times(lambda g=g: periodic_orbit(model, g), 1, 1, warm=False)[0] for g in gaits])
-            for _ in range(rep)]
+            for _ in range(9 if quick else 21)]
     steps = 100
     step = _times(lambda: simulate(model, Sinusoid(1.0), periods=2, steps_per_period=steps), 3)
     f_orbit = _fig("internal.orbit_ms_per_gait", orbit, "ms", "collocation orbit at K=32 after the first build: "
