@@ -162,3 +162,22 @@ def test_compiled_stage_functions_equal_the_virtual_machine(monkeypatch):
         for a, b in zip(fn_fast.call(args), fn_vm.call(args)):
             a, b = np.array(a, dtype=float), np.array(b, dtype=float)
             np.testing.assert_allclose(a, b, rtol=1e-14, atol=1e-14 * max(1.0, np.abs(b).max()))
+
+
+def test_solve_without_casadi_buffers_gives_the_same_orbit():
+    """The ordinary CasADi call (no buffer interface, e.g. an older CasADi) gives the buffered solve's numbers."""
+    model = InternalSwimmer(Params.paper(0.2, 0.7), "angle", 5)
+    s = _solver(model)
+    K, d, nx, nz = s.K, s.d, s.nx, s.nz
+    scheme = CollocationScheme(3, "radau")
+    t = (np.arange(K)[:, None] / K + scheme.tau[None, 1:] / K).ravel()
+    u = model.inputs(Sinusoid(0.9, offset=-0.2), t)
+    args = (np.zeros((nx, K)), np.zeros((nx, K * d)), np.zeros((nz, K * d)), u, model.param_values(), np.zeros(nx),
+            1e-10, 30)
+    ref = s.solve(*args, project=model.dae.algebraic_solution())
+    s._buffers = {"jac": None, "res": None}
+    got = s.solve(*args, project=model.dae.algebraic_solution())
+    assert got["iters"] == ref["iters"] and got["res"] <= 1e-10
+    for key in ("xs", "Xst", "Zst"):
+        np.testing.assert_allclose(got[key], ref[key], rtol=0, atol=1e-14 * np.abs(ref[key]).max())
+    np.testing.assert_allclose(got["monodromy"](), ref["monodromy"](), rtol=0, atol=1e-12)
