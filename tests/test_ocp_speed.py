@@ -12,6 +12,9 @@
   shooting, checked against the collocation solver in ``test_ocp_internal_phase``) has that orbit's
   open-loop multiplier: measured 2e-6 on 16 graded pieces per torque piece, 8e-5 on 8 (asserted: 2e-5,
   and a 4x gain).
+* **Open-loop monodromy against finite differences**: the torque drive, driven by the servo's joint torque
+  (integrated beside the servo orbit, no linearisation), reproduces the servo orbit, and central
+  differences of its period map give the linearisation's monodromy.
 * **Shooting's variational block.** The monodromy block the periodic shooting integrates (the periodic
   states and those they depend on) equals central finite differences of its own period map.
 """
@@ -21,11 +24,13 @@ from __future__ import annotations
 import random
 from dataclasses import replace
 
+import casadi as ca
 import numpy as np
 import pytest
 
 from swimoc import Params
 from swimoc.ocp import GaitOCP
+from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.open_loop import OpenLoopLinearisation
 from swimoc.ocp.options import PhaseCollocation
 from swimoc.ocp.records import Candidate
@@ -154,3 +159,41 @@ def test_shooting_monodromy_block_against_finite_differences(internal):
         xm[i] -= d
         fd[:, j] = (sh._period(xp, pieces)[0][var] - sh._period(xm, pieces)[0][var]) / (2 * d)
     assert np.max(np.abs(M[np.ix_(var, var)] - fd)) < 1e-7 * max(1.0, np.max(np.abs(fd)))  # measured 2e-9
+
+
+def test_open_loop_monodromy_against_finite_differences_of_the_torque_drive(internal):
+    edges, rates = np.array([0.0, 0.3, 1.0]), np.array([6.0, -6.0 * 0.3 / 0.7])
+    sh = Shooting(internal, "angle", 4, {"alpha": 1.0}, 6.0)
+    servo = sh.orbit(edges, rates, {"alpha": -0.9})
+    x0 = {n: float(servo.samples[n][0]) for n in sh.form.names}
+    lin = OpenLoopLinearisation(sh).period(edges, rates, x0)
+    # the nonlinear torque drive (algebraic unknowns eliminated), its torque the servo's at every instant
+    xh, ch, h, _, rhs, tau_expr = sh._sym
+    ft = Formulation.build(internal, "torque", 4)
+    y, z = ca.SX.sym("y", ft.na), ca.SX.sym("z", ft.nz)
+    g = ft.alg(y, z, tau_expr)
+    f = ca.substitute(ft.ode(y, z, tau_expr), z, -ca.solve(ca.jacobian(g, z), ca.substitute(g, z, ca.DM.zeros(ft.nz))))
+    F = ca.integrator("pair", "cvodes", {"x": ca.vertcat(xh, y), "p": ca.vertcat(ch, h), "ode": h * ca.vertcat(rhs, f)},
+                      0.0, 1.0, {"abstol": 1e-12, "reltol": 1e-12, "max_num_steps": 200000})
+    xs0 = np.array([x0[n] for n in sh.form.names]) / sh.S
+    per = [i for i, p in enumerate(ft.periodic) if p]
+
+    def period(y0):
+        X = np.concatenate([xs0, y0])
+        for k in range(rates.size):
+            X = np.array(F(x0=X, p=[rates[k] / sh.c_scale, edges[k + 1] - edges[k]])["xf"]).ravel()
+        return X[xs0.size:]
+    y0 = np.array([x0[n] for n in ft.names])
+    y1 = period(y0)
+    assert np.max(np.abs(y1[per] - y0[per])) < 1e-8  # the servo orbit is an open-loop orbit of its torque
+    s = np.array([sh.S[sh.form.index(n)] for n in ft.names])[per]  # the linearisation's (scaled) states
+    fd = np.zeros((len(per), len(per)))
+    for j, i in enumerate(per):
+        d = 1e-6 * s[j]
+        yp, ym = y0.copy(), y0.copy()
+        yp[i] += d
+        ym[i] -= d
+        fd[:, j] = (period(yp)[per] - period(ym)[per]) / (2 * d) * s[j] / s
+    assert np.max(np.abs(lin["monodromy"] - fd)) < 1e-6 * np.max(np.abs(fd))
+    mu = np.linalg.eigvals(fd)
+    assert abs(lin["floquet_multipliers"][0] - mu[np.argmax(np.abs(mu))]) < 1e-6

@@ -11,7 +11,9 @@ at ``tau~(t)`` (the algebraic unknowns eliminated in closed form, as in
 together with the servo orbit itself, one CVODES integration per piece of
 constant joint-angle rate (the pieces' exact ends; tolerances of the
 :class:`~swimoc.ocp.shooting.Shooting` used), and its eigenvalues are the
-open-loop Floquet multipliers.
+open-loop Floquet multipliers (checked against finite differences of the
+torque drive driven by the servo's torque, and against the torque drive's
+own shooting on a servo orbit that follows it: ``tests/test_ocp_speed.py``).
 
 No torque samples enter: the servo's exact joint torque, including its fast
 response right after every rate switch, is the open-loop drive.  (The
@@ -71,11 +73,16 @@ class OpenLoopLinearisation:
         y_on = ca.vertcat(*[x[form.index(n)] for n in ft.names])
         A_on = ca.substitute(A, ca.vertcat(y, tq), ca.vertcat(y_on, tau_expr))
         n = len(idx)
-        Psi = ca.SX.sym("Psi", n, n)
+        A_fun = ca.Function("open_loop_jacobian", [xh, ch], [A_on])
+        f_fun = ca.Function("servo_rhs", [xh, ch], [rhs])
+        X, Psi, C, H = ca.MX.sym("x", form.na), ca.MX.sym("Psi", n, n), ca.MX.sym("c"), ca.MX.sym("h")
+        # the variational rows' dependence on the state is left out of CVODES's Newton matrix (stop_diff: it
+        # needs second derivatives of the dynamics, most of the cost); it changes the corrector's iteration
+        # only, not the error test (multipliers agree to 2e-10 with the full matrix, in half the time)
+        ode = ca.vertcat(H * f_fun(X, C), ca.vec(H * ca.mtimes(ca.stop_diff(A_fun(X, C), 1), Psi)))
         opts = {"abstol": sh.rtol, "reltol": sh.rtol, "max_num_steps": 200000}
-        F = ca.integrator("open_loop_piece", "cvodes",
-                          {"x": ca.vertcat(xh, ca.vec(Psi)), "p": ca.vertcat(ch, h),
-                           "ode": ca.vertcat(h * rhs, ca.vec(h * ca.mtimes(A_on, Psi)))}, 0.0, 1.0, opts)
+        F = ca.integrator("open_loop_piece", "cvodes", {"x": ca.vertcat(X, ca.vec(Psi)), "p": ca.vertcat(C, H),
+                                                         "ode": ode}, 0.0, 1.0, opts)
         X0, P = ca.MX.sym("x0", form.na), ca.MX.sym("p", 2)
         out = F(x0=ca.vertcat(X0, ca.vec(ca.DM.eye(n))), p=P)["xf"]
         self.step = ca.Function("open_loop_step", [X0, P], [out[:form.na], ca.reshape(out[form.na:], n, n)])

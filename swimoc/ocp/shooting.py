@@ -212,6 +212,13 @@ class Shooting:
         out = F(x0=ca.vertcat(X0, ca.vec(ca.DM.eye(nv))), p=P)["xf"]
         self.step = ca.Function("step", [X0, P], [out[:na, :], ca.reshape(out[na:, -1], nv, nv)])
         self.c_scale = float(c_scale)
+        # the angle formulation's servo loop (alpha prescribed) relaxes the tail within a period (multipliers
+        # ~1e-20 and smaller): one period of the state alone (a tenth of the cost of one with its variational
+        # equation) from the optimiser's guess lands on the orbit, and the Newton needs one period fewer
+        self.relax = None
+        if kind == "angle":
+            R = ca.integrator("relax", "cvodes", {"x": xh, "p": ca.vertcat(ch, h), "ode": f}, 0.0, 1.0, opts)
+            self.relax = ca.Function("relax", [X0, P], [R(x0=X0, p=P)["xf"]])
         # a periodic phi (the clamped tail's beat angle): a rotation of the swimmer is a neutral direction
         self.neutral = {"orientation (phi)": form.index("phi")} if not problem.family.turns else {}
         if kind == "angle":
@@ -252,6 +259,13 @@ class Shooting:
         if self.problem.phi_anchor == "start":
             x[form.index("phi")] = 0.0
         nw = self.newton
+        if self.relax is not None:
+            xr = x.copy()
+            for k in range(pieces[1].size):
+                xr = np.array(self.relax(xr, [pieces[1][k] / self.c_scale, pieces[0][k + 1] - pieces[0][k]]),
+                              dtype=float).ravel()
+            if np.all(np.isfinite(xr[nw])):
+                x[nw] = xr[nw]
         res = math.inf
         it = 0
         for it in range(1, max_newton + 1):
