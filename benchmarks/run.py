@@ -166,6 +166,21 @@ def bench_internal(quick: bool) -> list[Figure]:
     model = InternalSwimmer(Params.paper(0.2, 0.7), "angle")
     periodic_orbit(model, gait, intervals=32)
     first = time.perf_counter() - t0
+    try:
+        from swimoc.solvers import jit
+        jit_status = jit.STATUS
+    except ImportError:  # an older swimoc (benchmarking a previous commit)
+        jit_status = "no JIT"
+    uncached = []
+    if jit_status in ("compiled", "cached"):
+        code = ("import time; from swimoc import InternalSwimmer, Params, Sinusoid, periodic_orbit; "
+                "t0 = time.perf_counter(); periodic_orbit(InternalSwimmer(Params.paper(0.2, 0.7), 'angle'), "
+                "Sinusoid(0.8, offset=-0.3), intervals=32); print(time.perf_counter() - t0)")
+        env = dict(_env(), SWIMOC_JIT_CACHE="0")
+        for _ in range(1 if quick else 3):
+            r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+            if r.returncode == 0:
+                uncached.append(float(r.stdout.strip().splitlines()[-1]))
     second = []
     for i in range(rep):  # new parameter values: no rebuild (parameters are CasADi symbols)
         t0 = time.perf_counter()
@@ -179,7 +194,8 @@ def bench_internal(quick: bool) -> list[Figure]:
     except ImportError:  # pragma: no cover
         oc, newton = None, None
     orbit, whole = [], []
-    for _ in range(rep):  # interleaved with the reference (same machine load)
+    rep_orbit = 15 if quick else 31  # enough samples for a meaningful median on a shared machine
+    for _ in range(rep_orbit):  # interleaved with the reference (same machine load)
         orbit.append(np.mean([_times(lambda g=g: periodic_orbit(model, g, intervals=32), 1, 3, warm=False)[0]
                               for g in gaits]))
         if newton is not None:
@@ -190,7 +206,7 @@ def bench_internal(quick: bool) -> list[Figure]:
             finally:
                 oc.NEWTON = newton
     auto = [np.mean([_times(lambda g=g: periodic_orbit(model, g), 1, 1, warm=False)[0] for g in gaits])
-            for _ in range(rep)]
+            for _ in range(9 if quick else 21)]
     steps = 100
     step = _times(lambda: simulate(model, Sinusoid(1.0), periods=2, steps_per_period=steps), 3)
     f_orbit = _fig("internal.orbit_ms_per_gait", orbit, "ms", "collocation orbit at K=32 after the first build: "
@@ -206,7 +222,12 @@ def bench_internal(quick: bool) -> list[Figure]:
                                 "condensed Newton / whole-system Newton, same run")]
     return [
         _fig("internal.first_build_s", [first], "s", "first orbit of the session (K=32): CasADi builds of the "
-             "collocation systems at K=16 and 32 and of the Floquet interval map"),
+             "condensed Newton's stage functions and of the parametric outputs, compiled to C once per model "
+             f"class/drive/modes and machine (swimoc.solvers.jit, on-disk cache: {jit_status}), and their maps at "
+             "K=16 and 32"),
+        *([_fig("internal.first_build_uncached_s", uncached, "s", "the same first orbit in a fresh process with "
+                "SWIMOC_JIT_CACHE=0 (the C compiler runs: the cost of the first process on a machine), measured "
+                "inside after import")] if uncached else []),
         _fig("internal.new_params_first_orbit_s", second, "s", "first orbit (K=32) of a new (rho, eps): model "
              "construction, no collocation rebuild"),
         f_orbit, *refs,
@@ -290,6 +311,10 @@ def bench_ocp(quick: bool) -> list[Figure]:
                         f"NLP construction inside ocp.{name}_s (every NLP the solve built)"))
         for key, unit, hlp in (("iterations", "IPOPT iterations", "the winner's IPOPT iterations (all its levels)"),
                                ("iterations_total", "IPOPT iterations", "IPOPT iterations over all starts and levels"),
+                               ("ipopt_s", "s", "IPOPT wall time over all starts and levels (a part of the end-to-end figure)"),
+                               ("screen_capped", "starts", "screening starts stopped at the screening's IPOPT "
+                                "iteration cap (PhaseCollocation.screen_max_iter; listed in the result's starts "
+                                "as screen_iteration_cap), their iterations counted in iterations_total"),
                                ("nlp_variables", "variables", "NLP variables (final level)"),
                                ("nlp_constraints", "constraints", "NLP constraints (final level)")):
             if key in r:

@@ -7,6 +7,8 @@ that the first one after a switch resolves the tail's relaxation.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from swimoc.ocp.formulation import Formulation
 from swimoc.ocp.phase_nlp import PhaseNLP, Scales
 
@@ -22,10 +24,13 @@ class Levels:
         self.kernels: dict = {}  # interval kernels shared by the levels' NLPs (swimoc.ocp.assembly.Kernel)
         self.screen_max = method.strokes
 
-    def nlp(self, modes: int, per_phase: int, phases: int, grading: float | None = None) -> PhaseNLP:
+    def nlp(self, modes: int, per_phase: int, phases: int, max_iter: int | None = None,
+            grading: float | None = None) -> PhaseNLP:
         """The NLP at a resolution, graded for phases of a half stroke of the family the phase count
-        stands for, or with the given ``grading``."""
-        key = (modes, per_phase, phases) if grading is None else (modes, per_phase, phases, float(grading))
+        stands for, or with the given ``grading``; ``max_iter``: with that IPOPT iteration cap (the
+        screening's)."""
+        key = (modes, per_phase, phases) + ((int(max_iter),) if max_iter is not None else ()) \
+            + ((float(grading),) if grading is not None else ())
         if key not in self.cache:
             if (modes, "form") not in self.cache:
                 self.cache[(modes, "form")] = Formulation.build(self.problem, self.method.formulation, modes)
@@ -34,7 +39,8 @@ class Levels:
             m = self.method
             strokes = phases // (4 if m.transitions and phases % 4 == 0 and phases > 2 * self.screen_max else 2)
             g = grading_for(1.0 / (2 * max(strokes, 1)), per_phase, m.grading) if grading is None else float(grading)
-            self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, m.ipopt,
+            ipopt = m.ipopt if max_iter is None else replace(m.ipopt, max_iter=int(max_iter))
+            self.cache[key] = PhaseNLP(self.problem, form, phases, per_phase, m.degree, g, scales, ipopt,
                                        phase_controls=m.phase_controls(self.problem), kernels=self.kernels)
         return self.cache[key]
 

@@ -29,6 +29,7 @@ import numpy as np
 from swimoc.solvers.accuracy import DEFAULT_RTOL, ROUNDOFF, check_rtol, needed_by_order, not_converged_message, verdict
 from swimoc.solvers.collocation import CollocationScheme, collocation_residuals, dae_callables  # noqa: F401
 from swimoc.solvers.floquet import floquet_collocation, floquet_from_monodromy
+from swimoc.solvers.parametric_outputs import parametric_outputs
 from swimoc.solvers.result import OrbitResult, SolverError, Trajectory
 
 __all__ = ["collocation_orbit", "DEFAULT_INTERVALS", "MAX_INTERVALS"]
@@ -92,8 +93,12 @@ def _build(dae, scheme: CollocationScheme, K: int, phi_anchor: str, psym=None):
 
 
 def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anchor: str, anchor: float,
-                 w0: np.ndarray | None, max_iter: int, tol: float) -> dict:
-    """One Newton solve of the periodic collocation equations on K intervals."""
+                 w0: np.ndarray | None, max_iter: int, tol: float, monodromy: bool = True) -> dict:
+    """One Newton solve of the periodic collocation equations on K intervals.
+
+    ``monodromy=False``: the level's Floquet monodromy is not wanted (the condensed Newton then
+    skips the Jacobians at the solution; the result has no ``monodromy`` entry).
+    """
     dae = model.dae
     par = model.parametric_dae()
     if par is not None:  # one build for every parameter value
@@ -103,7 +108,8 @@ def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anc
         cache, key = model.__dict__.setdefault("_colloc_cache", {}), (K, d, tol, max_iter)
         pdae, psym = dae, None
     if NEWTON == "condensed" and phi_anchor == "start":
-        return _solve_condensed(model, gait, K, scheme, anchor, w0, max_iter, tol, cache, key, pdae, psym)
+        return _solve_condensed(model, gait, K, scheme, anchor, w0, max_iter, tol, cache, key, pdae, psym,
+                                monodromy)
     if key not in cache:
         w, g, U, anc = _build(pdae, scheme, K, phi_anchor, psym)
         pin = ca.vertcat(ca.vec(U), anc) if psym is None else ca.vertcat(ca.vec(U), anc, psym)
@@ -139,7 +145,7 @@ def _solve_level(model, gait, K: int, d: int, scheme: CollocationScheme, phi_anc
 
 
 def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: float, w0, max_iter: int, tol: float,
-                     cache: dict, key: tuple, pdae, psym) -> dict:
+                     cache: dict, key: tuple, pdae, psym, monodromy: bool = True) -> dict:
     """:func:`_solve_level` by :class:`~swimoc.solvers.periodic_newton.CondensedNewton` (same equations)."""
     from swimoc.solvers.periodic_newton import CondensedNewton, NewtonFailure
 
@@ -162,7 +168,7 @@ def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: flo
         targets[dae.x_names.index("phi")] = anchor
     try:
         sol = solver.solve(xs0, X0, Z0, u, None if psym is None else model.param_values(), targets, tol, max_iter,
-                           project=dae.algebraic_solution() if w0_given is None else None)
+                           project=_algebraic(model) if w0_given is None else None, monodromy=monodromy)
     except NewtonFailure as exc:
         raise SolverError(f"periodic collocation did not converge at intervals={K}: residual {exc.res:.3g} after "
                           f"{exc.iters} Newton iterations", status=exc.status,
@@ -173,8 +179,28 @@ def _solve_condensed(model, gait, K: int, scheme: CollocationScheme, anchor: flo
     dQ = x_end[iQ, -1] - xs[iQ, 0]
     dphi = float(x_end[dae.x_names.index("phi"), -1] - xs[dae.x_names.index("phi"), 0]) \
         if "phi" in dae.x_names else 0.0
-    return {"K": K, "xs": xs, "Xst": Xst, "Zst": Zst, "u": u, "t_st": t_st, "tk": tk, "dQ": dQ, "dphi": dphi,
-            "res": sol["res"], "iters": sol["iters"], "monodromy": sol["monodromy"]}
+    out = {"K": K, "xs": xs, "Xst": Xst, "Zst": Zst, "u": u, "t_st": t_st, "tk": tk, "dQ": dQ, "dphi": dphi,
+           "res": sol["res"], "iters": sol["iters"]}
+    if sol["monodromy"] is not None:
+        out["monodromy"] = sol["monodromy"]
+    return out
+
+
+def _outputs(model, x: np.ndarray, z: np.ndarray, u: np.ndarray) -> dict:
+    """The model's outputs at sample columns: by the compiled parametric functions when the model has them."""
+    po = parametric_outputs(model)
+    if po is None:
+        return model.dae.evaluate_outputs(x, z, u)
+    return po.outputs(x, z, u, model.param_values())
+
+
+def _algebraic(model):
+    """``(x, u) -> z`` solving the algebraic equations (compiled parametric function when available)."""
+    po = parametric_outputs(model)
+    if po is None:
+        return model.dae.algebraic_solution()
+    p = model.param_values()
+    return lambda x, u: po.algebraic(x, u, p)
 
 
 def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
@@ -198,16 +224,22 @@ def _w_from_level(lv: dict, scheme: CollocationScheme, K: int) -> np.ndarray:
         t_all = np.concatenate([tk, t_st])
         cell = np.minimum((t_all * Ko).astype(int), Ko - 1)
         s = t_all * Ko - cell  # local time in the old interval, in [0, 1]
-        hit = (cell, _lagrange(tau, s), _lagrange(tau[1:], s))  # weights (npts, d + 1) and (npts, d)
+        wx, wz = _lagrange(tau, s), _lagrange(tau[1:], s)  # weights (npts, d + 1) and (npts, d)
+        # as matrices from the old level's values (interval by interval) to the new points
+        Wx = np.zeros((Ko, d + 1, t_all.size))
+        Wz = np.zeros((Ko, d, t_all.size))
+        pts = np.arange(t_all.size)
+        Wx[cell, :, pts] = wx
+        Wz[cell, :, pts] = wz
+        hit = (Wx.reshape(Ko * (d + 1), -1), Wz.reshape(Ko * d, -1)[:, K:])
         if len(_REFINE) >= 32:
             _REFINE.pop(next(iter(_REFINE)))
         _REFINE[key] = hit
-    cell, wx, wz = hit
+    Wx, Wz = hit
     nx = lv["xs"].shape[0]
     xx = np.concatenate([lv["xs"][:, :, None], lv["Xst"].reshape(nx, Ko, d)], axis=2)  # (nx, Ko, d + 1)
-    zz = lv["Zst"].reshape(lv["Zst"].shape[0], Ko, d)
-    x_new = np.einsum("npj,pj->np", xx[:, cell], wx)
-    z_new = np.einsum("npj,pj->np", zz[:, cell], wz)[:, K:]
+    x_new = xx.reshape(nx, -1) @ Wx
+    z_new = lv["Zst"] @ Wz  # (nz, Ko d): stage columns interval by interval
     xs, Xst = x_new[:, :K], x_new[:, K:]
     return np.concatenate([xs.T.ravel(), Xst.T.ravel(), z_new.T.ravel()])
 
@@ -305,13 +337,14 @@ def collocation_orbit(model, gait, intervals: int | str = "auto", degree: int = 
         w0 = _guess_from(guess, dae, scheme, Kc)
     else:
         w0 = _quasi_static_guess(model, gait, scheme, Kc, 0.0 if phi_anchor == "start" else phi_mean)
-    levels = [_solve_level(model, gait, Kc, d, scheme, phi_anchor, anchor, w0, max_iter, tol)]
+    # the coarse level serves the error estimate and the warm start; its monodromy is never wanted
+    levels = [_solve_level(model, gait, Kc, d, scheme, phi_anchor, anchor, w0, max_iter, tol, monodromy=False)]
     while True:
         levels.append(_solve_level(model, gait, K, d, scheme, phi_anchor, anchor,
                                    _w_from_level(levels[-1], scheme, K), max_iter, tol))
         e_dq, e_dphi, order = _estimate(levels, d)
         lv = levels[-1]
-        out_st = dae.evaluate_outputs(lv["Xst"], lv["Zst"], lv["u"])
+        out_st = _outputs(model, lv["Xst"], lv["Zst"], lv["u"])
         qpeak = float(np.max(np.linalg.norm(out_st["Qdot"], axis=0)))
         ppeak = float(np.max(np.abs(out_st["phidot"]))) if "phidot" in out_st else 0.0
         ok, rel = verdict(e_dq, e_dphi, lv["dQ"], lv["dphi"], ROUNDOFF * (qpeak + ppeak), rtol)
@@ -330,8 +363,8 @@ def collocation_orbit(model, gait, intervals: int | str = "auto", degree: int = 
     t = np.concatenate([[0.0], tk + 1.0 / K])
     x = np.hstack([xs[:, :1], x_end])
     uu = model.inputs(gait, t)
-    z = dae.algebraic_solution()(x, uu)
-    outputs = dae.evaluate_outputs(x, z, uu)
+    z = _algebraic(model)(x, uu)
+    outputs = _outputs(model, x, z, uu)
     traj = Trajectory(t=t, x=x, z=z, u=uu, outputs=outputs, x_names=dae.x_names, z_names=dae.z_names,
                       u_names=dae.u_names)
     torque = outputs["torque"]
