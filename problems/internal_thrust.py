@@ -16,7 +16,8 @@ phi is 0; thrust = ``-dQ . e1``.  rho = 0.2, eps = 0.7, ``tau_max`` = the peak j
 The problem solved is the *physical* one (``|tau~| <= tau_max``, ``|alpha| <= 1.2``, periodicity; no
 torque-rate limit), in the default angle formulation (``GaitOCP.physical_method()``: the joint-angle rate
 piecewise constant on pieces of free duration, the joint torque computed and bounded; a servo on
-``alpha(t)`` realises it), continued by doubling the pieces up to 32.  The study ``convergence``
+``alpha(t)`` realises it), here continued by doubling the pieces up to 32 (``--max-pieces``; the library's
+default stops after the 8-piece search and says so).  The study ``convergence``
 (``results/internal_thrust/convergence.json``) reads that continuation off the stored optimum
 (``summary.json``: the restriction to P pieces vanishes as P grows) and solves the older default, the
 torque-rate limited problem (ramp 0.05), for reference.
@@ -50,6 +51,8 @@ from swimoc.products.store import write_json
 from swimoc.registry import reference_torque
 
 ROOT = Path(__file__).resolve().parents[1]
+#: The optimum is continued over the pieces up to this many (swimoc.ocp.continuation; --max-pieces).
+MAX_PIECES = 32
 
 
 def build(modes: int) -> GaitOCP:
@@ -71,7 +74,8 @@ def compute_convergence(opts) -> Path:
 
 
 SCRIPT = ocp_script("internal_thrust", build, __doc__.split("\n")[0], results_root=ROOT / "results",
-                    studies=(Step("convergence", compute_convergence, None),))
+                    studies=(Step("convergence", compute_convergence, None),),
+                    max_pieces=MAX_PIECES)
 
 if __name__ == "__main__":
     sys.exit(SCRIPT.main())

@@ -14,9 +14,10 @@ eps = 0.7; ``tau_max`` = the peak joint torque of ``alpha = 0.3 + 0.8 sin(2 pi t
 best offset sinusoid (amplitude and offset searched) within the same torque and angle bounds.
 
 The problem solved is the *physical* one: ``|tau~| <= tau_max``, ``|alpha| <= 1.2`` and periodicity, no
-torque-rate limit.  The default transcription is the angle formulation (``GaitOCP.physical_method()``):
+torque-rate limit.  The transcription is the default angle formulation (``GaitOCP.physical_method()``):
 the joint angle is driven through its rate, piecewise constant on pieces of free duration (8 in the global
-search, then continued by doubling up to 32: every piece cut in two, warm-started), and the joint torque
+search), here continued by doubling up to 32 (``--max-pieces``: every piece cut in two, warm-started;
+the library's default stops after the search and says so), and the joint torque
 is computed and bounded at the collocation points, between them, and (on the re-simulated gait) right
 after every switch.  A servo on ``alpha(t)`` realises it; the result reports its Floquet stability under
 the ideal servo and under the open-loop joint torque.
@@ -50,6 +51,7 @@ formulation fails its bound check (alpha passes 1.2 between mesh points).  The r
 from __future__ import annotations
 
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from swimoc import Params
@@ -62,6 +64,8 @@ from swimoc.products.ocp_report import ocp_script
 from swimoc.registry import reference_torque
 
 ROOT = Path(__file__).resolve().parents[1]
+#: The optimum is continued over the pieces up to this many (swimoc.ocp.continuation; --max-pieces).
+MAX_PIECES = 32
 
 
 def build(modes: int) -> GaitOCP:
@@ -81,7 +85,7 @@ def compute_formulations(opts) -> Path:
     out = {"question": "internal turn, physical problem (|tau~| <= tau_max, |alpha| <= 1.2, no rate limit): "
                        "open-loop joint torque against servo-driven joint angle", "entries": []}
     default = None
-    for method in (TORQUE_METHOD, problem.physical_method()):
+    for method in (TORQUE_METHOD, replace(problem.physical_method(), max_pieces=opts.max_pieces)):
         try:
             res = problem.solve(method)
         except Exception as exc:  # noqa: BLE001 - a crash of one formulation is stored as what it is
@@ -99,7 +103,8 @@ def compute_formulations(opts) -> Path:
 
 
 SCRIPT = ocp_script("internal_turn", build, __doc__.split("\n")[0], results_root=ROOT / "results",
-                    studies=(Step("formulations", compute_formulations, None),))
+                    studies=(Step("formulations", compute_formulations, None),),
+                    max_pieces=MAX_PIECES)
 
 if __name__ == "__main__":
     sys.exit(SCRIPT.main())

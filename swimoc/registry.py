@@ -469,9 +469,9 @@ register_swimmer(SwimmerFamily(
     physical_objectives=("turn", "thrust"),
     rotation_objectives=("turn",), ocp_angle_max=1.2, torque_name="joint torque",
     # the physical problem in the angle formulation (a servo on alpha realises it): the joint-angle rate
-    # piecewise constant on 8 pieces of free duration in the global search, then continued by doubling the
-    # pieces up to 32 (swimoc.ocp.continuation; the convergence table's `pieces` rows)
-    ocp_physical_method={"formulation": "angle", "strokes": 2, "pieces": 8, "max_pieces": 32, "per_phase": 4,
+    # piecewise constant on 8 pieces of free duration (a restricted control space, said in the result);
+    # max_pieces continues it by doubling the pieces (swimoc.ocp.continuation; problems/internal_*: 32)
+    ocp_physical_method={"formulation": "angle", "strokes": 2, "pieces": 8, "per_phase": 4,
                          "screen_per_phase": 2,
                          "keep": 2, "transitions": False, "max_refinements": 0, "ipopt": {"max_iter": 600}},
 ))

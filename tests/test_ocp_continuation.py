@@ -203,7 +203,7 @@ def test_cli_max_pieces():
     parser = argparse.ArgumentParser()
     add_optimize_parser(parser.add_subparsers(dest="command", required=True))
     args = lambda *a: parser.parse_args(["optimize", "internal", *a])  # noqa: E731
-    assert _build(args())[1].max_pieces == 32  # the family's default
+    assert _build(args())[1].max_pieces is None  # the family's default: the search's 8 pieces, stated
     assert _build(args("--max-pieces", "0"))[1].max_pieces is None
     assert _build(args("--max-pieces", "16"))[1].max_pieces == 16
     with pytest.raises(_BadInput, match="max_pieces"):

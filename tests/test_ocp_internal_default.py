@@ -82,6 +82,8 @@ def test_default_optimum_holds_the_bound_and_reports_both_stabilities(tiny_turn)
     pr, rs = res.problem, res.resimulated
     assert "no torque-rate limit" in res.problem_solved and "joint angle driven through its rate" in res.problem_solved
     assert "4 pieces of free duration" in res.problem_solved
+    # not continued over the pieces: the restricted control space is said in the warnings too
+    assert any("restricted control space" in w and "max_pieces" in w for w in res.warnings)
     # the joint torque of the re-simulated gait (dense samples and right after every rate switch)
     assert rs["bound_excess"] <= 1e-3 and rs["torque_peak"] <= pr.tau_max * (1 + 1e-3)
     assert rs["angle_peak"] <= pr.alpha_limit * (1 + 1e-3)

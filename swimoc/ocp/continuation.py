@@ -202,11 +202,12 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
 
     Returns
     -------
-    (candidate, iterations) : the last solve's candidate and the IPOPT iterations of both solves
+    (candidate, iterations) : the last solve's candidate and the IPOPT iterations of each solve (a tuple:
+    split, restore; the restore alone with an odd ``m``)
     """
     P2, m = 2 * cur.nlp.layout.phases, cur.nlp.layout.per_phase
     g = _grading(cur.nlp)
-    its = 0
+    its = []
     src = cur
     if m % 2 == 0:
         nlp_h = levels.nlp(problem.nodes, m // 2, P2, grading=g)
@@ -214,21 +215,21 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
         if lam is not None:
             nlp_h._multipliers[hash(w2.tobytes())] = lam
         raw = nlp_h.solve(w2, scale, min_thrust, 0.0, warm=lam is not None)
-        its += raw.iterations
+        its.append(raw.iterations)
         half = candidate(nlp_h, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
                           f"pieces {P2} (split)", cur.order, scale)
         if not half.success:
-            return half, its
+            return half, tuple(its)
         src = half
         H2, lev2 = piece_levels(half.nlp, half.w)
     else:
         H2, lev2 = split_pieces(*piece_levels(cur.nlp, cur.w), P2)
     nlp2 = levels.nlp(problem.nodes, m, P2, grading=g)
     raw = nlp2.solve(transfer(nlp2, src, H2, lev2), scale, min_thrust, 0.0, settle=True, settle_warm=True)
-    its += raw.iterations
+    its.append(raw.iterations)
     c2 = candidate(nlp2, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
                     f"pieces {P2}", cur.order, scale)
-    return c2, its
+    return c2, tuple(its)
 
 
 def continue_pieces(problem, method, levels, best: Candidate, table: list, cands: list, scale: float,
@@ -258,13 +259,13 @@ def continue_pieces(problem, method, levels, best: Candidate, table: list, cands
     while 2 * cur.nlp.layout.phases <= method.max_pieces:
         P2 = 2 * cur.nlp.layout.phases
         c2, its = double_pieces(problem, levels, cur, scale, min_thrust, candidate)
-        c2 = replace(c2, iterations=its)
+        c2 = replace(c2, iterations=int(sum(its)))
         nlp2 = c2.nlp
         J2 = exact(nlp2, c2.w) if c2.success else float("nan")
         c2 = replace(c2, exact_objective=J2)
         cands.append(c2)
         log(f"continuation to {P2} pieces: {c2.return_status}, objective {c2.objective:.6g} (exact {J2:.6g}), "
-            f"{c2.iterations} it")
+            f"{c2.iterations} it ({' + '.join(str(i) for i in its)}: split, restore)")
         if not (c2.success and np.isfinite(J2)):
             note = (f"the continuation over the pieces stopped at {P2 // 2} pieces: the {P2}-piece level "
                     f"failed ({c2.return_status})" + (f"; the last doubling gained {gain:.3g}" if gain else ""))

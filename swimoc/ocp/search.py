@@ -377,6 +377,10 @@ def solve_phases(problem, method, verbose: bool = False):
     best = ranked_f[0]
     table.append(ConvergenceRow("none", problem.nodes, method.per_phase, best.intervals, best.objective,
                                 best.iterations))
+    if method.max_pieces is None and method.formulation == "angle" and method.phase_controls(problem):
+        notes.append(f"restricted control space: the joint-angle rate on {best.nlp.layout.phases} pieces, not "
+                     f"continued over the pieces (a lower bound of the physical optimum; max_pieces / "
+                     f"--max-pieces continues it, swimoc.ocp.continuation)")
     if method.max_pieces is not None:
         from swimoc.ocp.continuation import continue_pieces
 

@@ -110,8 +110,8 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                         "swimmer 8: the joint-angle rate on 8 pieces of free duration)")
     p.add_argument("--max-pieces", type=int, default=None,
                    help="physical problem: continue the optimum over the pieces by doubling them up to this many "
-                        "(every piece cut in two, warm-started; default none, internal swimmer 32); 0: no "
-                        "continuation")
+                        "(every piece cut in two, warm-started; default none: the search's pieces, stated as a "
+                        "restricted control space); 0: none")
     p.add_argument("--formulation", choices=("torque", "angle"), default=None,
                    help="physical problem: 'torque' (open-loop torque; the external default) or 'angle' "
                         "(joint angle driven through its rate, joint torque bounded; the internal default)")

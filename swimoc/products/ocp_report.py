@@ -181,6 +181,9 @@ class OCPScriptOptions:
         Start of the solve ('auto': multi-start).
     study : bool
         False skips the script's studies (``--no-study``).
+    max_pieces : int or None
+        The physical problem's continuation over the pieces (``PhaseCollocation.max_pieces``,
+        :mod:`swimoc.ocp.continuation`); None: the family's default method as it is.
     """
 
     out: Path
@@ -192,6 +195,7 @@ class OCPScriptOptions:
     degree: int = 3
     start: str = "auto"
     study: bool = True
+    max_pieces: int | None = None
 
     def problem(self):
         """The :class:`~swimoc.ocp.GaitOCP` of the script (with ``ramp``, the stated rate limit)."""
@@ -203,11 +207,14 @@ class OCPScriptOptions:
         return problem if self.ramp is None else replace(problem, torque_rate=TorqueRate(ramp=self.ramp))
 
     def method(self, problem):
-        """The transcription: DirectCollocation for a rate-limited problem, else None (the physical default)."""
+        """The transcription: DirectCollocation for a rate-limited problem, else None (the physical default),
+        or with ``max_pieces`` the physical default continued over the pieces."""
+        from dataclasses import replace
+
         from swimoc.ocp.options import DirectCollocation
 
         if problem.torque_rate is None:
-            return None
+            return None if self.max_pieces is None else replace(problem.physical_method(), max_pieces=self.max_pieces)
         return DirectCollocation(intervals=self.intervals, degree=self.degree)
 
 
@@ -258,7 +265,8 @@ def _optional(fn):
 
 def ocp_script(name: str, build: Callable[[int], Any], description: str, *, results_root: str | Path,
                studies: Sequence[Step] = (), table_names: Iterable[str] = PROBLEM_NAMES,
-               finish: Callable[[Any, OCPScriptOptions], Any] | None = None) -> ProblemScript:
+               finish: Callable[[Any, OCPScriptOptions], Any] | None = None,
+               max_pieces: int | None = None) -> ProblemScript:
     """The :class:`~swimoc.products.script.ProblemScript` of an optimisation script in ``problems/``.
 
     Steps: ``optimum`` (solve, store, update ``<results>/ocp_table.md``; draw
@@ -267,7 +275,7 @@ def ocp_script(name: str, build: Callable[[int], Any], description: str, *, resu
     ``--no-study``), then ``table`` (rewrite the table from the stored
     summaries).  Options besides ``--out/--plot-only/--only``: ``--results ROOT``
     (``--out`` is then ``ROOT/name``), ``--ramp``, ``--intervals``, ``--degree``,
-    ``--modes`` (old name ``--nodes``), ``--start``, ``--no-study``.
+    ``--modes`` (old name ``--nodes``), ``--start``, ``--no-study``, ``--max-pieces``.
 
     Parameters
     ----------
@@ -286,6 +294,9 @@ def ocp_script(name: str, build: Callable[[int], Any], description: str, *, resu
     finish : callable, optional
         ``finish(result, opts) -> result`` before it is stored (e.g. to attach a
         stored study's convergence table and the exact problem statement).
+    max_pieces : int, optional
+        Default of ``--max-pieces``: continue the physical optimum over the pieces up to this many
+        (:mod:`swimoc.ocp.continuation`; 0 on the command line: no continuation).
 
     Returns
     -------
@@ -307,12 +318,15 @@ def ocp_script(name: str, build: Callable[[int], Any], description: str, *, resu
                         help=f"tail modes (default {DEFAULT_NODES}; --nodes is the old name)")
         ap.add_argument("--start", default="auto", help="start (default auto: multi-start)")
         ap.add_argument("--no-study", action="store_true", help="skip the extra studies (mesh convergence etc.)")
+        ap.add_argument("--max-pieces", type=int, default=max_pieces,
+                        help="physical problem: continue the optimum over the pieces up to this many "
+                             f"(default {max_pieces}; 0: no continuation)")
 
     def options(args) -> OCPScriptOptions:
         out = args.results / name if args.results is not None else args.out
         return OCPScriptOptions(out=Path(out), name=name, build=build, modes=args.modes, ramp=args.ramp,
                                 intervals=args.intervals, degree=args.degree, start=args.start,
-                                study=not args.no_study)
+                                study=not args.no_study, max_pieces=args.max_pieces or None)
 
     steps = (Step("optimum", _solve_step(table_names, finish), lambda opts: plot_result(opts.out)),
              *(Step(s.name, _optional(s.compute), _optional(s.plot)) for s in studies),
