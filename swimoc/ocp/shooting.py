@@ -10,8 +10,11 @@ periodic states (``x(1) = x(0)``) with the exact monodromy matrix (the
 variational equation integrated with the state, under the same tolerances)
 gives the orbit, its cycle quantities and
 its **Floquet multipliers** (eigenvalues of the monodromy on the periodic
-states).  Neutral directions are named: the external swimmer's orientation
-``phi`` (multiplier 1 exactly: the dynamics do not depend on it).
+states; only the block of the periodic states and the states they depend on
+is integrated).  The angle formulation's Newton starts after one period of
+the state alone: under the servo the tail relaxes within a period.  Neutral
+directions are named: the external swimmer's orientation ``phi`` (multiplier
+1 exactly: the dynamics do not depend on it).
 
 :func:`orbit_stability` is the small stand-in for the solvers' Floquet
 analysis (``OrbitResult.floquet_multipliers``) until that lands.
@@ -248,7 +251,9 @@ class Shooting:
         return x, M, np.array(ts), np.array(xsamp)
 
     def orbit(self, edges, controls, x0: dict, max_newton: int = 12, tol: float = 1e-11) -> ShootingOrbit:
-        """The periodic orbit under the piecewise-constant control, from the optimiser's initial state ``x0``."""
+        """The periodic orbit under the piecewise-constant control, from the optimiser's initial state ``x0``
+        (angle formulation: first carried through one period of the state alone, which the servo loop's
+        relaxation brings onto the orbit; then Newton with the monodromy)."""
         t0 = time.perf_counter()
         form, S = self.form, self.S
         pieces = merge_pieces(edges, controls)
