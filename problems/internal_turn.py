@@ -41,8 +41,8 @@ Run (from the project root; the optimum under a minute, the study about two)::
 Writes ``results/internal_turn/`` and updates ``results/ocp_table.md``.
 
 Expect: a two-stroke gait turning by ~1.09e-3 rad per period with 32 pieces, ~2.95 times the best offset
-sinusoid (~3.7e-4, offset ~ -0.42); 8 and 16 pieces ~9.35e-4 and ~9.58e-4, and a warning that the
-continuation over the pieces is not converged (the last doubling gained 14 %).  Stable under the ideal
+sinusoid (~3.7e-4, offset ~ -0.42); 8 and 16 pieces ~9.35e-4 and ~9.5e-4, and a warning that the
+continuation over the pieces is not converged (the last doubling gained ~15 %).  Stable under the ideal
 servo, unstable (leading multiplier ~1.01) under the open-loop joint torque.  The open-loop torque
 formulation fails its bound check (alpha passes 1.2 between mesh points).  The rate-limited problem
 (ramp 0.05) gives ~8.5e-4.
