@@ -178,6 +178,16 @@ def _worth_refining(kept: list) -> list:
 #: (1e-10); below it the residual is integration noise (measured at 8 modes on the default internal turn:
 #: 7e-11, 2e-11, 6e-11, 1e-12 in successive Newton periods), so a tighter one only repeats periods.
 VALIDATION_NEWTON_TOL = 1e-9
+def _refinement_order(chosen: list, backups: list, fine: list):
+    """The screened optima to refine: every one of ``chosen``, then, while no refinement in ``fine`` (filled
+    by the caller as it goes) has succeeded, the ``backups`` one by one."""
+    yield from chosen
+    for c in backups:
+        if any(f.success for f in fine):
+            return
+        yield c
+
+
 def _validation_modes(nlp) -> int:
     """Tail modes of the re-simulation: 4 more than the optimiser's (at most 40)."""
     return min(int(nlp.form.model.nodes) + 4, 40)
@@ -355,7 +365,11 @@ def solve_phases(problem, method, verbose: bool = False):
     notes: list[str] = []  # warnings of the search itself, carried into the result
     last = method.tie_break if method.refine else 0.0
     fine = []
-    for c in _worth_refining(ranked[: method.keep]):
+    chosen = _worth_refining(ranked[: method.keep])
+    # if every chosen optimum fails to refine, the next screened ones are tried in rank order until one
+    # refines (deterministic: the rank order); each attempt is listed in the starts
+    backups = [c for c in ranked if not any(c is k for k in chosen)]
+    for c in _refinement_order(chosen, backups, fine):
         P = c.nlp.layout.phases * (2 if method.transitions else 1)
         nlp_f = levels.nlp(problem.nodes, method.per_phase, P)
         raw = nlp_f.solve(_warm(nlp_f, c, shooters), scale, min_thrust, last, settle=True)
