@@ -2,10 +2,12 @@
 
 Physics
     The optimal-control results of swimoc (results/external_thrust, external_lateral, internal_turn,
-    internal_thrust) are torque gaits tau~(t) optimised on the paper's linear tail model under a torque
-    bound tau_max, compared there with the best sinusoidal angle gait of the same peak torque.  Here the
-    same torque gaits drive the geometrically nonlinear tail (swimoc.physics.nonlinear, torque drive),
-    and the best sinusoids (angle drive) are re-simulated on it as well.
+    internal_thrust) are gaits optimised on the paper's linear tail model under a torque bound tau_max,
+    compared there with the best sinusoidal angle gait of the same peak torque: torque gaits tau~(t)
+    (external swimmer), joint-angle gaits alpha(t) realised by a servo (internal swimmer, the angle
+    formulation).  Here the same gaits, realised the same way (torque drive, or angle drive for the
+    servo), drive the geometrically nonlinear tail (swimoc.physics.nonlinear), and the best sinusoids
+    (angle drive) are re-simulated on it as well.
 Question
     Is the linear optimum still better than the sinusoid when the tail is exact, and by how much does
     the linear model misjudge both?  (This is *not* the nonlinear optimum: that is
@@ -31,6 +33,7 @@ from swimoc.gaits.spec import gait_from_dict
 from swimoc.gaits.spline import PeriodicSpline
 from swimoc.io import write_json
 from swimoc.products import ProblemScript, Step, stored_text_report
+from swimoc.products.script import StepFailed
 from swimoc.params import Params
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
 from swimoc.registry import make_model
@@ -71,7 +74,11 @@ def case(name: str) -> dict:
     out = {"swimmer": swimmer, "eps": params.eps, "rho": params.rho, "tau_max": s["tau_max"],
            "objective": s["objective"]}
     guess_lin = guess_nl = None
-    if swimmer == "internal":
+    # how the stored optimum is realised: its open-loop torque, or (angle formulation, the internal default)
+    # a servo on the joint angle alpha(t), which the stored gait then is
+    opt_drive = "angle" if s.get("formulation") == "angle" else "torque"
+    out["optimum_drive"] = opt_drive
+    if swimmer == "internal" and opt_drive == "torque":
         # the joint angle of a torque drive is only weakly pinned (no joint spring): start both models from
         # the optimiser's own alpha(t), through its angle-driven orbit, so they find the orbit it optimised
         z = np.load(ROOT / "results" / name / "optimal_gait.npz")
@@ -79,11 +86,15 @@ def case(name: str) -> dict:
         guess_lin = periodic_orbit(make_model(swimmer, params, "angle", 12), alpha, intervals=80)
         guess_nl = nonlinear_orbit(make_model(swimmer, params, "angle", 10, model="nonlinear"), alpha,
                                    intervals=80, estimate_error=False)
-    for label, gait, drive in (("optimum", tau, "torque"), ("sine", sine, "angle")):
+    for label, gait, drive in (("optimum", tau, opt_drive), ("sine", sine, "angle")):
         extra = {"intervals": 80, "guess": guess_lin if drive == "torque" else None} if swimmer == "internal" else {}
         lin = periodic_orbit(make_model(swimmer, params, drive, 12), gait, **extra, **kw)
         nl = nonlinear_orbit(make_model(swimmer, params, drive, 10, model="nonlinear"), gait, intervals=80,
                              guess=guess_nl if drive == "torque" else None, **kw)
+        for what, orb in (("linear", lin), ("nonlinear", nl)):
+            if not orb.success:
+                raise StepFailed(f"{name}: the {label}'s {what} orbit is not converged ({orb.message}); the "
+                                 f"optimum's switches need a switch-aligned mesh (not built here)")
         out[label] = {"linear": objective(name, lin), "nonlinear": objective(name, nl),
                       "torque_max_linear": float(lin.torque_max), "torque_max_nonlinear": float(nl.torque_max),
                       "nonlinear_error_estimate": float(nl.convergence["error_estimate"]),
@@ -102,8 +113,9 @@ def compute(args) -> Path:
     write_json(stem.with_suffix(".json"), {"cases": rows, "note": "linear optima re-simulated on the nonlinear "
                                           "tail; NOT optima of the nonlinear model"})
     lines = ["# Linear-model optima re-simulated on the nonlinear tail", "",
-             "Objective per period (thrust, lateral: tail lengths; turn: rad) of the torque gait optimised on the "
-             "linear model and of the best sinusoid (angle gait), each simulated on the linear and on the "
+             "Objective per period (thrust, lateral: tail lengths; turn: rad) of the gait optimised on the "
+             "linear model (external: its torque; internal: its joint angle, servo-driven) and of the best "
+             "sinusoid (angle gait), each simulated on the linear and on the "
              "geometrically nonlinear tail (10 modes, 80 intervals; error estimate in the JSON).  The sinusoid's "
              "peak torque on the nonlinear tail is given beside the bound (it is not re-optimised).", "",
              "| problem | eps | tau_max | optimum lin | optimum nonlin | sine lin | sine nonlin | sine peak torque nonlin "
