@@ -13,9 +13,13 @@
 3. **Refinement.** The best ``keep`` distinct optima (minus those more than
    :data:`PRUNE_GAP` below the best even with their screening mesh error) are re-solved at the
    problem's modes and ``per_phase`` intervals, warm-started; the best wins
-   (same rule: by the exact objective of its control, then the tie rule); then, with ``refine``, at ``2 * per_phase``.  The last
+   (same rule: by the exact objective of its control, then the tie rule); if every one of them fails to
+   refine, the next screened optima are refined in rank order until one does; then, with ``refine``, at
+   ``2 * per_phase``.  The last
    level runs with the tie-break weight 0 (the polish): it solves exactly
-   ``|tau~| <= tau_bound``.
+   ``|tau~| <= tau_bound``.  With ``max_pieces`` the refined optimum is then continued over the pieces
+   (:mod:`swimoc.ocp.continuation`); without it, an angle formulation's result says in its warnings that
+   its pieces are a restricted control space.
 4. **Validation.** The optimum is re-simulated with 4 more modes (external
    swimmer on the linear model: the spectral orbit of the piecewise-constant
    torque; a model without the linear core such as ``'nonlinear'``:
@@ -178,6 +182,8 @@ def _worth_refining(kept: list) -> list:
 #: (1e-10); below it the residual is integration noise (measured at 8 modes on the default internal turn:
 #: 7e-11, 2e-11, 6e-11, 1e-12 in successive Newton periods), so a tighter one only repeats periods.
 VALIDATION_NEWTON_TOL = 1e-9
+
+
 def _refinement_order(chosen: list, backups: list, fine: list):
     """The screened optima to refine: every one of ``chosen``, then, while no refinement in ``fine`` (filled
     by the caller as it goes) has succeeded, the ``backups`` one by one."""
