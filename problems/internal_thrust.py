@@ -19,10 +19,11 @@ piecewise constant on pieces of free duration, the joint torque computed and bou
 ``alpha(t)`` realises it), here continued by doubling the pieces up to 32 (``--max-pieces``; the library's
 default stops after the 8-piece search and says so).  The study ``convergence``
 (``results/internal_thrust/convergence.json``) reads that continuation off the stored optimum
-(``summary.json``: the restriction to P pieces vanishes as P grows) and solves the older default, the
-torque-rate limited problem (ramp 0.05), for reference.
+(``summary.json``: the restriction to P pieces vanishes as P grows), continues it one doubling further
+(``extended``: 64 pieces), and solves the older default, the torque-rate limited problem (ramp 0.05),
+for reference.
 
-Run (from the project root; the optimum under a minute, the study seconds)::
+Run (from the project root; the optimum under a minute, the study about five)::
 
     python problems/internal_thrust.py
     python problems/internal_thrust.py --only convergence
@@ -32,7 +33,8 @@ Writes ``results/internal_thrust/`` and updates ``results/ocp_table.md``.
 
 Expect: thrust ~2.88e-3 per period with 32 pieces, about 1.7 times the best sinusoid (~1.7e-3); 8 and 16
 pieces ~2.77e-3 and ~2.83e-3, and a warning that the continuation over the pieces is not converged (the
-last doubling gained 2 %).  Stable under the ideal servo, unstable under the open-loop joint torque.  The
+last doubling gained 2 %; ``extended``, 64 pieces: ~2.92e-3, still gaining).  Stable under the ideal
+servo, unstable under the open-loop joint torque.  The
 rate-limited problem (ramp 0.05) gives ~2.78e-3.
 """
 
@@ -44,7 +46,7 @@ from pathlib import Path
 
 from swimoc import Params
 from swimoc.ocp import GaitOCP
-from swimoc.products.internal_convergence import convergence_table, rate_limited
+from swimoc.products.internal_convergence import convergence_table, extended, rate_limited
 from swimoc.products.ocp_report import ocp_script
 from swimoc.products.script import Step
 from swimoc.products.store import write_json
@@ -69,7 +71,9 @@ def compute_convergence(opts) -> Path:
         raise SystemExit(f"{summary} is missing: run the optimum first (python problems/internal_thrust.py)")
     out = {"question": "internal thrust, physical problem (|tau~| <= tau_max, |alpha| <= 1.2, no rate limit): "
                        "convergence of the angle formulation over the pieces of the joint-angle rate",
-           "convergence": convergence_table(json.loads(summary.read_text())), "rate_limited": rate_limited(problem)}
+           "convergence": convergence_table(json.loads(summary.read_text())),
+           "extended": extended(problem, 2 * opts.max_pieces) if opts.max_pieces else None,
+           "rate_limited": rate_limited(problem)}
     return write_json(opts.out / "convergence.json", out)
 
 

@@ -29,10 +29,11 @@ The study ``formulations`` (``results/internal_turn/formulations.json``) holds
 * ``convergence``: the default's continuation over the pieces, 8 -> 16 -> 32 (the restricted control
   space "at most P pieces" vanishes as P grows): each level's re-simulated objective, the differences
   and, where they shrink, the measured rate;
+* ``extended``: the same continuation one doubling further (64 pieces), as far as it gets;
 * ``rate_limited``: the older default, the torque-rate limited problem (``TorqueRate(ramp=0.05)``,
   ``DirectCollocation``), for reference.
 
-Run (from the project root; the optimum under a minute, the study about two)::
+Run (from the project root; the optimum under a minute, the study about eight)::
 
     python problems/internal_turn.py
     python problems/internal_turn.py --only formulations
@@ -44,7 +45,8 @@ Expect: a two-stroke gait turning by ~1.09e-3 rad per period with 32 pieces, ~2.
 sinusoid (~3.7e-4, offset ~ -0.42); 8 and 16 pieces ~9.35e-4 and ~9.5e-4, and a warning that the
 continuation over the pieces is not converged (the last doubling gained ~15 %).  Stable under the ideal
 servo, unstable (leading multiplier ~1.01) under the open-loop joint torque.  The open-loop torque
-formulation fails its bound check (alpha passes 1.2 between mesh points).  The rate-limited problem
+formulation fails (``resimulation_mismatch``; without the screening cap ``bound_violated``: alpha passes
+1.2 between mesh points).  ``extended``: 64 pieces ~1.11e-3, still gaining.  The rate-limited problem
 (ramp 0.05) gives ~8.5e-4.
 """
 
@@ -57,7 +59,7 @@ from pathlib import Path
 from swimoc import Params
 from swimoc.ocp import GaitOCP
 from swimoc.ocp.options import PhaseCollocation
-from swimoc.products.internal_convergence import convergence_table, entry, rate_limited
+from swimoc.products.internal_convergence import convergence_table, entry, extended, rate_limited
 from swimoc.products.script import Step
 from swimoc.products.store import write_json
 from swimoc.products.ocp_report import ocp_script
@@ -98,6 +100,7 @@ def compute_formulations(opts) -> Path:
         print(f"[formulations] {method.formulation}: {res.return_status}, objective {res.objective_value:.6g}, "
               f"stable {res.stable}", file=sys.stderr, flush=True)
     out["convergence"] = convergence_table(default) if default is not None else None
+    out["extended"] = extended(problem, 2 * opts.max_pieces) if opts.max_pieces else None
     out["rate_limited"] = rate_limited(problem)
     return write_json(opts.out / "formulations.json", out)
 

@@ -4,6 +4,7 @@
 * :func:`convergence_table`: the default's continuation over the pieces (its restricted control space,
   "the joint-angle rate piecewise constant on at most P pieces", vanishes as P grows), read off the
   result's convergence table, with the successive differences and the observed rate;
+* :func:`extended`: the continuation taken one doubling further than the stored optimum;
 * :func:`rate_limited`: the older default, the torque-rate limited problem, for reference.
 """
 
@@ -16,7 +17,7 @@ import numpy as np
 
 from swimoc.ocp import DirectCollocation, TorqueRate
 
-__all__ = ["entry", "convergence_table", "rate_limited", "MIN_RATE"]
+__all__ = ["entry", "convergence_table", "extended", "rate_limited", "MIN_RATE"]
 
 #: Smallest observed rate (log2 of the ratio of successive differences) that is extrapolated.
 MIN_RATE = 1.0
@@ -90,6 +91,17 @@ def convergence_table(res) -> dict:
             out["note"] = ("the last two differences do not shrink: no rate; the limit lies above the last level "
                            "by at least its last difference")
     return out
+
+
+def extended(problem, max_pieces: int) -> dict:
+    """The default continued further, up to ``max_pieces`` (JSON-ready dict: the solve's success, status,
+    objective, re-simulated objective, warnings, wall time, and its :func:`convergence_table`)."""
+    res = problem.solve(replace(problem.physical_method(), max_pieces=max_pieces))
+    rs = res.resimulated or {}
+    return {"max_pieces": max_pieces, "success": bool(res.success), "return_status": res.return_status,
+            "objective": res.objective_value, "resimulated_objective": rs.get("objective"),
+            "pieces": res.method.pieces, "warnings": list(res.warnings), "wall_s": res.wall_s,
+            "convergence": convergence_table(res)}
 
 
 def rate_limited(problem, ramp: float = 0.05) -> dict:
