@@ -110,7 +110,8 @@ def bench_external(quick: bool) -> list[Figure]:
             assert np.allclose(ref.dQ_unfactored(g), o.dQ, rtol=1e-10, atol=1e-14), "reference disagrees"
     number = 20
     orbit, refs, refs_unf = [], [], []
-    for _ in range(rep):  # interleaved, so that all see the same machine load
+    # more repeats than the set-up figure: a repeat costs ~0.1 s, and the median of 5 moved by 30 % between runs
+    for _ in range(3 * rep):  # interleaved, so that all see the same machine load
         orbit.append(np.mean([_times(lambda g=g: periodic_orbit(model, g), 1, number, warm=False)[0]
                               for g in gaits]))
         refs.append(np.mean([_times(lambda g=g: ref.dQ(g), 1, number, warm=False)[0] for g in gaits]))
