@@ -56,6 +56,7 @@ nonlinear tail) and everything else -- :func:`orbit_warnings`,
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Callable
@@ -181,16 +182,14 @@ def linear_model_estimate(ind: Indicators) -> list[str]:
     return out
 
 
+@functools.cache
 def _map_warning():
     """:func:`swimoc.physics.nonlinear.validity.map_warning` (imported on first use)."""
-    if not _MAP:
-        from swimoc.physics.nonlinear.validity import map_warning
+    from swimoc.physics.nonlinear.validity import map_warning
 
-        _MAP.append(map_warning)
-    return _MAP[0]
+    return map_warning
 
 
-_MAP: list = []
 _ESTIMATOR: list[Callable[[Indicators], list[str]]] = [linear_model_estimate]
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 from swimoc.solvers.accuracy import DEFAULT_RTOL
 from swimoc.solvers.result import OrbitResult
 from swimoc.solvers.spectral import MAX_TIME_SAMPLES, spectral_orbit
@@ -75,16 +77,12 @@ def periodic_orbit(model, gait, method: str = "auto", *, n_time: int | str = "au
     return result
 
 
+@functools.cache
 def _attach_warnings():
     """:func:`swimoc.validity.attach_warnings` (imported on first use)."""
-    if not _ATTACH:
-        from swimoc.validity import attach_warnings
+    from swimoc.validity import attach_warnings
 
-        _ATTACH.append(attach_warnings)
-    return _ATTACH[0]
-
-
-_ATTACH: list = []
+    return attach_warnings
 
 
 def periodic_orbits(model, gaits, *, n_time: int | str = "auto", phi_mean: float = 0.0, rtol: float = DEFAULT_RTOL,
