@@ -85,7 +85,9 @@ def test_exact_split_is_the_same_point_of_the_doubled_nlp(continued):
     method = res.method
     nlp2 = PhaseNLP(pr, src.form, 8, src.layout.per_phase // 2, method.degree, g, src.scales, method.ipopt,
                     phase_controls=True)
-    w2, lam = exact_split(src, c.w)
+    w2, lam = exact_split(src, c.w, nlp2)
+    with pytest.raises(ValueError, match="nlp_to"):
+        exact_split(src, c.w, src)  # not the doubled NLP
     assert lam is not None and lam[0].size == nlp2.n_w and lam[1].size == nlp2.n_g
 
     def residuals(nlp, w):

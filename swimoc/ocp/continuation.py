@@ -29,6 +29,7 @@ import numpy as np
 
 from swimoc.ocp.phase_starts import PhaseStart
 from swimoc.ocp.records import Candidate, ConvergenceRow
+from swimoc.solvers.collocation import lagrange_basis
 
 __all__ = ["resample", "split_pieces", "transfer", "exact_split", "double_pieces", "continue_pieces",
            "piece_levels", "LOSS_RTOL"]
@@ -72,20 +73,13 @@ def resample(nlp, w, t: np.ndarray, side: str = "right") -> tuple[np.ndarray, np
     h = np.diff(tg)[k]
     tau = np.where(h > 0, (t - tg[k]) / np.where(h > 0, h, 1.0), 0.0)
     B = sch.lagrange(tau)  # (d + 1, n): basis through 0, tau_1..tau_d
-    d = L.degree
     nodes_x = np.concatenate([xs[:-1][:, None, :], X], axis=1)  # (K, d + 1, na)
     x = np.einsum("rn,nra->na", B, nodes_x[k]) * S.x
     if Z0 is not None:
         nodes_z = np.concatenate([Z0[:, None, :], Z], axis=1)
         z = np.einsum("rn,nra->na", B, nodes_z[k]) * S.z
     else:  # algebraics on the stages only: the degree d - 1 polynomial through them
-        ts = np.asarray(sch.tau[1:], float)
-        Bz = np.ones((d, tau.size))
-        for r in range(d):
-            for q in range(d):
-                if q != r:
-                    Bz[r] *= (tau - ts[q]) / (ts[r] - ts[q])
-        z = np.einsum("rn,nra->na", Bz, Z[k]) * S.z
+        z = np.einsum("rn,nra->na", lagrange_basis(sch.tau[1:], tau), Z[k]) * S.z
     return x, z
 
 
@@ -131,19 +125,20 @@ def transfer(nlp_to, cand: Candidate, H_to: np.ndarray, levels_to: np.ndarray) -
     tg = nlp_to.grid(H_to)
     h = np.diff(tg)
     ts = tg[:-1, None] + h[:, None] * nlp_to.scheme.tau[None, 1:]
-    xs, _ = resample(src, cand.w, tg[:-1])
+    xs, z0 = resample(src, cand.w, tg[:-1])  # the interval starts (algebraics: after the switch)
     x_end = np.asarray(src.layout.split(cand.w)[0][-1], float) * src.scales.x  # the cycle's end state
     xs = np.vstack([xs, x_end[None, :]]) / S.x
     Xf, Zf = resample(src, cand.w, ts.ravel(), side="left")  # a stage at an interval's end belongs to it
     X = (Xf / S.x).reshape(L.K, L.degree, L.na)
     Z = (Zf / S.z).reshape(L.K, L.degree, L.nz)
-    Z0 = resample(src, cand.w, tg[:-1])[1] / S.z if L.left_algebraic else None
+    Z0 = z0 / S.z if L.left_algebraic else None
     return L.pack(xs, X, Z, Z0, levels_to / S.c, H_to)
 
 
-def exact_split(src, w, per_phase_to: int | None = None):
-    """The solution ``w`` of ``src`` (P phases, m intervals each, geometric grading g) as a point of the NLP
-    with 2P phases of m/2 intervals and the same grading: every phase cut at its middle interval boundary.
+def exact_split(src, w, nlp_to):
+    """The solution ``w`` of ``src`` (P phases, m intervals each, geometric grading g) as a point of
+    ``nlp_to``, the NLP with 2P phases of m/2 intervals and the same grading: every phase cut at its middle
+    interval boundary.
     The intervals, their unknowns and every row stay the same (geometric grading: any run of consecutive
     intervals of a phase is itself graded by g), so the point is exactly as feasible as ``w``, with the same
     objective; only the phase durations ``H`` and the per-phase controls are re-indexed.  The one exception:
@@ -152,26 +147,22 @@ def exact_split(src, w, per_phase_to: int | None = None):
 
     Returns
     -------
-    (w2, lam) : the primal vector of the 2P-phase NLP, and the multipliers ``(lam_x, lam_g)`` of ``w``
-    mapped onto it (None where ``src`` kept none)
+    (w2, lam) : the primal vector of ``nlp_to``, and the multipliers ``(lam_x, lam_g)`` of ``w`` mapped
+    onto it (None where ``src`` kept none)
     """
-    L = src.layout
+    L, L2 = src.layout, nlp_to.layout
     m = L.per_phase
     if m % 2 or not L.phase_controls:
         raise ValueError(f"exact_split needs an even number of intervals per phase and controls per phase, "
                          f"got per_phase={m}")
+    a = float(np.sum(src.frac[: m // 2]))
+    if (L2.phases, L2.per_phase) != (2 * L.phases, m // 2) or not np.allclose(nlp_to.frac, src.frac[: m // 2] / a):
+        raise ValueError("nlp_to must have twice the phases of src, half its intervals each, the same grading")
     w = np.asarray(w, float).ravel()
     xs, X, Z, Z0, U, H = L.split(w)
-    f = src.frac
-    a = float(np.sum(f[: m // 2]))
     H2 = np.ravel(np.column_stack([H * a, H * (1.0 - a)]))
-    U2 = np.repeat(U, 2)
-    from swimoc.ocp.layout import PhaseLayout
-
-    L2 = PhaseLayout(2 * L.phases, m // 2, L.degree, L.na, L.nz, left_algebraic=L.left_algebraic,
-                     phase_controls=True)
-    w2 = L2.pack(xs, X, Z, Z0, U2, H2)
-    lam = src._multipliers.get(hash(w.tobytes()))
+    w2 = L2.pack(xs, X, Z, Z0, np.repeat(U, 2), H2)
+    lam = src.multipliers_of(w)
     if lam is not None:
         lx, lg = lam
         o, o2 = L.offsets, L2.offsets
@@ -211,10 +202,8 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
     src = cur
     if m % 2 == 0:
         nlp_h = levels.nlp(problem.nodes, m // 2, P2, grading=g)
-        w2, lam = exact_split(cur.nlp, cur.w)
-        if lam is not None:
-            nlp_h._multipliers[hash(w2.tobytes())] = lam
-        raw = nlp_h.solve(w2, scale, min_thrust, 0.0, warm=lam is not None)
+        w2, lam = exact_split(cur.nlp, cur.w, nlp_h)
+        raw = nlp_h.solve(w2, scale, min_thrust, 0.0, multipliers=lam)
         its.append(raw.iterations)
         half = candidate(nlp_h, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
                           f"pieces {P2} (split)", cur.order, scale)

@@ -301,7 +301,7 @@ class PhaseNLP:
     # ------------------------------------------------------------------ solve
     def solve(self, w0: np.ndarray, obj_scale: float, min_thrust: float = 1.0, tie_break: float = 0.0,
               settle: bool = False, torque_factor: float = 1.0, warm: bool = False,
-              settle_warm: bool = False) -> RawSolution:
+              settle_warm: bool = False, multipliers=None) -> RawSolution:
         """Run IPOPT from ``w0`` (clipped into the bounds); console output to stderr.
 
         ``settle``: first solve with the controls held at their guessed values
@@ -313,9 +313,10 @@ class PhaseNLP:
         returned; re-solve from it and its multipliers (:meth:`_warm`).  ``settle_warm`` (with ``settle``):
         the second solve starts from the settled point *and its multipliers* (those of the rows; the
         controls' and durations' bound multipliers, which held them, set to zero), warm (:meth:`_warm`): a
-        local step from the guess instead of a fresh interior-point path.
+        local step from the guess instead of a fresh interior-point path.  ``multipliers``: start warm from
+        ``w0`` with these ``(lam_x, lam_g)`` (e.g. mapped from another NLP's solution).
         """
-        lam = self._multipliers.get(hash(np.asarray(w0, dtype=float).ravel().tobytes())) if warm else None
+        lam = multipliers if multipliers is not None else (self.multipliers_of(w0) if warm else None)
         w0 = np.clip(np.asarray(w0, dtype=float).ravel(), self.lbw, self.ubw)
         par = np.array([obj_scale, min_thrust, tie_break], dtype=float)
         lbg, ubg = self.lbg, self.ubg
@@ -362,6 +363,10 @@ class PhaseNLP:
         self._multipliers[hash(w.tobytes())] = (np.array(sol["lam_x"]).ravel(), np.array(sol["lam_g"]).ravel())
         return RawSolution(w=w, f=float(sol["f"]), g=g, success=ok, return_status=status,
                            iterations=int(st.get("iter_count", -1)), wall_s=wall, max_violation=viol)
+
+    def multipliers_of(self, w: np.ndarray):
+        """The multipliers ``(lam_x, lam_g)`` of a solution ``w`` this NLP returned (None if not kept)."""
+        return self._multipliers.get(hash(np.asarray(w, dtype=float).ravel().tobytes()))
 
     def _warm(self):
         """The same NLP with IPOPT set up for a warm start from a solution and its multipliers (small barrier

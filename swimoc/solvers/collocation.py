@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-__all__ = ["CollocationScheme", "collocation_residuals", "dae_callables"]
+__all__ = ["CollocationScheme", "collocation_residuals", "dae_callables", "lagrange_basis"]
 
 SCHEMES = ("radau", "legendre")
 
@@ -66,13 +66,19 @@ class CollocationScheme:
 
     def lagrange(self, tau: np.ndarray) -> np.ndarray:
         """Values of the d+1 Lagrange basis polynomials at ``tau`` (shape (d+1, len(tau)))."""
-        tau = np.atleast_1d(np.asarray(tau, dtype=float))
-        L = np.ones((self.degree + 1, tau.size))
-        for r in range(self.degree + 1):
-            for s in range(self.degree + 1):
-                if s != r:
-                    L[r] *= (tau - self.tau[s]) / (self.tau[r] - self.tau[s])
-        return L
+        return lagrange_basis(self.tau, tau)
+
+
+def lagrange_basis(nodes: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """Values at ``tau`` of the Lagrange basis polynomials through ``nodes`` (shape (len(nodes), len(tau)))."""
+    nodes = np.asarray(nodes, dtype=float)
+    tau = np.atleast_1d(np.asarray(tau, dtype=float))
+    L = np.ones((nodes.size, tau.size))
+    for r in range(nodes.size):
+        for s in range(nodes.size):
+            if s != r:
+                L[r] *= (tau - nodes[s]) / (nodes[r] - nodes[s])
+    return L
 
 
 _TABLES: dict = {}
