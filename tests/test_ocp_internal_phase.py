@@ -94,3 +94,18 @@ def test_open_loop_joint_torque_is_unstable_and_says_so(params):
     assert lead == pytest.approx(lead_ref, rel=1e-3)
     assert lead > 1.0 and orb.stable is False
     assert orb.dphi == pytest.approx(ref.dphi, rel=1e-2)
+
+
+def test_rate_box_is_inactive_and_warns_when_reached(angle_turn, params, monkeypatch):
+    """The NLP boxes the joint-angle rate (RATE_CAP x the best sinusoid's peak rate), a bound the physical
+    problem does not have: the default optimum stays inside it and says nothing; one that reaches it says so."""
+    from swimoc.ocp import phase_nlp
+
+    assert not any("joint-angle rate reached" in w for w in angle_turn.warnings)
+    scale = angle_turn.starts[0].nlp.scales.c  # the best sinusoid's peak rate (every level shares the scales)
+    assert np.max(np.abs(angle_turn.tau_knots)) < 0.25 * phase_nlp.RATE_CAP * scale  # the rates: far inside
+    monkeypatch.setattr(phase_nlp, "RATE_CAP", 0.6)  # below the sinusoid's own peak rate: must bind
+    pr = GaitOCP("internal", params, "turn", tau_max=reference_torque("internal", params), nodes=3)
+    res = pr.solve(TINY)
+    msgs = [w for w in res.warnings if "joint-angle rate reached the NLP's box" in w]
+    assert len(msgs) == 1 and "0.6 x the best sinusoid's peak rate" in msgs[0]

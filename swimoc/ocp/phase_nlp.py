@@ -43,6 +43,10 @@ MIN_PHASE = 1e-3
 MAX_WALL_S = 240.0
 #: Angle formulation: extra points per gap between collocation nodes where the joint torque is bounded.
 DENSE_POINTS = 1
+#: Angle formulation: the NLP boxes the joint-angle rate at +-RATE_CAP x its scale (the best sinusoid's peak
+#: rate).  Not part of the physical problem: the optimum's rates stay far inside it (the default internal turn
+#: peaks at ~4 x the scale), and a result that reaches it warns.
+RATE_CAP = 50.0
 #: MUMPS settings of the phase NLPs' KKT solves: METIS ordering, no MC64 permutation/scaling (the NLP is
 #: scaled already; the matching permutation breaks the interval-by-interval structure that METIS orders
 #: well) and pivot tolerance 1e-4 (fewer iterative-refinement back-solves on the large meshes).  Measured
@@ -279,7 +283,9 @@ class PhaseNLP:
         if f.kind == "torque":
             lbw[iu], ubw[iu] = -1.0, 1.0
         else:
-            lbw[iu], ubw[iu] = -50.0, 50.0  # angle rate: generous (the torque bound is the real limit)
+            # angle rate: a generous box (the torque bound is the real limit); a result whose rate reaches it
+            # says so (swimoc.ocp.phase_result.assemble)
+            lbw[iu], ubw[iu] = -RATE_CAP, RATE_CAP
         lbw[o["U"]] = 0.0            # time anchor: the control switches upwards at t = 0
         ubw[o["U"] + L.nu - 1] = 0.0
         ih = o["H"] + np.arange(L.phases)

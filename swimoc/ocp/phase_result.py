@@ -144,6 +144,19 @@ def _first_order(problem, gait, samples, t):
         return FirstOrderCheck(status=f"first-order theory not applicable: {exc}")
 
 
+def _rate_cap_warning(nlp, rates) -> list[str]:
+    """A warning (in a list; empty if none) when the optimum's joint-angle rate reaches the NLP's box
+    :data:`~swimoc.ocp.phase_nlp.RATE_CAP`, a bound the physical problem does not have."""
+    from swimoc.ocp import phase_nlp
+
+    cap = phase_nlp.RATE_CAP * float(nlp.scales.c)
+    peak = float(np.max(np.abs(rates))) if np.size(rates) else 0.0
+    if peak < (1.0 - 1e-3) * cap:
+        return []
+    return [f"the joint-angle rate reached the NLP's box |alphadot| <= {cap:.4g} ({phase_nlp.RATE_CAP:g} x the "
+            f"best sinusoid's peak rate), which is not part of the physical problem: the optimum may lie beyond it"]
+
+
 def assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor: float = 1.0,
              notes: tuple = ()) -> OCPResult:
     """The result of a solved phase NLP (success requires the re-simulation checks).
@@ -171,6 +184,8 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all, t
         open_loop = open_loop_stability(problem, val, u["edges"], u["controls"]) if np.isfinite(val.objective) \
             else None
     warns, status, success = list(notes), best.return_status, True
+    if method.formulation == "angle":
+        warns.extend(_rate_cap_warning(nlp, u["controls"]))
     if val.status:
         warns.append(val.status)
     if not np.isfinite(val.objective):
