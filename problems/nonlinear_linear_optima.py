@@ -13,12 +13,14 @@ Question
     the linear model misjudge both?  (This is *not* the nonlinear optimum: that is
     problems/nonlinear_optima.py, GaitOCP(model='nonlinear').)
 How to run
-    PYTHONPATH=. python problems/nonlinear_linear_optima.py      (~1 min)
+    PYTHONPATH=. python problems/nonlinear_linear_optima.py      (~30 s)
 Output
     results/nonlinear/linear_optima.{json,md}
 What to expect
-    At the paper's eps (0.4, 0.7) the tail deflections are moderate and the objectives move by a few %,
-    the ranking optimum > sinusoid is kept.
+    At the paper's eps (0.4, 0.7) the ranking optimum > sinusoid is kept.  The external optima and the
+    internal thrust gain 1-4 % on the nonlinear tail; the internal turn loses about 24 % (ratio to the
+    sinusoid 2.95 -> 2.44).  The servo-driven internal optima need up to 0.1 % more joint torque there
+    than the bound.  Nonlinear error estimates below 4e-4 (switch-aligned meshes).
 """
 
 from __future__ import annotations
@@ -36,12 +38,16 @@ from swimoc.products import ProblemScript, Step, stored_text_report
 from swimoc.products.script import StepFailed
 from swimoc.params import Params
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
+from swimoc.physics.nonlinear.switching import switch_times, switched_mesh
 from swimoc.registry import make_model
 from swimoc.solvers import periodic_orbit
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "results" / "nonlinear" / "linear_optima"
 CASES = ("external_thrust", "external_lateral", "internal_turn", "internal_thrust")
+#: Graded collocation intervals per piece of the optimum's nonlinear orbit, on a mesh holding every switch
+#: (even: the coarse companion of the error estimate keeps every switch too).
+PER_PIECE = 8
 
 
 def objective(name: str, orbit) -> float:
@@ -73,7 +79,7 @@ def case(name: str) -> dict:
     kw = {"phi_mean": prob.get("phi_mean") or 0.0} if swimmer == "external" else {}
     out = {"swimmer": swimmer, "eps": params.eps, "rho": params.rho, "tau_max": s["tau_max"],
            "objective": s["objective"]}
-    guess_lin = guess_nl = None
+    guess_nl = None
     # how the stored optimum is realised: its open-loop torque, or (angle formulation, the internal default)
     # a servo on the joint angle alpha(t), which the stored gait then is
     opt_drive = "angle" if s.get("formulation") == "angle" else "torque"
@@ -83,23 +89,40 @@ def case(name: str) -> dict:
         # the optimiser's own alpha(t), through its angle-driven orbit, so they find the orbit it optimised
         z = np.load(ROOT / "results" / name / "optimal_gait.npz")
         alpha = PeriodicSpline(z["opt_t"][:-1], z["opt_angle"][:-1])
-        guess_lin = periodic_orbit(make_model(swimmer, params, "angle", 12), alpha, intervals=80)
         guess_nl = nonlinear_orbit(make_model(swimmer, params, "angle", 10, model="nonlinear"), alpha,
                                    intervals=80, estimate_error=False)
+    edges = switch_times(tau)
+    out["optimum_pieces"] = int(edges.size - 1)
     for label, gait, drive in (("optimum", tau, opt_drive), ("sine", sine, "angle")):
-        extra = {"intervals": 80, "guess": guess_lin if drive == "torque" else None} if swimmer == "internal" else {}
-        lin = periodic_orbit(make_model(swimmer, params, drive, 12), gait, **extra, **kw)
-        nl = nonlinear_orbit(make_model(swimmer, params, drive, 10, model="nonlinear"), gait, intervals=80,
-                             guess=guess_nl if drive == "torque" else None, **kw)
-        for what, orb in (("linear", lin), ("nonlinear", nl)):
-            if not orb.success:
-                raise StepFailed(f"{name}: the {label}'s {what} orbit is not converged ({orb.message}); the "
-                                 f"optimum's switches need a switch-aligned mesh (not built here)")
-        out[label] = {"linear": objective(name, lin), "nonlinear": objective(name, nl),
-                      "torque_max_linear": float(lin.torque_max), "torque_max_nonlinear": float(nl.torque_max),
+        nl_mesh = {"mesh": switched_mesh(edges, PER_PIECE)} if label == "optimum" else {"intervals": 80}
+        nl = nonlinear_orbit(make_model(swimmer, params, drive, 10, model="nonlinear"), gait,
+                             guess=guess_nl if drive == "torque" else None, **nl_mesh, **kw)
+        if label == "optimum":
+            # the linear tail: the optimiser's own validation of the stored gait (spectral orbit or periodic
+            # shooting across the switches, summary.json "resimulated"), exact at the switches
+            rs = s["resimulated"]
+            lin_obj, lin_tau = float(rs["objective"]), float(rs.get("torque_peak", rs["torque_max"]))
+            lin_dQ, lin_dphi = [float(v) for v in rs["dQ"]], float(rs["dphi"])
+            lin_method = rs["method"]
+        else:
+            extra = {"intervals": 80} if swimmer == "internal" else {}
+            lin = periodic_orbit(make_model(swimmer, params, drive, 12), gait, **extra, **kw)
+            if not lin.success:
+                raise StepFailed(f"{name}: the {label}'s linear orbit is not converged ({lin.message})")
+            lin_obj, lin_tau = objective(name, lin), float(lin.torque_max)
+            lin_dQ, lin_dphi = [float(v) for v in lin.dQ], float(lin.dphi)
+            lin_method = "swimoc.solvers.periodic_orbit, 12 modes" + (", 80 intervals" if extra else "")
+        if not nl.success:
+            raise StepFailed(f"{name}: the {label}'s nonlinear orbit is not converged ({nl.message})")
+        out[label] = {"linear": lin_obj, "nonlinear": objective(name, nl),
+                      "torque_max_linear": lin_tau, "torque_max_nonlinear": float(nl.torque_max),
                       "nonlinear_error_estimate": float(nl.convergence["error_estimate"]),
                       "dQ_nonlinear": [float(v) for v in nl.dQ], "dphi_nonlinear": float(nl.dphi),
-                      "dQ_linear": [float(v) for v in lin.dQ], "dphi_linear": float(lin.dphi),
+                      "dQ_linear": lin_dQ, "dphi_linear": lin_dphi, "linear_method": lin_method,
+                      "nonlinear_method": (f"swimoc.physics.nonlinear.nonlinear_orbit, 10 modes, "
+                                           + (f"{PER_PIECE} graded intervals per piece between the "
+                                              f"{edges.size - 1} pieces' switches" if label == "optimum"
+                                              else "80 intervals")),
                       "ocp_reported": s["objective_value"] if label == "optimum" else s["baseline"].get("objective")}
     out["ratio_linear"] = out["optimum"]["linear"] / out["sine"]["linear"]
     out["ratio_nonlinear"] = out["optimum"]["nonlinear"] / out["sine"]["nonlinear"]
@@ -115,14 +138,20 @@ def compute(args) -> Path:
     lines = ["# Linear-model optima re-simulated on the nonlinear tail", "",
              "Objective per period (thrust, lateral: tail lengths; turn: rad) of the gait optimised on the "
              "linear model (external: its torque; internal: its joint angle, servo-driven) and of the best "
-             "sinusoid (angle gait), each simulated on the linear and on the "
-             "geometrically nonlinear tail (10 modes, 80 intervals; error estimate in the JSON).  The sinusoid's "
-             "peak torque on the nonlinear tail is given beside the bound (it is not re-optimised).", "",
-             "| problem | eps | tau_max | optimum lin | optimum nonlin | sine lin | sine nonlin | sine peak torque nonlin "
-             "| ratio lin | ratio nonlin |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "sinusoid (angle gait), each on the linear and on the geometrically nonlinear tail.  The optimum "
+             "on the linear tail is the optimiser's own validation (summary.json `resimulated`); on the "
+             "nonlinear tail it is the periodic orbit on a mesh holding every switch of its torque or kink of "
+             f"its angle ({PER_PIECE} graded intervals per piece, 10 modes); the sinusoids: 80 intervals, "
+             "10 modes.  Error estimates (nonlinear) in the JSON.  The peak torques on the nonlinear tail are "
+             "given beside the bound (the gaits are not re-optimised: the nonlinear tail may need more "
+             "torque).", "",
+             "| problem | eps | tau_max | optimum lin | optimum nonlin | optimum peak torque nonlin | sine lin "
+             "| sine nonlin | sine peak torque nonlin | ratio lin | ratio nonlin |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, r in rows.items():
         lines.append(f"| {name} | {r['eps']:g} | {r['tau_max']:.4g} | {r['optimum']['linear']:.5g} | "
-                     f"{r['optimum']['nonlinear']:.5g} | {r['sine']['linear']:.5g} | {r['sine']['nonlinear']:.5g} | "
+                     f"{r['optimum']['nonlinear']:.5g} | {r['optimum']['torque_max_nonlinear']:.4g} | "
+                     f"{r['sine']['linear']:.5g} | {r['sine']['nonlinear']:.5g} | "
                      f"{r['sine']['torque_max_nonlinear']:.4g} | {r['ratio_linear']:.3f} | {r['ratio_nonlinear']:.3f} |")
     stem.with_suffix(".md").write_text("\n".join(lines) + "\n")
     return stem.with_suffix(".md")

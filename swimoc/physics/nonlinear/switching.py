@@ -26,7 +26,7 @@ import numpy as np
 from swimoc.gaits import PiecewiseConstant
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
 
-__all__ = ["switched_mesh", "piecewise_torque_orbit", "FIRST_FRACTION", "DEFAULT_PER_PIECE"]
+__all__ = ["switched_mesh", "switch_times", "piecewise_torque_orbit", "FIRST_FRACTION", "DEFAULT_PER_PIECE"]
 
 #: First interval after a switch, in periods, is ``FIRST_FRACTION / per_piece`` (1e-3 at 16 per piece).
 FIRST_FRACTION = 0.016
@@ -51,6 +51,35 @@ def _graded(a: float, b: float, m: int, first: float) -> np.ndarray:
     out = a + np.concatenate([[0.0], np.cumsum(h)])
     out[-1] = b
     return out
+
+
+def switch_times(gait, rtol: float = 1e-9) -> np.ndarray:
+    """Where a gait is not smooth, as switch times ``0 = e_0 < ... < e_n = 1`` for :func:`switched_mesh`.
+
+    A :class:`~swimoc.gaits.PiecewiseConstant` switches at its ``edges``; a piecewise-linear
+    :class:`~swimoc.gaits.PeriodicSpline` (``degree=1``: the angle formulation's servo angle, or a
+    piecewise-linear torque) has kinks at the knots where its slope changes (by more than ``rtol`` of the
+    largest slope; the period's seam at t = 0 is always kept).
+
+    Raises
+    ------
+    ValueError
+        For any other gait (smooth gaits need no switch-aligned mesh).
+    """
+    from swimoc.gaits import PeriodicSpline
+
+    if isinstance(gait, PiecewiseConstant):
+        return np.asarray(gait.edges, dtype=float)
+    if isinstance(gait, PeriodicSpline) and gait.degree == 1:
+        t, v = np.asarray(gait.t, dtype=float), np.asarray(gait.values, dtype=float)
+        if t[-1] < 1.0:  # the period closes the set
+            t, v = np.append(t, 1.0), np.append(v, v[0])
+        slope = np.diff(v) / np.diff(t)
+        top = max(float(np.max(np.abs(slope))), 1e-300)
+        kink = np.abs(np.diff(slope)) > rtol * top  # at the inner knots t[1:-1]
+        return np.concatenate([[0.0], t[1:-1][kink], [1.0]])
+    raise ValueError(f"gait: switch times are defined for PiecewiseConstant and degree-1 PeriodicSpline gaits, "
+                     f"got {type(gait).__name__}")
 
 
 def switched_mesh(edges, per_piece: int = DEFAULT_PER_PIECE, first: float | None = None) -> np.ndarray:
