@@ -58,9 +58,10 @@ def build(modes: int) -> GaitOCP:
 
 
 def compute_mesh(opts) -> Path:
-    """Mesh convergence of the regularised and the unregularised optimum from the same start (stored)."""
+    """Mesh convergence of the rate-limited (ramp 0.05, the old default) and the unregularised optimum of
+    DirectCollocation from the same start (stored)."""
     rows = mesh_convergence(opts.problem(), intervals=(20, 30, 40, 60, 80, 120), degree=opts.degree,
-                            start="square2", ramps=(None, "off"))
+                            start="square2", ramps=(0.05, "off"))
     return write_json(opts.out / "mesh_convergence.json", {"start": "square2", "rows": rows,
                                                            "note": "ramp None = no torque-rate bound"})
 

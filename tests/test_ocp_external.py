@@ -103,6 +103,19 @@ def test_mesh_convergence(params, tau_max):
     assert d2 / vals[2] < 5e-3
 
 
+def test_mesh_convergence_study_of_the_physical_default(params, tau_max):
+    """The product's mesh study (swimoc.products.ocp_report.mesh_convergence) on the physical default (no
+    torque-rate limit): its rows say which rate bound each solve had (None: none), and a stated ramp is
+    applied."""
+    from swimoc.products.ocp_report import mesh_convergence
+
+    ocp = GaitOCP("external", params, "thrust", tau_max=tau_max, nodes=NODES)
+    assert ocp.torque_rate is None
+    rows = mesh_convergence(ocp, intervals=(20,), start="square2", ramps=(None, 0.05), verbose=False)
+    assert [r["ramp"] for r in rows] == [None, 0.05]
+    assert all(r["success"] and r["objective"] > 0 for r in rows)
+
+
 def test_lateral_beats_velocity_modulated(params, tau_max):
     ocp = GaitOCP("external", params, "lateral", tau_max=tau_max, nodes=NODES, torque_rate=TorqueRate())
     res = ocp.solve(DirectCollocation(intervals=40))

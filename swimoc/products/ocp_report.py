@@ -131,8 +131,8 @@ def mesh_convergence(problem, intervals=(20, 30, 40, 60, 80, 120), degree: int =
     """Objective of the optimum against the number of intervals, from one fixed start.
 
     ``ramps`` lists torque-rate settings to compare (``None`` keeps the
-    problem's; ``'off'`` removes the rate bound: the chattering, mesh-dependent
-    unregularised problem).  Returns one row per (ramp, K): objective,
+    problem's, which may be none; a number: that ramp; ``'off'`` removes the
+    rate bound: the chattering, mesh-dependent unregularised problem).  Returns one row per (ramp, K): objective,
     re-simulated objective and error, IPOPT iterations, wall time, status.
     """
     from dataclasses import replace
@@ -145,14 +145,15 @@ def mesh_convergence(problem, intervals=(20, 30, 40, 60, 80, 120), degree: int =
                                                                                     else float(ramp)))
         for K in intervals:
             res = pr.solve(DirectCollocation(intervals=int(K), degree=degree), start=start, refine=False)
-            row = {"ramp": pr.torque_rate.ramp, "intervals": int(K), "degree": degree, "success": res.success,
+            ramp_used = None if pr.torque_rate is None else pr.torque_rate.ramp  # None: no rate bound
+            row = {"ramp": ramp_used, "intervals": int(K), "degree": degree, "success": res.success,
                    "return_status": res.return_status, "objective": res.objective_value,
                    "resimulated": res.resimulated.get("objective"),
                    "resim_error": res.resimulated.get("objective_error"), "iterations": res.iterations,
                    "wall_s": res.wall_s}
             rows.append(row)
             if verbose:
-                print(f"[mesh] ramp={pr.torque_rate.ramp} K={K}: {res.return_status} objective "
+                print(f"[mesh] ramp={ramp_used} K={K}: {res.return_status} objective "
                       f"{res.objective_value:.6g} resim {row['resimulated']} ({res.iterations} it, "
                       f"{res.wall_s:.1f} s)", file=sys.stderr)
     return rows
