@@ -5,7 +5,7 @@ W/V tables, the five optimal-control problems, and the four shipped atlases (rec
 into results/atlases/, then drawn).  Each step is a separate process; a failing step stops the run
 with its exit status.
 
-Run:    python problems/regenerate_all.py            (about 7 minutes on 2 cores)
+Run:    python problems/regenerate_all.py            (about 5 minutes on 2 cores)
         python problems/regenerate_all.py --skip atlases ocp   (groups: demo paper convergence theory ocp atlases)
         python problems/regenerate_all.py --plot-only          (redraw from stored files where supported)
 Expect: results/ rewritten, one "[regenerate] step ... ok (N s)" line per step on stderr.
@@ -23,6 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
 ATLASES = ("external_sinusoid_eps", "external_modulated_lateral", "internal_offset_rotation", "external_optimal_gain")
 OCP = ("external_thrust", "external_lateral", "external_efficiency", "internal_turn", "internal_thrust")
+#: Options of the optimisation scripts as their stored products were made (default: none).
+OCP_ARGS = {"external_lateral": ("--modes", "8"), "external_efficiency": ("--modes", "8")}
 
 
 def steps(plot_only: bool) -> list[tuple[str, list[str], tuple[Path, ...]]]:
@@ -34,7 +36,7 @@ def steps(plot_only: bool) -> list[tuple[str, list[str], tuple[Path, ...]]]:
            ("paper", [py, str(PROBLEMS / "paper_figures_internal.py"), *po], ()),
            ("convergence", [py, str(PROBLEMS / "convergence_study.py"), *po], ()),
            ("theory", [py, str(PROBLEMS / "internal_theory_tables.py"), *po], ())]
-    out += [("ocp", [py, str(PROBLEMS / f"{name}.py"), *po], ()) for name in OCP]
+    out += [("ocp", [py, str(PROBLEMS / f"{name}.py"), *OCP_ARGS.get(name, ()), *po], ()) for name in OCP]
     for name in ATLASES:
         nc = ROOT / "results" / "atlases" / f"{name}.nc"
         if not plot_only:  # a finished atlas is never recomputed: delete it to start afresh
