@@ -1,8 +1,9 @@
-"""Regenerate every figure and table under results/ (one command).
+"""Regenerate the figures and tables of the paper, the optimal gaits and the atlases under results/ (one command).
 
 Runs, in order: the demo, the paper's figures 2-6, the convergence study, the internal swimmer's
 W/V tables, the five optimal-control problems, and the four shipped atlases (recomputed from scratch
-into results/atlases/, then drawn).  Each step is a separate process; a failing step stops the run
+into results/atlases/, then drawn).  Not included (their own scripts, listed in the README): the
+motion-planning, dimensional and nonlinear-tail products.  Each step is a separate process; a failing step stops the run
 with its exit status.
 
 Run:    python problems/regenerate_all.py            (about 5 minutes on 2 cores)
