@@ -150,16 +150,22 @@ def _time_per_point(defn) -> float:
     if "first_order" in ev:
         t += _FIRST_ORDER_SECONDS.get(sw, 2e-3)
     if "orbit" in ev:
-        if method == "spectral":
+        from swimoc.atlas.fast import batches_sinusoids
+
+        if method == "spectral" and batches_sinusoids(defn):
+            # numpy batches of sinusoid orbits (measured 1.2e-4 s/point at n_time 256, 10 modes: errs high)
+            t += 5e-4 * (_res(r.n_time, 256) / 256) * (nodes / 10) ** 2
+        elif method == "spectral":
             t += 1.5e-2 * (_res(r.n_time, 256) / 256) * (nodes / 10) ** 2
         else:
             t += 5e-2 * (_res(r.intervals, 64) / 64) * (_res(r.degree, 3) / 3) * (nodes / 10) ** 2
     if "optimal" in ev:
         o = defn.ocp
         if getattr(o, "method", "collocation") == "phase":
-            # PhaseCollocation's global search (measured ~55 s/point at strokes 2, per_phase 6, 8 modes, loaded;
-            # 152 s/point for the tau_max {0.5, 1, 2, 4} grid, niced on the shared 2-core machine: errs high)
-            t += 200.0 * (o.strokes / 2) ** 2 * (o.per_phase / 6) * (_res(o.degree, 3) / 3) * (nodes / 8) ** 2
+            # PhaseCollocation's global search (measured 2.1 s/point at strokes 2, per_phase 6, 8 modes, on the
+            # regenerated optimal-gain atlas, 2 workers on 2 cores; the machine shared or niced: several times
+            # that, so the model errs high)
+            t += 20.0 * (o.strokes / 2) ** 2 * (o.per_phase / 6) * (_res(o.degree, 3) / 3) * (nodes / 8) ** 2
         else:
             t += 10.0 * (_res(o.intervals, 30) / 30) * (_res(o.degree, 3) / 3) * (nodes / 8) ** 2
     return t

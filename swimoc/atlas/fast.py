@@ -148,6 +148,21 @@ class ExternalSinusoidClosedForm:
 SINUSOID_CLOSED_FORMS = Registry("closed-form sinusoid first order", {"external": ExternalSinusoidClosedForm()})
 
 
+def batches_sinusoids(defn) -> bool:
+    """True where :func:`external_sinusoid_orbit_chunk` evaluates ``defn``'s points in numpy batches: swimmer
+    'external', drive 'angle', gait family 'sinusoid', evaluators among {'first_order', 'orbit'} with
+    'orbit', the linear model, no string axis and the standard point variables (else: point by point)."""
+    if not (defn.swimmer in SINUSOID_CLOSED_FORMS and defn.drive == "angle" and defn.gait.family == "sinusoid"
+            and set(defn.evaluators) <= {"first_order", "orbit"} and "orbit" in defn.evaluators
+            and getattr(defn, "model", "linear") == "linear" and not any(a.is_string for a in defn.axes)):
+        return False  # (a model axis, or a nonlinear tail: the point-by-point evaluators)
+    from swimoc.atlas.point import point_variables
+
+    return set(point_variables(defn)[0]) == {"dQ_x", "dQ_y", "dphi", "torque_max", "residual", "max_deflection",
+                                             "validity_flags", "wall_s"} | (
+        {"dQ_x_fo", "dQ_y_fo", "dphi_fo"} if "first_order" in defn.evaluators else set())
+
+
 def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
     """Orbits (and first order) of a chunk of external-swimmer sinusoid points, batched per model.
 
@@ -174,15 +189,7 @@ def external_sinusoid_orbit_chunk(defn, arrays: dict, model_of) -> dict | None:
         ``values`` (name -> list of float), ``status`` (evaluator -> list of
         status names) and ``message`` (list of str).
     """
-    if not (defn.swimmer in SINUSOID_CLOSED_FORMS and defn.drive == "angle" and defn.gait.family == "sinusoid"
-            and set(defn.evaluators) <= {"first_order", "orbit"} and "orbit" in defn.evaluators
-            and getattr(defn, "model", "linear") == "linear" and not any(a.is_string for a in defn.axes)):
-        return None  # (a model axis, or a nonlinear tail: the point-by-point evaluators)
-    from swimoc.atlas.point import point_variables
-
-    if set(point_variables(defn)[0]) != {"dQ_x", "dQ_y", "dphi", "torque_max", "residual", "max_deflection",
-                                         "validity_flags", "wall_s"} | (
-            {"dQ_x_fo", "dQ_y_fo", "dphi_fo"} if "first_order" in defn.evaluators else set()):
+    if not batches_sinusoids(defn):
         return None
     from swimoc.solvers.spectral_sine import sinusoid_orbits
     from swimoc.validity import indicator_grid
