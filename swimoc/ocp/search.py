@@ -184,6 +184,22 @@ def _worth_refining(kept: list) -> list:
 VALIDATION_NEWTON_TOL = 1e-9
 
 
+#: IPOPT statuses after which a fine solve is resumed once from its last iterate and multipliers (warm): a
+#: refinement that stops at the iteration cap is most often nearly converged (measured: the optimal-gain
+#: atlas point eps = 0.1, tau_max = 4 stopped at 314 iterations at 0.03054 and converges when resumed; without
+#: it the backup start won with 0.0162, half the optimum).
+RESUMED_STATUSES = ("Maximum_Iterations_Exceeded",)
+
+
+def _resumed(nlp, raw, scale: float, min_thrust: float, tie_break: float):
+    """``raw``, or, if it stopped with a status in :data:`RESUMED_STATUSES`, the solve resumed warm from its
+    last iterate (one more run of at most ``max_iter``; iterations and wall time of both counted)."""
+    if raw.return_status not in RESUMED_STATUSES or not np.all(np.isfinite(raw.w)):
+        return raw
+    more = nlp.solve(raw.w, scale, min_thrust, tie_break, warm=True)
+    return replace(more, iterations=raw.iterations + more.iterations, wall_s=raw.wall_s + more.wall_s)
+
+
 def _refinement_order(chosen: list, backups: list, fine: list):
     """The screened optima to refine: every one of ``chosen``, then, while no refinement in ``fine`` (filled
     by the caller as it goes) has succeeded, the ``backups`` one by one."""
@@ -378,7 +394,8 @@ def solve_phases(problem, method, verbose: bool = False):
     for c in _refinement_order(chosen, backups, fine):
         P = c.nlp.layout.phases * (2 if method.transitions else 1)
         nlp_f = levels.nlp(problem.nodes, method.per_phase, P)
-        raw = nlp_f.solve(_warm(nlp_f, c, shooters), scale, min_thrust, last, settle=True)
+        raw = _resumed(nlp_f, nlp_f.solve(_warm(nlp_f, c, shooters), scale, min_thrust, last, settle=True),
+                       scale, min_thrust, last)
         cf = _candidate(nlp_f, raw, PhaseStart(c.start, np.zeros(P), np.zeros(P), c.description), "fine",
                         c.order, scale)
         if cf.success:
