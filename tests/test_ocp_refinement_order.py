@@ -54,3 +54,7 @@ def test_a_fine_solve_stopped_at_the_iteration_cap_is_resumed_warm():
         calls.clear()
         r = raw(status, [1.0], 10, 1.0)
         assert _resumed(NLP(), r, 3.0, 1.0, 0.0) is r and not calls
+    # a diverging run (infeasible last iterate) is not resumed
+    r = RawSolution(w=np.ones(1), f=0.0, g=np.zeros(0), success=False, return_status="Maximum_Iterations_Exceeded",
+                    iterations=600, wall_s=9.0, max_violation=0.3)
+    assert _resumed(NLP(), r, 3.0, 1.0, 0.0) is r and not calls

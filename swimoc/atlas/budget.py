@@ -19,11 +19,12 @@ constants are about twice the measured values, so the estimate errs high):
 * output (netCDF, before compression) ``24 + 8 n_float + 2 n_evaluators``
   bytes per point; chunk journal (JSON) ``60 + 25 n_float`` bytes per point;
 * time per point: first order 1e-4 s (external) / 2e-3 s (internal);
-  spectral orbit 1.5e-2 s x (n_time/256) (nodes/10)^2 (measured 1.2-6.6 ms);
+  spectral orbit 1.5e-2 s x (n_time/256) (nodes/10)^2 (measured 1.2-6.6 ms), 5e-4 s x the same for the
+  batched external sinusoids (measured 0.12 ms);
   collocation orbit 5e-2 s x (intervals/64) (degree/3) (nodes/10)^2
   (measured 24 ms); optimal control 10 s x (intervals/30) (degree/3)
-  (nodes/8)^2 (measured 6.4 s), the phase transcription 200 s x (strokes/2)^2
-  (per_phase/6) (degree/3) (nodes/8)^2 (measured 55-152 s); divided by the workers.
+  (nodes/8)^2 (measured 6.4 s), the phase transcription 20 s x (strokes/2)^2
+  (per_phase/6) (degree/3) (nodes/8)^2 (measured 2.1 s); divided by the workers.
 
 Axis lengths are bounded before their values are generated
 (:func:`check_axis_length`, :data:`MAX_AXIS_VALUES`), so a typo in ``num``

@@ -189,12 +189,17 @@ VALIDATION_NEWTON_TOL = 1e-9
 #: atlas point eps = 0.1, tau_max = 4 stopped at 314 iterations at 0.03054 and converges when resumed; without
 #: it the backup start won with 0.0162, half the optimum).
 RESUMED_STATUSES = ("Maximum_Iterations_Exceeded",)
+#: ... if its last iterate is nearly feasible (scaled rows; the atlas point above: 2e-4): a diverging run
+#: (e.g. the nonlinear eps = 10 thrust's two-stroke fine NLPs) is not resumed.
+RESUME_MAX_VIOLATION = 1e-2
 
 
 def _resumed(nlp, raw, scale: float, min_thrust: float, tie_break: float):
-    """``raw``, or, if it stopped with a status in :data:`RESUMED_STATUSES`, the solve resumed warm from its
-    last iterate (one more run of at most ``max_iter``; iterations and wall time of both counted)."""
-    if raw.return_status not in RESUMED_STATUSES or not np.all(np.isfinite(raw.w)):
+    """``raw``, or, if it stopped with a status in :data:`RESUMED_STATUSES` at a feasible iterate
+    (:data:`RESUME_MAX_VIOLATION`), the solve resumed warm from that iterate (one more run of at most
+    ``max_iter``; iterations and wall time of both counted)."""
+    if (raw.return_status not in RESUMED_STATUSES or not np.all(np.isfinite(raw.w))
+            or not raw.max_violation <= RESUME_MAX_VIOLATION):
         return raw
     more = nlp.solve(raw.w, scale, min_thrust, tie_break, warm=True)
     return replace(more, iterations=raw.iterations + more.iterations, wall_s=raw.wall_s + more.wall_s)
