@@ -44,8 +44,8 @@ MAX_WALL_S = 240.0
 #: Angle formulation: extra points per gap between collocation nodes where the joint torque is bounded.
 DENSE_POINTS = 1
 #: Angle formulation: the NLP boxes the joint-angle rate at +-RATE_CAP x its scale (the best sinusoid's peak
-#: rate).  Not part of the physical problem: the optimum's rates stay far inside it (the default internal turn
-#: peaks at ~4 x the scale), and a result that reaches it warns.
+#: rate).  Not part of the physical problem: the pieces optima stay far inside it (the 32-piece internal turn
+#: peaks at ~5 x the scale), and a result that reaches it warns.
 RATE_CAP = 50.0
 #: MUMPS settings of the phase NLPs' KKT solves: METIS ordering, no MC64 permutation/scaling (the NLP is
 #: scaled already; the matching permutation breaks the interval-by-interval structure that METIS orders

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from swimoc.gaits import PiecewiseConstant
+from swimoc.gaits import PeriodicSpline, PiecewiseConstant
 from swimoc.physics.nonlinear.orbit import nonlinear_orbit
 
 __all__ = ["switched_mesh", "switch_times", "piecewise_torque_orbit", "FIRST_FRACTION", "DEFAULT_PER_PIECE"]
@@ -66,8 +66,6 @@ def switch_times(gait, rtol: float = 1e-9) -> np.ndarray:
     ValueError
         For any other gait (smooth gaits need no switch-aligned mesh).
     """
-    from swimoc.gaits import PeriodicSpline
-
     if isinstance(gait, PiecewiseConstant):
         return np.asarray(gait.edges, dtype=float)
     if isinstance(gait, PeriodicSpline) and gait.degree == 1:
