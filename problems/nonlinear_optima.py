@@ -24,7 +24,7 @@ Question
     stay optimal)?  Every optimum is re-simulated independently on the nonlinear tail (more modes; mapped or
     switch-aligned collocation) with its error estimate.
 How to run
-    PYTHONPATH=. python problems/nonlinear_optima.py [--only thrust_eps10,turn]   (~15-30 min on 2 cores)
+    PYTHONPATH=. python problems/nonlinear_optima.py [--only thrust_eps10,turn]   (~5 min on 2 cores)
     PYTHONPATH=. python problems/nonlinear_optima.py --plot-only
 Output
     results/nonlinear/optima_<case>.{npz,json} (the problem solved, status, objective, re-simulation, best
