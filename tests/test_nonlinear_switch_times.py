@@ -44,7 +44,6 @@ def test_kink_aligned_mesh_converges_where_the_uniform_one_does_not():
     aligned = nonlinear_orbit(model, gait, mesh=switched_mesh(e, 8), estimate_error=False)
     uniform = nonlinear_orbit(model, gait, intervals=16, estimate_error=False)
     assert ref.success and finer.success and aligned.success and uniform.success
-    print(err(finer, ref), err(aligned, ref), err(uniform, ref))
     assert err(finer, ref) < 1e-6  # the reference itself is converged
     # the same 16 intervals, aligned or not
     assert err(aligned, ref) < 1e-4 and err(uniform, ref) > 10 * err(aligned, ref)

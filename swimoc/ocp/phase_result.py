@@ -145,15 +145,16 @@ def _first_order(problem, gait, samples, t):
 
 
 def _rate_cap_warning(nlp, rates) -> list[str]:
-    """A warning (in a list; empty if none) when the optimum's joint-angle rate reaches the NLP's box
-    :data:`~swimoc.ocp.phase_nlp.RATE_CAP`, a bound the physical problem does not have."""
-    from swimoc.ocp import phase_nlp
-
-    cap = phase_nlp.RATE_CAP * float(nlp.scales.c)
+    """A warning (in a list; empty if none) when the optimum's joint-angle rate reaches the box the NLP put on
+    it (:data:`~swimoc.ocp.phase_nlp.RATE_CAP`, read off the NLP's own bounds), a bound the physical problem
+    does not have."""
+    o = nlp.layout.offsets
+    box = float(np.max(nlp.ubw[o["U"]:o["H"]]))  # in units of the rate scale (the best sinusoid's peak rate)
+    cap = box * float(nlp.scales.c)
     peak = float(np.max(np.abs(rates))) if np.size(rates) else 0.0
     if peak < (1.0 - 1e-3) * cap:
         return []
-    return [f"the joint-angle rate reached the NLP's box |alphadot| <= {cap:.4g} ({phase_nlp.RATE_CAP:g} x the "
+    return [f"the joint-angle rate reached the NLP's box |alphadot| <= {cap:.4g} ({box:g} x the "
             f"best sinusoid's peak rate), which is not part of the physical problem: the optimum may lie beyond it"]
 
 

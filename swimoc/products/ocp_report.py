@@ -143,9 +143,9 @@ def mesh_convergence(problem, intervals=(20, 30, 40, 60, 80, 120), degree: int =
     for ramp in ramps:
         pr = problem if ramp is None else replace(problem, torque_rate=TorqueRate(ramp=None if ramp == "off"
                                                                                     else float(ramp)))
+        ramp_used = None if pr.torque_rate is None else pr.torque_rate.ramp  # None: no rate bound
         for K in intervals:
             res = pr.solve(DirectCollocation(intervals=int(K), degree=degree), start=start, refine=False)
-            ramp_used = None if pr.torque_rate is None else pr.torque_rate.ramp  # None: no rate bound
             row = {"ramp": ramp_used, "intervals": int(K), "degree": degree, "success": res.success,
                    "return_status": res.return_status, "objective": res.objective_value,
                    "resimulated": res.resimulated.get("objective"),
