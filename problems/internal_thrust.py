@@ -16,14 +16,16 @@ phi is 0; thrust = ``-dQ . e1``.  rho = 0.2, eps = 0.7, ``tau_max`` = the peak j
 The problem solved is the *physical* one (``|tau~| <= tau_max``, ``|alpha| <= 1.2``, periodicity; no
 torque-rate limit), in the default angle formulation (``GaitOCP.physical_method()``: the joint-angle rate
 piecewise constant on pieces of free duration, the joint torque computed and bounded; a servo on
-``alpha(t)`` realises it), here continued by doubling the pieces up to 32 (``--max-pieces``; the library's
-default stops after the 8-piece search and says so).  The study ``convergence``
-(``results/internal_thrust/convergence.json``) reads that continuation off the stored optimum
-(``summary.json``: the restriction to P pieces vanishes as P grows), continues it one doubling further
-(``extended``: 64 pieces), and solves the older default, the torque-rate limited problem (ramp 0.05),
-for reference.
+``alpha(t)`` realises it).  Here the search has start families of 1 to 3 strokes on 12 pieces
+(``--strokes 3 --pieces 12``; the library default has 1 to 2 strokes on 8 pieces and stops after the
+search, saying so), continued by doubling the pieces up to 96 (``--max-pieces``); the result carries the
+limit over the pieces extrapolated from the measured rate of the differences (``limit_estimate``).  The
+study ``convergence`` (``results/internal_thrust/convergence.json``) reads that continuation off the stored
+optimum (``summary.json``: the restriction to P pieces vanishes as P grows), continues the library
+default's families from 8 to 64 pieces as a cross-check of the search (``families``), and solves the older
+default, the torque-rate limited problem (ramp 0.05), for reference.
 
-Run (from the project root; the optimum under a minute, the study about five)::
+Run (from the project root; the optimum about two minutes, the study about one more)::
 
     python problems/internal_thrust.py
     python problems/internal_thrust.py --only convergence
@@ -31,11 +33,12 @@ Run (from the project root; the optimum under a minute, the study about five)::
 
 Writes ``results/internal_thrust/`` and updates ``results/ocp_table.md``.
 
-Expect: thrust ~2.88e-3 per period with 32 pieces, about 1.7 times the best sinusoid (~1.7e-3); 8 and 16
-pieces ~2.77e-3 and ~2.83e-3, and a warning that the continuation over the pieces is not converged (the
-last doubling gained 2 %; ``extended``, 64 pieces: ~2.92e-3, still gaining).  Stable under the ideal
-servo, unstable under the open-loop joint torque.  The
-rate-limited problem (ramp 0.05) gives ~2.78e-3.
+Expect: thrust ~2.928e-3 per period with 96 pieces (a two-stroke gait), about 1.73 times the best
+sinusoid (~1.7e-3); 12, 24, 48 pieces ~2.80e-3, ~2.88e-3, ~2.91e-3, and a warning that the continuation
+over the pieces is not converged (the last doubling gained ~0.5 %) with the extrapolated limit ~2.94e-3
+(measured ratios ~0.40, ~0.43).  Stable under the ideal servo, unstable under the open-loop joint torque.
+``families``: the 1-2-stroke search continued to 64 pieces ~2.917e-3.  The rate-limited problem (ramp
+0.05) gives ~2.78e-3.
 """
 
 from __future__ import annotations
@@ -46,15 +49,18 @@ from pathlib import Path
 
 from swimoc import Params
 from swimoc.ocp import GaitOCP
-from swimoc.products.internal_convergence import convergence_table, extended, rate_limited
+from swimoc.products.internal_convergence import continued, convergence_table, rate_limited
 from swimoc.products.ocp_report import ocp_script
 from swimoc.products.script import Step
 from swimoc.products.store import write_json
 from swimoc.registry import reference_torque
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The optimum is continued over the pieces up to this many (swimoc.ocp.continuation; --max-pieces).
-MAX_PIECES = 32
+#: The search's start families: 1..STROKES strokes (--strokes; the library default has 2), on PIECES pieces
+#: (--pieces), continued over the pieces up to MAX_PIECES (swimoc.ocp.continuation; --max-pieces).
+STROKES, PIECES, MAX_PIECES = 3, 12, 96
+#: The cross-check: the library default's families (2 strokes on 8 pieces) continued up to this many.
+CHECK_MAX_PIECES = 64
 
 
 def build(modes: int) -> GaitOCP:
@@ -64,7 +70,8 @@ def build(modes: int) -> GaitOCP:
 
 
 def compute_convergence(opts) -> Path:
-    """The angle formulation over the pieces, and the rate-limited problem for reference."""
+    """The angle formulation's convergence over the pieces (read off the stored optimum), the library default's
+    start families continued as a cross-check of the search, and the rate-limited problem for reference."""
     problem = build(opts.modes)
     summary = opts.out / "summary.json"
     if not summary.exists():
@@ -72,14 +79,14 @@ def compute_convergence(opts) -> Path:
     out = {"question": "internal thrust, physical problem (|tau~| <= tau_max, |alpha| <= 1.2, no rate limit): "
                        "convergence of the angle formulation over the pieces of the joint-angle rate",
            "convergence": convergence_table(json.loads(summary.read_text())),
-           "extended": extended(problem, 2 * opts.max_pieces) if opts.max_pieces else None,
+           "families": [continued(problem, CHECK_MAX_PIECES)],  # the library default's families
            "rate_limited": rate_limited(problem)}
     return write_json(opts.out / "convergence.json", out)
 
 
 SCRIPT = ocp_script("internal_thrust", build, __doc__.split("\n")[0], results_root=ROOT / "results",
                     studies=(Step("convergence", compute_convergence, None),),
-                    max_pieces=MAX_PIECES)
+                    max_pieces=MAX_PIECES, strokes=STROKES, pieces=PIECES)
 
 if __name__ == "__main__":
     sys.exit(SCRIPT.main())

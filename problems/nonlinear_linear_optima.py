@@ -19,7 +19,7 @@ Output
 What to expect
     At the paper's eps (0.4, 0.7) the ranking optimum > sinusoid is kept.  The external optima and the
     internal thrust gain 1-4 % on the nonlinear tail; the internal turn loses about 24 % (ratio to the
-    sinusoid 2.95 -> 2.44).  The servo-driven internal optima need up to 0.1 % more joint torque there
+    sinusoid 3.02 -> 2.49).  The servo-driven internal optima need up to 0.1 % more joint torque there
     than the bound.  Nonlinear error estimates below 4e-4 (switch-aligned meshes).
 """
 

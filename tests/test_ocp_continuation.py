@@ -210,3 +210,27 @@ def test_cli_max_pieces():
     assert _build(args("--max-pieces", "16"))[1].max_pieces == 16
     with pytest.raises(_BadInput, match="max_pieces"):
         _build(args("--max-pieces", "4"))  # fewer than the search's 8 pieces
+
+
+def test_a_three_level_continuation_reports_its_extrapolated_limit():
+    """4 -> 8 -> 16 pieces: the result carries the limit extrapolated from the measured rate of its own
+    levels' re-simulated objectives (or None where they do not shrink), in the result and its JSON, and an
+    unconverged continuation's warning quotes it."""
+    from swimoc.ocp.extrapolation import doubling_limit
+
+    pr = _problem()
+    res = pr.solve(replace(pr.physical_method(), **dict(TINY, max_pieces=16)))
+    assert res.success, res.message
+    rows = [r for r in res.convergence if r.pieces is not None]
+    assert [r.pieces for r in rows] == [4, 8, 16]
+    expect = doubling_limit([r.pieces for r in rows], [r.exact_objective for r in rows])
+    d = json.loads(json.dumps(res.to_dict(), allow_nan=False))
+    assert "limit_estimate" in d
+    if expect is None:
+        assert res.limit_estimate is None and d["limit_estimate"] is None
+    else:
+        assert res.limit_estimate == expect
+        assert d["limit_estimate"]["limit"] == pytest.approx(expect.limit, rel=1e-15)
+        assert expect.limit >= rows[-1].exact_objective  # a shrinking gain extrapolates upwards
+        unconverged = [w for w in res.warnings if "not converged" in w]
+        assert all("extrapolated limit" in w for w in unconverged)

@@ -32,7 +32,7 @@ def test_a_fine_solve_stopped_at_the_iteration_cap_is_resumed_warm():
     backup family won with half its objective); any other outcome is kept as it is."""
     import numpy as np
 
-    from swimoc.ocp.search import RESUMED_STATUSES, _resumed
+    from swimoc.ocp.resume import RESUMED_STATUSES, resumed as _resumed
     from swimoc.ocp.transcription import RawSolution
 
     def raw(status, w, its, wall):

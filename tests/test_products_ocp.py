@@ -110,3 +110,32 @@ def test_table_row_of_the_angle_formulation_says_how_it_is_realised():
     ol = s["open_loop_stability"]
     assert row[15].startswith(f"{s['stable']} (servo); open-loop torque: {ol['stable']}")
     assert "|alpha| <= 1.2" in row[16] and "pieces" in row[8]
+
+
+def test_script_options_change_only_the_physical_method_fields_they_name(tmp_path):
+    """``--strokes``/``--pieces``/``--max-pieces`` of a problems/ OCP script replace those fields of the
+    swimmer family's physical method and nothing else; without them the family default (None) is used, and a
+    stated torque-rate limit keeps the rate-limited transcription."""
+    from dataclasses import replace
+
+    from swimoc import Params
+    from swimoc.ocp import GaitOCP
+    from swimoc.ocp.options import DirectCollocation, TorqueRate
+    from swimoc.products.ocp_report import OCPScriptOptions
+    from swimoc.registry import reference_torque
+
+    p = Params.paper(0.2, 0.7)
+
+    def build(modes):
+        return GaitOCP("internal", p, "turn", tau_max=reference_torque("internal", p), nodes=modes)
+
+    opts = OCPScriptOptions(out=tmp_path, name="x", build=build, modes=4)
+    pr = opts.problem()
+    assert opts.method(pr) is None
+    m = replace(opts, strokes=3, pieces=12, max_pieces=96).method(pr)
+    assert (m.strokes, m.pieces, m.max_pieces) == (3, 12, 96)
+    assert replace(m, strokes=2, pieces=8, max_pieces=None) == pr.physical_method()
+    assert replace(opts, pieces=12).method(pr) == replace(pr.physical_method(), pieces=12)
+    rl = replace(opts, ramp=0.05, strokes=3)
+    assert rl.problem().torque_rate == TorqueRate(ramp=0.05)
+    assert isinstance(rl.method(rl.problem()), DirectCollocation)

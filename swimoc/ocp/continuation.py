@@ -18,7 +18,8 @@ still costs.
 The continuation stops at ``max_pieces`` or as soon as one doubling gains
 less than ``pieces_rtol`` (relative, on the exact objective of the control);
 a result that stops at ``max_pieces`` while still gaining says so in its
-warnings.
+warnings, together with the limit extrapolated from the measured rate of the
+differences (:func:`~swimoc.ocp.extrapolation.doubling_limit`) when they shrink.
 """
 
 from __future__ import annotations
@@ -27,12 +28,14 @@ from dataclasses import replace
 
 import numpy as np
 
+from swimoc.ocp.extrapolation import doubling_limit
 from swimoc.ocp.phase_starts import PhaseStart
 from swimoc.ocp.records import Candidate, ConvergenceRow
+from swimoc.ocp.resume import resumed
 from swimoc.solvers.collocation import lagrange_basis
 
 __all__ = ["resample", "split_pieces", "transfer", "exact_split", "double_pieces", "continue_pieces",
-           "piece_levels", "LOSS_RTOL"]
+           "piece_levels", "pieces_limit", "LOSS_RTOL"]
 
 #: A doubling whose exact objective falls more than this (relative) below the previous level's is not taken
 #: (it cannot be better: the previous optimum is feasible for it; the solver went elsewhere).
@@ -203,7 +206,7 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
     if m % 2 == 0:
         nlp_h = levels.nlp(problem.nodes, m // 2, P2, grading=g)
         w2, lam = exact_split(cur.nlp, cur.w, nlp_h)
-        raw = nlp_h.solve(w2, scale, min_thrust, 0.0, multipliers=lam)
+        raw = resumed(nlp_h, nlp_h.solve(w2, scale, min_thrust, 0.0, multipliers=lam), scale, min_thrust, 0.0)
         its.append(raw.iterations)
         half = candidate(nlp_h, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
                           f"pieces {P2} (split)", cur.order, scale)
@@ -214,7 +217,8 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
     else:
         H2, lev2 = split_pieces(*piece_levels(cur.nlp, cur.w), P2)
     nlp2 = levels.nlp(problem.nodes, m, P2, grading=g)
-    raw = nlp2.solve(transfer(nlp2, src, H2, lev2), scale, min_thrust, 0.0, settle=True, settle_warm=True)
+    raw = resumed(nlp2, nlp2.solve(transfer(nlp2, src, H2, lev2), scale, min_thrust, 0.0, settle=True,
+                                   settle_warm=True), scale, min_thrust, 0.0)
     its.append(raw.iterations)
     c2 = candidate(nlp2, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
                     f"pieces {P2}", cur.order, scale)
@@ -222,7 +226,7 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
 
 
 def continue_pieces(problem, method, levels, best: Candidate, table: list, cands: list, scale: float,
-                    min_thrust: float, candidate, exact, log) -> tuple[Candidate, str]:
+                    min_thrust: float, candidate, exact, log) -> tuple[Candidate, str, object]:
     """Double the pieces of ``best`` up to ``method.max_pieces`` (see module docs).
 
     Every level is appended to ``cands`` and, when it succeeds, to ``table`` (its ``pieces`` and the exact
@@ -233,14 +237,16 @@ def continue_pieces(problem, method, levels, best: Candidate, table: list, cands
 
     Returns
     -------
-    (candidate, note)
-        The last successful level's candidate (``best`` itself if no doubling succeeded), and a warning
+    (candidate, note, limit)
+        The last successful level's candidate (``best`` itself if no doubling succeeded), a warning
         (empty if none) when the continuation stopped at ``max_pieces`` while the last doubling still gained
         more than ``pieces_rtol``, or ended on a failed or losing level: the restricted control space then
-        still costs what the table shows.
+        still costs what the table shows; and the :class:`~swimoc.ocp.extrapolation.LimitEstimate` of the
+        table's exact objectives over the pieces (None with fewer than three levels or differences that do
+        not shrink).
     """
     if method.max_pieces is None:
-        return best, ""
+        return best, "", None
     cur, gain, note = best, 0.0, ""
     J_cur = exact(cur.nlp, cur.w)
     if table and table[-1].pieces is None:
@@ -278,4 +284,17 @@ def continue_pieces(problem, method, levels, best: Candidate, table: list, cands
             note = (f"the continuation over the pieces is not converged: the last doubling (to "
                     f"{cur.nlp.layout.phases} pieces, max_pieces) gained {gain:.3g} (relative), more than "
                     f"pieces_rtol = {method.pieces_rtol:g}; the physical optimum lies higher")
-    return cur, note
+    limit = pieces_limit(table)
+    if note and limit is not None:
+        note += f"; {limit.phrase()}"
+    return cur, note, limit
+
+
+def pieces_limit(table):
+    """The :class:`~swimoc.ocp.extrapolation.LimitEstimate` of the exact objectives of a convergence table's
+    ``pieces`` rows (the continuation's levels), or None (see
+    :func:`~swimoc.ocp.extrapolation.doubling_limit`)."""
+    rows = [r for r in table if r.pieces is not None and np.isfinite(r.exact_objective)]
+    if len(rows) < 3:
+        return None
+    return doubling_limit([r.pieces for r in rows], [r.exact_objective for r in rows])

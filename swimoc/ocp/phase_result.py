@@ -159,11 +159,12 @@ def _rate_cap_warning(nlp, rates) -> list[str]:
 
 
 def assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor: float = 1.0,
-             notes: tuple = ()) -> OCPResult:
+             notes: tuple = (), limit_estimate=None) -> OCPResult:
     """The result of a solved phase NLP (success requires the re-simulation checks).
 
     ``notes``: warnings of the search itself (e.g. an unconverged continuation over the pieces), carried
-    into ``warnings`` and the message.
+    into ``warnings`` and the message.  ``limit_estimate``: the continuation's
+    :class:`~swimoc.ocp.extrapolation.LimitEstimate` over the pieces (or None), carried into the result.
 
     ``torque_factor`` < 1: the NLP's joint-torque rows were backed off to that fraction of the bound so that
     the re-simulated torque holds the bound between the collocation points (said in ``problem_solved``).
@@ -223,7 +224,7 @@ def assemble(problem, method, best, baseline, cands, table, val, scale, t_all, t
             f" The NLP's joint-torque rows were held to {torque_factor:.5f} x the bound so that the re-simulated "
             f"torque holds the bound between the collocation points." if torque_factor != 1.0 else ""),
         realisation=realisation(problem, method, val, open_loop), stable=val.stable,
-        floquet_multipliers=tuple(val.floquet_multipliers), open_loop=open_loop)
+        floquet_multipliers=tuple(val.floquet_multipliers), open_loop=open_loop, limit_estimate=limit_estimate)
     object.__setattr__(res, "_mesh_error", mesh_err)
     return res
 

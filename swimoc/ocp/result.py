@@ -118,6 +118,11 @@ class OCPResult:
         Angle formulation (servo-realised optimum): the Floquet stability of the same gait under its
         open-loop joint torque (``stable``, ``leading``, ``floquet_multipliers``, ``dphi_difference``);
         JSON key ``open_loop_stability``.
+    limit_estimate : LimitEstimate or None
+        The continuation over the pieces (angle formulation, ``max_pieces``): the limit of its levels' exact
+        objectives extrapolated from their measured rate, with its error estimate
+        (:mod:`swimoc.ocp.extrapolation`); None without a continuation of at least three levels whose
+        differences shrink.  ``objective_value`` stays the last level's (a solved, re-simulated gait).
     """
 
     problem: Any
@@ -156,6 +161,7 @@ class OCPResult:
     floquet_multipliers: tuple = field(repr=False, default=())
     other_formulation: Mapping[str, Any] | None = field(repr=False, default=None)
     open_loop: Mapping[str, Any] | None = field(repr=False, default=None)
+    limit_estimate: Any = field(repr=False, default=None)
 
     @property
     def status(self) -> int:
@@ -269,6 +275,7 @@ class OCPResult:
             "convergence": [r.to_dict() if hasattr(r, "to_dict") else dict(r) for r in self.convergence],
             "other_formulation": _clean(dict(self.other_formulation)) if self.other_formulation else None,
             "open_loop_stability": _clean(dict(self.open_loop)) if self.open_loop else None,
+            "limit_estimate": _clean(self.limit_estimate.to_dict()) if self.limit_estimate is not None else None,
         }
         for key in ("resimulated", "first_order"):
             d[key].setdefault("dQ", None)

@@ -50,6 +50,7 @@ from swimoc.ocp.angle_checks import back_off, switch_torque_peak
 from swimoc.ocp.phase_starts import (TRANSITION, PhaseStart, guess_from_samples, orbit_of_pattern, stroke_pattern,
                                      with_quadratures)
 from swimoc.ocp.records import Candidate, ConvergenceRow, Validation
+from swimoc.ocp.resume import resumed
 from swimoc.ocp.screening import PRUNE_GAP, SCREEN_CAP_STATUS, screen_starts
 from swimoc.ocp.shooting import ShootingOrbit, cell_averaged, merge_pieces, orbit_stability, shoot_cached
 from swimoc.ocp.switched_check import switched_check, uses_switched_check
@@ -182,27 +183,6 @@ def _worth_refining(kept: list) -> list:
 #: (1e-10); below it the residual is integration noise (measured at 8 modes on the default internal turn:
 #: 7e-11, 2e-11, 6e-11, 1e-12 in successive Newton periods), so a tighter one only repeats periods.
 VALIDATION_NEWTON_TOL = 1e-9
-
-
-#: IPOPT statuses after which a fine solve is resumed once from its last iterate and multipliers (warm): a
-#: refinement that stops at the iteration cap is most often nearly converged (measured: the optimal-gain
-#: atlas point eps = 0.1, tau_max = 4 stopped at 314 iterations at 0.03054 and converges when resumed; without
-#: it the backup start won with 0.0162, half the optimum).
-RESUMED_STATUSES = ("Maximum_Iterations_Exceeded",)
-#: ... if its last iterate is nearly feasible (scaled rows; the atlas point above: 2e-4): a diverging run
-#: (e.g. the nonlinear eps = 10 thrust's two-stroke fine NLPs) is not resumed.
-RESUME_MAX_VIOLATION = 1e-2
-
-
-def _resumed(nlp, raw, scale: float, min_thrust: float, tie_break: float):
-    """``raw``, or, if it stopped with a status in :data:`RESUMED_STATUSES` at a feasible iterate
-    (:data:`RESUME_MAX_VIOLATION`), the solve resumed warm from that iterate (one more run of at most
-    ``max_iter``; iterations and wall time of both counted)."""
-    if (raw.return_status not in RESUMED_STATUSES or not np.all(np.isfinite(raw.w))
-            or not raw.max_violation <= RESUME_MAX_VIOLATION):
-        return raw
-    more = nlp.solve(raw.w, scale, min_thrust, tie_break, warm=True)
-    return replace(more, iterations=raw.iterations + more.iterations, wall_s=raw.wall_s + more.wall_s)
 
 
 def _refinement_order(chosen: list, backups: list, fine: list):
@@ -399,8 +379,8 @@ def solve_phases(problem, method, verbose: bool = False):
     for c in _refinement_order(chosen, backups, fine):
         P = c.nlp.layout.phases * (2 if method.transitions else 1)
         nlp_f = levels.nlp(problem.nodes, method.per_phase, P)
-        raw = _resumed(nlp_f, nlp_f.solve(_warm(nlp_f, c, shooters), scale, min_thrust, last, settle=True),
-                       scale, min_thrust, last)
+        raw = resumed(nlp_f, nlp_f.solve(_warm(nlp_f, c, shooters), scale, min_thrust, last, settle=True),
+                      scale, min_thrust, last)
         cf = _candidate(nlp_f, raw, PhaseStart(c.start, np.zeros(P), np.zeros(P), c.description), "fine",
                         c.order, scale)
         if cf.success:
@@ -423,10 +403,11 @@ def solve_phases(problem, method, verbose: bool = False):
         notes.append(f"restricted control space: the joint-angle rate on {best.nlp.layout.phases} pieces, not "
                      f"continued over the pieces (a lower bound of the physical optimum; max_pieces / "
                      f"--max-pieces continues it, swimoc.ocp.continuation)")
+    limit = None  # the continuation's extrapolated limit over the pieces
     if method.max_pieces is not None:
         from swimoc.ocp.continuation import continue_pieces
 
-        best, pieces_note = continue_pieces(
+        best, pieces_note, limit = continue_pieces(
             problem, method, levels, best, table, cands, scale, min_thrust, candidate=_candidate,
             exact=lambda nlp, w: _exact(problem, nlp, w, shooters, _validation_modes(nlp)),
             log=lambda msg: _log(verbose, msg))
@@ -437,7 +418,8 @@ def solve_phases(problem, method, verbose: bool = False):
     if method.refine:
         P = best.nlp.layout.phases
         nlp_r = levels.nlp(problem.nodes, 2 * method.per_phase, P)
-        raw = nlp_r.solve(_warm(nlp_r, best, shooters), scale, min_thrust, 0.0, settle=True)
+        raw = resumed(nlp_r, nlp_r.solve(_warm(nlp_r, best, shooters), scale, min_thrust, 0.0, settle=True),
+                      scale, min_thrust, 0.0)
         cr = _candidate(nlp_r, raw, PhaseStart(best.start, np.zeros(P), np.zeros(P), best.description), "refined",
                         best.order, scale)
         cands.append(cr)
@@ -464,7 +446,8 @@ def solve_phases(problem, method, verbose: bool = False):
             break
         m_cur *= 2
         nlp_r = levels.nlp(problem.nodes, m_cur, best.nlp.layout.phases)
-        raw = nlp_r.solve(_warm(nlp_r, best, shooters), scale, min_thrust, 0.0, settle=True)
+        raw = resumed(nlp_r, nlp_r.solve(_warm(nlp_r, best, shooters), scale, min_thrust, 0.0, settle=True),
+                      scale, min_thrust, 0.0)
         cr = _candidate(nlp_r, raw, PhaseStart(best.start, np.zeros(1), np.zeros(1), best.description),
                         "refined", best.order, scale)
         cands.append(cr)
@@ -477,7 +460,7 @@ def solve_phases(problem, method, verbose: bool = False):
         val = _validate(problem, method, best.nlp, best.w, best.objective, shooters)
         _log(verbose, f"re-simulation: {val.objective:.6g} (error {val.objective_error:.2e})")
     return assemble(problem, method, best, baseline, cands, table, val, scale, t_all, torque_factor=factor,
-                    notes=tuple(notes))
+                    notes=tuple(notes), limit_estimate=limit)
 
 
 def _failed_status(cands) -> str:

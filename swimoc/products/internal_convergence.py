@@ -4,20 +4,18 @@
 * :func:`convergence_table`: the default's continuation over the pieces (its restricted control space,
   "the joint-angle rate piecewise constant on at most P pieces", vanishes as P grows), read off the
   result's convergence table, with the successive differences and the observed rate;
-* :func:`extended`: the continuation taken one doubling further than the stored optimum;
+* :func:`continued`: the continuation from other start families (a cross-check of the global search);
 * :func:`rate_limited`: the older default, the torque-rate limited problem, for reference.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
-import numpy as np
-
 from swimoc.ocp import DirectCollocation, TorqueRate
+from swimoc.ocp.extrapolation import doubling_limit
 
-__all__ = ["entry", "convergence_table", "extended", "rate_limited", "MIN_RATE"]
+__all__ = ["entry", "convergence_table", "continued", "rate_limited", "MIN_RATE"]
 
 #: Smallest observed rate (log2 of the ratio of successive differences) that is extrapolated.
 MIN_RATE = 1.0
@@ -25,18 +23,20 @@ MIN_RATE = 1.0
 
 def entry(res) -> dict:
     """The stored summary of one solve (JSON-ready dict: success, objective, stability under the servo and
-    open loop, realisation, convergence table, re-simulation checks)."""
-    rs = res.resimulated
-    d = {"formulation": res.formulation, "success": bool(res.success), "return_status": res.return_status,
-         "message": res.message, "problem_solved": res.problem_solved, "realisation": res.realisation,
-         "objective": res.objective_value, "ratio_vs_baseline": res.ratio_vs_baseline,
-         "baseline_objective": res.baseline.objective if res.baseline is not None else None,
-         "stable": res.stable, "floquet_multipliers": [[float(np.real(m)), float(np.imag(m))]
-                                                        for m in (res.floquet_multipliers or ())],
-         "open_loop_stability": dict(res.open_loop) if res.open_loop else None,
-         "convergence": [r.to_dict() for r in res.convergence], "wall_s": res.wall_s,
-         "method": res.method.to_dict()}
-    if rs is not None:
+    open loop, realisation, convergence table, re-simulation checks).
+
+    ``res``: an :class:`~swimoc.ocp.result.OCPResult` or its stored ``to_dict()`` (``summary.json``)."""
+    r = res if isinstance(res, dict) else res.to_dict()
+    rs = r.get("resimulated") or {}
+    base = r.get("baseline") or {}
+    d = {"formulation": r["formulation"], "success": bool(r["success"]), "return_status": r["return_status"],
+         "message": r["message"], "problem_solved": r["problem_solved"], "realisation": r["realisation"],
+         "objective": r["objective_value"], "ratio_vs_baseline": r["ratio_vs_baseline"],
+         "baseline_objective": base.get("objective"), "stable": r["stable"],
+         "floquet_multipliers": r["floquet_multipliers"], "open_loop_stability": r.get("open_loop_stability"),
+         "convergence": r["convergence"], "limit_estimate": r.get("limit_estimate"), "wall_s": r["wall_s"],
+         "method": r["method"]}
+    if rs:
         d["resimulated"] = {k: rs.get(k) for k in ("objective", "objective_error", "torque_peak", "bound_excess",
                                                    "angle_peak", "angle_excess", "neutral_multipliers", "modes",
                                                    "method")}
@@ -75,31 +75,36 @@ def convergence_table(res) -> dict:
     J = [r["resimulated_objective"] for r in rows]
     out["differences"] = [b - a for a, b in zip(J[:-1], J[1:])]
     if len(J) >= 3:
-        d1, d2 = out["differences"][-2:]
-        if d1 * d2 > 0 and abs(d2) < abs(d1):
-            p = math.log2(abs(d1 / d2))
-            out["observed_rate"] = p
-            if p >= MIN_RATE:
-                out["extrapolated"] = J[-1] + d2 / (2.0 ** p - 1.0)
-                out["remaining_relative"] = abs(out["extrapolated"] - J[-1]) / abs(out["extrapolated"])
-            else:
-                out["note"] = (f"the differences shrink at rate {p:.2g} < {MIN_RATE:g} per doubling: not in an "
-                               f"asymptotic range, no extrapolation; the limit lies above the last level by at "
-                               f"least its last difference")
-        else:
+        est = doubling_limit([r["pieces"] for r in rows], J)
+        out["limit_estimate"] = est.to_dict() if est is not None else None
+        if est is None:
             out["observed_rate"] = None
             out["note"] = ("the last two differences do not shrink: no rate; the limit lies above the last level "
                            "by at least its last difference")
+        else:
+            out["observed_rate"] = est.order
+            if est.order >= MIN_RATE:
+                out["extrapolated"] = est.limit
+                out["remaining_relative"] = est.error / abs(est.limit)
+            else:
+                out["note"] = (f"the differences shrink at rate {est.order:.2g} < {MIN_RATE:g} per doubling: not "
+                               f"in an asymptotic range, no extrapolation; the limit lies above the last level by "
+                               f"at least its last difference")
     return out
 
 
-def extended(problem, max_pieces: int) -> dict:
-    """The default continued further, up to ``max_pieces`` (JSON-ready dict: the solve's success, status,
-    objective, re-simulated objective, warnings, wall time, and its :func:`convergence_table`)."""
-    res = problem.solve(replace(problem.physical_method(), max_pieces=max_pieces))
+def continued(problem, max_pieces: int, strokes: int | None = None, pieces: int | None = None) -> dict:
+    """The physical default with start families of 1..``strokes`` strokes searched on ``pieces`` pieces
+    (None: the swimmer family's defaults), continued over the pieces up to ``max_pieces`` (JSON-ready dict:
+    the start families, the solve's success, status, objective, re-simulated objective, the winning start,
+    warnings, wall time, and its :func:`convergence_table`)."""
+    changes = {k: v for k, v in (("strokes", strokes), ("pieces", pieces)) if v is not None}
+    method = replace(problem.physical_method(), max_pieces=max_pieces, **changes)
+    res = problem.solve(method)
     rs = res.resimulated or {}
-    return {"max_pieces": max_pieces, "success": bool(res.success), "return_status": res.return_status,
-            "objective": res.objective_value, "resimulated_objective": rs.get("objective"),
+    return {"strokes": method.strokes, "search_pieces": method.pieces, "max_pieces": max_pieces,
+            "success": bool(res.success), "return_status": res.return_status, "objective": res.objective_value,
+            "resimulated_objective": rs.get("objective"), "start_used": res.start_used,
             "pieces": res.method.pieces, "warnings": list(res.warnings), "wall_s": res.wall_s,
             "convergence": convergence_table(res)}
 

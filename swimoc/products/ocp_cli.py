@@ -14,8 +14,9 @@ states an actuator torque-rate limit instead (the older :class:`~swimoc.ocp.opti
 ``--json`` prints exactly one JSON object on stdout (keys: ``success,
 return_status, objective_value, dQ, dphi, torque_max, resimulated {dQ, dphi,
 ...}, first_order {dQ, dphi, ...}, baseline {dQ, dphi, gait, ...},
-ratio_vs_baseline, iterations, wall_s`` and the rest of
-:meth:`swimoc.ocp.OCPResult.to_dict`); IPOPT's log and progress go to stderr.
+ratio_vs_baseline, iterations, wall_s``, ``limit_estimate`` (with ``--max-pieces``: the limit over the
+pieces extrapolated from the measured rate, ``{limit, error, ratio, order, ratios, asymptotic, levels}``,
+or null) and the rest of :meth:`swimoc.ocp.OCPResult.to_dict`); IPOPT's log and progress go to stderr.
 Exit status: 0 converged optimum, 1 failed solve (IPOPT failure,
 infeasibility, trivial gait; IPOPT's status in the JSON and on stderr),
 2 bad input (one line on stderr).

@@ -185,6 +185,9 @@ class OCPScriptOptions:
     max_pieces : int or None
         The physical problem's continuation over the pieces (``PhaseCollocation.max_pieces``,
         :mod:`swimoc.ocp.continuation`); None: the family's default method as it is.
+    strokes, pieces : int or None
+        The physical problem's start families (1..``strokes`` strokes) and the pieces of the search
+        (``PhaseCollocation.strokes`` / ``pieces``); None: the family's default.
     """
 
     out: Path
@@ -197,6 +200,8 @@ class OCPScriptOptions:
     start: str = "auto"
     study: bool = True
     max_pieces: int | None = None
+    strokes: int | None = None
+    pieces: int | None = None
 
     def problem(self):
         """The :class:`~swimoc.ocp.GaitOCP` of the script (with ``ramp``, the stated rate limit)."""
@@ -209,13 +214,15 @@ class OCPScriptOptions:
 
     def method(self, problem):
         """The transcription: DirectCollocation for a rate-limited problem, else None (the physical default),
-        or with ``max_pieces`` the physical default continued over the pieces."""
+        or with ``max_pieces`` / ``strokes`` / ``pieces`` the physical default with those changed."""
         from dataclasses import replace
 
         from swimoc.ocp.options import DirectCollocation
 
         if problem.torque_rate is None:
-            return None if self.max_pieces is None else replace(problem.physical_method(), max_pieces=self.max_pieces)
+            changes = {k: v for k, v in (("max_pieces", self.max_pieces), ("strokes", self.strokes),
+                                         ("pieces", self.pieces)) if v is not None}
+            return replace(problem.physical_method(), **changes) if changes else None
         return DirectCollocation(intervals=self.intervals, degree=self.degree)
 
 
@@ -267,7 +274,8 @@ def _optional(fn):
 def ocp_script(name: str, build: Callable[[int], Any], description: str, *, results_root: str | Path,
                studies: Sequence[Step] = (), table_names: Iterable[str] = PROBLEM_NAMES,
                finish: Callable[[Any, OCPScriptOptions], Any] | None = None,
-               max_pieces: int | None = None) -> ProblemScript:
+               max_pieces: int | None = None, strokes: int | None = None,
+               pieces: int | None = None) -> ProblemScript:
     """The :class:`~swimoc.products.script.ProblemScript` of an optimisation script in ``problems/``.
 
     Steps: ``optimum`` (solve, store, update ``<results>/ocp_table.md``; draw
@@ -276,7 +284,8 @@ def ocp_script(name: str, build: Callable[[int], Any], description: str, *, resu
     ``--no-study``), then ``table`` (rewrite the table from the stored
     summaries).  Options besides ``--out/--plot-only/--only``: ``--results ROOT``
     (``--out`` is then ``ROOT/name``), ``--ramp``, ``--intervals``, ``--degree``,
-    ``--modes`` (old name ``--nodes``), ``--start``, ``--no-study``, ``--max-pieces``.
+    ``--modes`` (old name ``--nodes``), ``--start``, ``--no-study``, ``--max-pieces``, ``--strokes``,
+    ``--pieces``.
 
     Parameters
     ----------
@@ -298,6 +307,9 @@ def ocp_script(name: str, build: Callable[[int], Any], description: str, *, resu
     max_pieces : int, optional
         Default of ``--max-pieces``: continue the physical optimum over the pieces up to this many
         (:mod:`swimoc.ocp.continuation`; 0 on the command line: no continuation).
+    strokes, pieces : int, optional
+        Defaults of ``--strokes`` / ``--pieces``: the physical problem's start families (1..strokes strokes)
+        and the pieces of its search (None: the swimmer family's default method).
 
     Returns
     -------
@@ -322,12 +334,19 @@ def ocp_script(name: str, build: Callable[[int], Any], description: str, *, resu
         ap.add_argument("--max-pieces", type=int, default=max_pieces,
                         help="physical problem: continue the optimum over the pieces up to this many "
                              f"(default {max_pieces}; 0: no continuation)")
+        ap.add_argument("--strokes", type=int, default=strokes,
+                        help="physical problem: start families with 1..STROKES strokes "
+                             f"(default {strokes if strokes is not None else 'the family default'})")
+        ap.add_argument("--pieces", type=int, default=pieces,
+                        help="physical problem (angle formulation): pieces of the search "
+                             f"(default {pieces if pieces is not None else 'the family default'})")
 
     def options(args) -> OCPScriptOptions:
         out = args.results / name if args.results is not None else args.out
         return OCPScriptOptions(out=Path(out), name=name, build=build, modes=args.modes, ramp=args.ramp,
                                 intervals=args.intervals, degree=args.degree, start=args.start,
-                                study=not args.no_study, max_pieces=args.max_pieces or None)
+                                study=not args.no_study, max_pieces=args.max_pieces or None,
+                                strokes=args.strokes, pieces=args.pieces)
 
     steps = (Step("optimum", _solve_step(table_names, finish), lambda opts: plot_result(opts.out)),
              *(Step(s.name, _optional(s.compute), _optional(s.plot)) for s in studies),
