@@ -17,12 +17,12 @@ The problem solved is the *physical* one (``|tau~| <= tau_max``, ``|alpha| <= 1.
 torque-rate limit), in the default angle formulation (``GaitOCP.physical_method()``: the joint-angle rate
 piecewise constant on pieces of free duration, the joint torque computed and bounded; a servo on
 ``alpha(t)`` realises it).  Here the search has start families of 1 to 3 strokes on 12 pieces
-(``--strokes 3 --pieces 12``; the library default has 1 to 2 strokes on 8 pieces and stops after the
-search, saying so), continued by doubling the pieces up to 96 (``--max-pieces``); the result carries the
+(``--strokes 3 --pieces 12``, the library default's), continued by doubling the pieces up to 96
+(``--max-pieces``; the library default: 48); the result carries the
 limit over the pieces extrapolated from the measured rate of the differences (``limit_estimate``).  The
 study ``convergence`` (``results/internal_thrust/convergence.json``) reads that continuation off the stored
-optimum (``summary.json``: the restriction to P pieces vanishes as P grows), continues the library
-default's families from 8 to 64 pieces as a cross-check of the search (``families``), and solves the older
+optimum (``summary.json``: the restriction to P pieces vanishes as P grows), continues the 1-2-stroke
+search on 8 pieces to 64 as a cross-check of the search (``families``), and solves the older
 default, the torque-rate limited problem (ramp 0.05), for reference.
 
 Run (from the project root; the optimum about two minutes, the study about one more)::
@@ -56,10 +56,11 @@ from swimoc.products.store import write_json
 from swimoc.registry import reference_torque
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The search's start families: 1..STROKES strokes (--strokes; the library default has 2), on PIECES pieces
+#: The search's start families: 1..STROKES strokes (--strokes), on PIECES pieces
 #: (--pieces), continued over the pieces up to MAX_PIECES (swimoc.ocp.continuation; --max-pieces).
 STROKES, PIECES, MAX_PIECES = 3, 12, 96
-#: The cross-check: the library default's families (2 strokes on 8 pieces) continued up to this many.
+#: The cross-check: the 1-2-stroke search on 8 pieces (the library default before round 7) continued up to this
+#: many.
 CHECK_MAX_PIECES = 64
 
 
@@ -70,8 +71,8 @@ def build(modes: int) -> GaitOCP:
 
 
 def compute_convergence(opts) -> Path:
-    """The angle formulation's convergence over the pieces (read off the stored optimum), the library default's
-    start families continued as a cross-check of the search, and the rate-limited problem for reference."""
+    """The angle formulation's convergence over the pieces (read off the stored optimum), the 1-2-stroke search
+    continued as a cross-check of the search, and the rate-limited problem for reference."""
     problem = build(opts.modes)
     summary = opts.out / "summary.json"
     if not summary.exists():
@@ -79,7 +80,7 @@ def compute_convergence(opts) -> Path:
     out = {"question": "internal thrust, physical problem (|tau~| <= tau_max, |alpha| <= 1.2, no rate limit): "
                        "convergence of the angle formulation over the pieces of the joint-angle rate",
            "convergence": convergence_table(json.loads(summary.read_text())),
-           "families": [continued(problem, CHECK_MAX_PIECES)],  # the library default's families
+           "families": [continued(problem, CHECK_MAX_PIECES, strokes=2, pieces=8)],
            "rate_limited": rate_limited(problem)}
     return write_json(opts.out / "convergence.json", out)
 

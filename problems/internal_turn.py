@@ -18,8 +18,8 @@ torque-rate limit.  The transcription is the default angle formulation (``GaitOC
 the joint angle is driven through its rate, piecewise constant on pieces of free duration, and the joint
 torque is computed and bounded at the collocation points, between them, and (on the re-simulated gait)
 right after every switch.  The global search here has start families of 1 to 3 strokes on 12 pieces
-(``--strokes 3 --pieces 12``; the library default has 1 to 2 strokes on 8 pieces and stops after the
-search, saying so), and its optimum is continued by doubling the pieces up to 96 (``--max-pieces``: every
+(``--strokes 3 --pieces 12``, the library default's), and its optimum is continued by doubling the
+pieces up to 96 (the library default: 48) (``--max-pieces``: every
 piece cut in two, warm-started).  The result carries the limit over the pieces extrapolated from the
 measured rate of the differences (``limit_estimate``), with its error estimate.  A servo on ``alpha(t)``
 realises it; the result reports its Floquet stability under the ideal servo and under the open-loop
@@ -32,8 +32,8 @@ The study ``formulations`` (``results/internal_turn/formulations.json``) holds
 * ``convergence``: the optimum's continuation over the pieces, 12 -> 24 -> 48 -> 96 (the restricted
   control space "at most P pieces" vanishes as P grows): each level's re-simulated objective, the
   differences, the measured rate and the extrapolated limit;
-* ``families``: the cross-check of the search, the library default's start families (1-2 strokes, 8
-  pieces) continued to 64 pieces;
+* ``families``: the cross-check of the search, the 1-2-stroke search on 8 pieces (the library default
+  before round 7) continued to 64 pieces;
 * ``rate_limited``: the older default, the torque-rate limited problem (``TorqueRate(ramp=0.05)``,
   ``DirectCollocation``), for reference.
 
@@ -70,11 +70,12 @@ from swimoc.products.ocp_report import ocp_script
 from swimoc.registry import reference_torque
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The search's start families: 1..STROKES strokes (--strokes; the library default has 2), on PIECES pieces
+#: The search's start families: 1..STROKES strokes (--strokes), on PIECES pieces
 #: (--pieces; 4 per stroke of the 3-stroke family), continued over the pieces up to MAX_PIECES
 #: (swimoc.ocp.continuation; --max-pieces).
 STROKES, PIECES, MAX_PIECES = 3, 12, 96
-#: The cross-check: the library default's families (2 strokes on 8 pieces) continued up to this many.
+#: The cross-check: the 1-2-stroke search on 8 pieces (the library default before round 7) continued up to this
+#: many.
 CHECK_MAX_PIECES = 64
 
 
@@ -90,8 +91,8 @@ TORQUE_METHOD = PhaseCollocation(strokes=2, per_phase=4, max_refinements=1)
 
 def compute_formulations(opts) -> Path:
     """Both formulations of the physical problem (the angle formulation's entry and its convergence over the
-    pieces read off the stored optimum, not solved again), the library default's start families continued
-    as a cross-check of the search, and the rate-limited problem for reference."""
+    pieces read off the stored optimum, not solved again), the 1-2-stroke search on 8 pieces continued as a
+    cross-check of the search, and the rate-limited problem for reference."""
     problem = build(opts.modes)
     summary = opts.out / "summary.json"
     if not summary.exists():
@@ -110,7 +111,7 @@ def compute_formulations(opts) -> Path:
         print(f"[formulations] torque: error {exc}", file=sys.stderr, flush=True)
     out["entries"].append(entry(stored))
     out["convergence"] = convergence_table(stored)
-    out["families"] = [continued(problem, CHECK_MAX_PIECES)]  # the library default's families
+    out["families"] = [continued(problem, CHECK_MAX_PIECES, strokes=2, pieces=8)]
     out["rate_limited"] = rate_limited(problem)
     return write_json(opts.out / "formulations.json", out)
 

@@ -469,9 +469,10 @@ register_swimmer(SwimmerFamily(
     physical_objectives=("turn", "thrust"),
     rotation_objectives=("turn",), ocp_angle_max=1.2, torque_name="joint torque",
     # the physical problem in the angle formulation (a servo on alpha realises it): the joint-angle rate
-    # piecewise constant on 8 pieces of free duration (a restricted control space, said in the result);
-    # max_pieces continues it by doubling the pieces (swimoc.ocp.continuation; problems/internal_*: 32)
-    ocp_physical_method={"formulation": "angle", "strokes": 2, "pieces": 8, "per_phase": 4,
+    # piecewise constant on pieces of free duration, a restricted control space made to vanish by the
+    # continuation over the pieces (swimoc.ocp.continuation): the 1-3-stroke search on 12 pieces, doubled to
+    # 48, and the limit extrapolated from the measured rate (result.limit_estimate; problems/internal_*: 96)
+    ocp_physical_method={"formulation": "angle", "strokes": 3, "pieces": 12, "max_pieces": 48, "per_phase": 4,
                          "screen_per_phase": 2,
                          "keep": 2, "transitions": False, "max_refinements": 0, "ipopt": {"max_iter": 600}},
 ))

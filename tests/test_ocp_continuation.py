@@ -205,11 +205,18 @@ def test_cli_max_pieces():
     parser = argparse.ArgumentParser()
     add_optimize_parser(parser.add_subparsers(dest="command", required=True))
     args = lambda *a: parser.parse_args(["optimize", "internal", *a])  # noqa: E731
-    assert _build(args())[1].max_pieces is None  # the family's default: the search's 8 pieces, stated
+    from swimoc.registry import swimmer
+
+    default = swimmer("internal").ocp_physical_method
+    m = _build(args())[1]
+    assert (m.pieces, m.max_pieces, m.strokes) == (default["pieces"], default["max_pieces"], default["strokes"])
+    assert m.max_pieces >= 4 * m.pieces  # the default continues over two doublings at least: a limit estimate
     assert _build(args("--max-pieces", "0"))[1].max_pieces is None
-    assert _build(args("--max-pieces", "16"))[1].max_pieces == 16
+    assert _build(args("--max-pieces", "96"))[1].max_pieces == 96
+    assert _build(args("--pieces", "64"))[1].max_pieces is None  # beyond the default continuation: none
+    assert _build(args("--pieces", "8"))[1].max_pieces == default["max_pieces"]
     with pytest.raises(_BadInput, match="max_pieces"):
-        _build(args("--max-pieces", "4"))  # fewer than the search's 8 pieces
+        _build(args("--max-pieces", "4"))  # fewer than the search's pieces
 
 
 def test_a_three_level_continuation_reports_its_extrapolated_limit():

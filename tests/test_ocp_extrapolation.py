@@ -70,6 +70,7 @@ def test_the_continuation_table_feeds_the_estimate_and_it_serialises():
     est = pieces_limit(table)
     assert isinstance(est, LimitEstimate)
     assert est.limit == pytest.approx(L, rel=1e-12) and est.order == pytest.approx(1.0)
+    assert est.asymptotic is None and "unconfirmed" in est.phrase()  # three levels: one ratio
     d = json.loads(json.dumps(est.to_dict()))
     assert set(d) == {"limit", "error", "ratio", "order", "ratios", "asymptotic", "levels"}
     assert d["levels"] == [8, 16, 32] and math.isclose(d["limit"], L)

@@ -132,10 +132,11 @@ def test_script_options_change_only_the_physical_method_fields_they_name(tmp_pat
     opts = OCPScriptOptions(out=tmp_path, name="x", build=build, modes=4)
     pr = opts.problem()
     assert opts.method(pr) is None
-    m = replace(opts, strokes=3, pieces=12, max_pieces=96).method(pr)
-    assert (m.strokes, m.pieces, m.max_pieces) == (3, 12, 96)
-    assert replace(m, strokes=2, pieces=8, max_pieces=None) == pr.physical_method()
-    assert replace(opts, pieces=12).method(pr) == replace(pr.physical_method(), pieces=12)
+    m = replace(opts, strokes=2, pieces=8, max_pieces=96).method(pr)
+    assert (m.strokes, m.pieces, m.max_pieces) == (2, 8, 96)
+    d = pr.physical_method()
+    assert replace(m, strokes=d.strokes, pieces=d.pieces, max_pieces=d.max_pieces) == d
+    assert replace(opts, pieces=6).method(pr) == replace(pr.physical_method(), pieces=6)
     rl = replace(opts, ramp=0.05, strokes=3)
     assert rl.problem().torque_rate == TorqueRate(ramp=0.05)
     assert isinstance(rl.method(rl.problem()), DirectCollocation)

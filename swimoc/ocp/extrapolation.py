@@ -6,7 +6,8 @@ geometrically, ``d_{k+1} = r d_k`` with ``0 < r < 1`` (an algebraic rate ``O(P^-
 the remaining gain of the last level is the geometric tail ``d_n r / (1 - r)``.  The ratio ``r`` is
 *measured* from the last two differences, never assumed; where three differences are known the two
 measured ratios are compared, and the estimate is flagged ``asymptotic=False`` when they disagree by more
-than a factor of two (the sequence is not yet in its asymptotic regime, and the estimate is only indicative).
+than a factor of two (the sequence is not yet in its asymptotic regime, and the estimate is only
+indicative), ``asymptotic=None`` when only one ratio is known (unconfirmed).
 
 The estimate is reported beside the last level's value, never in place of it: the last level is a gait
 that was solved and re-simulated, the limit is not.
@@ -42,9 +43,9 @@ class LimitEstimate:
         The measured algebraic order ``p = -log2 r``.
     ratios : tuple of float
         Every measured ratio ``d_k / d_{k-1}``, oldest first.
-    asymptotic : bool
-        The last two measured ratios agree within :data:`RATIO_AGREEMENT` (True when only one is known:
-        nothing contradicts it, but nothing confirms it either; ``len(ratios)`` says which).
+    asymptotic : bool or None
+        The last two measured ratios agree within :data:`RATIO_AGREEMENT` (True) or not (False); None when
+        only one ratio is known (three levels: nothing confirms the rate).
     levels : tuple of int
         The resolutions (e.g. pieces) of the values used.
     """
@@ -54,20 +55,22 @@ class LimitEstimate:
     ratio: float
     order: float
     ratios: tuple
-    asymptotic: bool
+    asymptotic: bool | None
     levels: tuple
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
         return {"limit": float(self.limit), "error": float(self.error), "ratio": float(self.ratio),
                 "order": float(self.order), "ratios": [float(r) for r in self.ratios],
-                "asymptotic": bool(self.asymptotic), "levels": [int(v) for v in self.levels]}
+                "asymptotic": None if self.asymptotic is None else bool(self.asymptotic),
+                "levels": [int(v) for v in self.levels]}
 
     def phrase(self) -> str:
         """One clause for a warning or a report."""
         return (f"extrapolated limit {self.limit:.5g} +- {self.error:.2g} (differences shrinking by a measured "
                 f"{self.ratio:.2f} per doubling, order {self.order:.2f}"
-                + ("" if self.asymptotic else "; the measured ratios disagree, so only indicative") + ")")
+                + {True: "", False: "; the measured ratios disagree, so only indicative",
+                   None: "; one measured ratio, unconfirmed"}[self.asymptotic] + ")")
 
 
 def doubling_limit(levels, values) -> LimitEstimate | None:
@@ -113,7 +116,7 @@ def doubling_limit(levels, values) -> LimitEstimate | None:
     if not 0.0 < r < 1.0:
         return None
     tail = float(d[-1] * r / (1.0 - r))
-    asym = True
+    asym = None
     if len(ratios) >= 2:
         a, b = ratios[-2], ratios[-1]
         asym = bool(a > 0 and b > 0 and max(a, b) <= RATIO_AGREEMENT * min(a, b))

@@ -93,9 +93,10 @@ def convergence_table(res) -> dict:
     return out
 
 
-def continued(problem, max_pieces: int, strokes: int | None = None, pieces: int | None = None) -> dict:
+def continued(problem, max_pieces: int, strokes: int | None = 2, pieces: int | None = 8) -> dict:
     """The physical default with start families of 1..``strokes`` strokes searched on ``pieces`` pieces
-    (None: the swimmer family's defaults), continued over the pieces up to ``max_pieces`` (JSON-ready dict:
+    (default 2 and 8, the library's default before round 7; None: the swimmer family's current defaults),
+    continued over the pieces up to ``max_pieces`` (JSON-ready dict:
     the start families, the solve's success, status, objective, re-simulated objective, the winning start,
     warnings, wall time, and its :func:`convergence_table`)."""
     changes = {k: v for k, v in (("strokes", strokes), ("pieces", pieces)) if v is not None}

@@ -105,14 +105,15 @@ def add_optimize_parser(subparsers) -> argparse.ArgumentParser:
                    help="physical problem: Radau intervals per phase of the switching-time transcription "
                         "(default 6; internal swimmer 4)")
     p.add_argument("--strokes", type=int, default=None,
-                   help="physical problem: stroke families 1..M (default 4; internal swimmer 2)")
+                   help="physical problem: stroke families 1..M (default 4; internal swimmer 3)")
     p.add_argument("--pieces", type=int, default=None,
                    help="physical problem: pieces of constant control per period (default 2 x strokes; internal "
-                        "swimmer 8: the joint-angle rate on 8 pieces of free duration)")
+                        "swimmer 12: the joint-angle rate on 12 pieces of free duration)")
     p.add_argument("--max-pieces", type=int, default=None,
                    help="physical problem: continue the optimum over the pieces by doubling them up to this many "
-                        "(every piece cut in two, warm-started; default none: the search's pieces, stated as a "
-                        "restricted control space); 0: none")
+                        "(every piece cut in two, warm-started; the result reports the limit extrapolated from the "
+                        "measured rate; default: the family's, internal swimmer 48; none for the torque "
+                        "formulation); 0: none (the search's pieces, stated as a restricted control space)")
     p.add_argument("--formulation", choices=("torque", "angle"), default=None,
                    help="physical problem: 'torque' (open-loop torque; the external default) or 'angle' "
                         "(joint angle driven through its rate, joint torque bounded; the internal default)")
@@ -226,6 +227,8 @@ def _build(args):
         mp = getattr(args, "max_pieces", None)
         if mp is not None:
             physical["max_pieces"] = None if mp == 0 else mp
+        elif args.pieces is not None and (physical.get("max_pieces") or args.pieces) < args.pieces:
+            physical["max_pieces"] = None  # more pieces asked for than the default continuation reaches
         iters = args.max_iter or dict(physical.get("ipopt") or {}).get("max_iter", 300)
         physical.update(degree=args.degree, formulation=formulation,
                         ipopt=IpoptOptions(print_level=args.print_level, max_iter=iters))
@@ -275,6 +278,11 @@ def run_optimize(args) -> int:
     except ValueError as exc:
         print(f"swimoc: error: {one_line(exc)}", file=sys.stderr)
         return 2
+    mp = getattr(method, "max_pieces", None)
+    if mp is not None and not args.verbose:  # a long solve: say what it does and how to follow it
+        print(f"swimoc optimize: global search on {method.pieces} pieces, then the continuation over the pieces "
+              f"up to {mp} (a minute or more; --verbose shows progress, --max-pieces 0 stops after the search)",
+              file=sys.stderr, flush=True)
     res = problem.solve(method, start=args.start, verbose=args.verbose)
     if args.out is not None:
         from swimoc.products.ocp_report import plot_result, save_result
