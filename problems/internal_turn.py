@@ -37,7 +37,7 @@ The study ``formulations`` (``results/internal_turn/formulations.json``) holds
 * ``rate_limited``: the older default, the torque-rate limited problem (``TorqueRate(ramp=0.05)``,
   ``DirectCollocation``), for reference.
 
-Run (from the project root; the optimum about five minutes, the study about three more)::
+Run (from the project root; the optimum about four minutes, the study about two more)::
 
     python problems/internal_turn.py
     python problems/internal_turn.py --only formulations

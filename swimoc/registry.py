@@ -471,9 +471,12 @@ register_swimmer(SwimmerFamily(
     # the physical problem in the angle formulation (a servo on alpha realises it): the joint-angle rate
     # piecewise constant on pieces of free duration, a restricted control space made to vanish by the
     # continuation over the pieces (swimoc.ocp.continuation): the 1-3-stroke search on 12 pieces, doubled to
-    # 48, and the limit extrapolated from the measured rate (result.limit_estimate; problems/internal_*: 96)
+    # 48, and the limit extrapolated from the measured rate (result.limit_estimate; problems/internal_*: 96).
+    # Screening cap 80: the turn's three-stroke start converges in 67 iterations on 12 pieces; under the
+    # general cap 60 no start converged, so all six were re-solved uncapped (91 s in all against 73 s; the
+    # same optimum, turn and thrust)
     ocp_physical_method={"formulation": "angle", "strokes": 3, "pieces": 12, "max_pieces": 48, "per_phase": 4,
-                         "screen_per_phase": 2,
+                         "screen_per_phase": 2, "screen_max_iter": 80,
                          "keep": 2, "transitions": False, "max_refinements": 0, "ipopt": {"max_iter": 600}},
 ))
 
