@@ -241,3 +241,28 @@ def test_a_three_level_continuation_reports_its_extrapolated_limit():
         assert expect.limit >= rows[-1].exact_objective  # a shrinking gain extrapolates upwards
         unconverged = [w for w in res.warnings if "not converged" in w]
         assert all("extrapolated limit" in w for w in unconverged)
+
+
+def test_a_failed_split_is_listed_and_the_level_restored_from_the_split_control(monkeypatch):
+    """If the exact split's solve fails (found at tau_max / 2 on the internal turn: IPOPT left the feasible
+    start, max violation 33 after 600 iterations, and the continuation stopped at 12 pieces), the doubled
+    level is solved from the split control of the previous optimum instead; the failed split stays in the
+    result's starts."""
+    from swimoc.ocp import search
+
+    real = search._candidate
+
+    def failing_split(nlp, raw, start, level, order, scale):
+        c = real(nlp, raw, start, level, order, scale)
+        return replace(c, success=False, return_status="forced_failure") if level.endswith("(split)") else c
+
+    monkeypatch.setattr(search, "_candidate", failing_split)
+    pr = _problem()
+    res = pr.solve(replace(pr.physical_method(), **TINY))
+    assert res.success, res.message
+    levels = [(c.level, c.return_status) for c in res.starts if c.level.startswith("pieces")]
+    assert levels == [("pieces 8 (split)", "forced_failure"), ("pieces 8", "Solve_Succeeded")]
+    rows = [r for r in res.convergence if r.pieces is not None]
+    assert [r.pieces for r in rows] == [4, 8]
+    assert rows[1].exact_objective >= rows[0].exact_objective * (1.0 - LOSS_RTOL)
+    assert res.method.pieces == 8

@@ -194,15 +194,21 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
     ``candidate(nlp, raw, start, level, order, scale)`` makes a :class:`Candidate` of a raw IPOPT solution
     (:func:`swimoc.ocp.search._candidate`).
 
+    If the split solve fails (it starts feasible, but IPOPT can still wander off), the second step starts
+    from the split control of ``cur`` itself instead, as with an odd ``m``; the failed split is returned
+    among the ``failed`` candidates (listed in the result's starts, never dropped).
+
     Returns
     -------
-    (candidate, iterations) : the last solve's candidate and the IPOPT iterations of each solve (a tuple:
-    split, restore; the restore alone with an odd ``m``)
+    (candidate, iterations, failed) : the last solve's candidate, the IPOPT iterations of each solve (a
+    tuple: split, restore; the restore alone with an odd ``m``) and the failed intermediate candidates
+    (a tuple: the failed split, or empty)
     """
     P2, m = 2 * cur.nlp.layout.phases, cur.nlp.layout.per_phase
     g = _grading(cur.nlp)
-    its = []
+    its, failed = [], []
     src = cur
+    H2 = lev2 = None
     if m % 2 == 0:
         nlp_h = levels.nlp(problem.nodes, m // 2, P2, grading=g)
         w2, lam = exact_split(cur.nlp, cur.w, nlp_h)
@@ -210,11 +216,12 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
         its.append(raw.iterations)
         half = candidate(nlp_h, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
                           f"pieces {P2} (split)", cur.order, scale)
-        if not half.success:
-            return half, tuple(its)
-        src = half
-        H2, lev2 = piece_levels(half.nlp, half.w)
-    else:
+        if half.success:
+            src = half
+            H2, lev2 = piece_levels(half.nlp, half.w)
+        else:
+            failed.append(half)
+    if H2 is None:
         H2, lev2 = split_pieces(*piece_levels(cur.nlp, cur.w), P2)
     nlp2 = levels.nlp(problem.nodes, m, P2, grading=g)
     raw = resumed(nlp2, nlp2.solve(transfer(nlp2, src, H2, lev2), scale, min_thrust, 0.0, settle=True,
@@ -222,7 +229,7 @@ def double_pieces(problem, levels, cur: Candidate, scale: float, min_thrust: flo
     its.append(raw.iterations)
     c2 = candidate(nlp2, raw, PhaseStart(cur.start, np.zeros(P2), np.zeros(P2), cur.description),
                     f"pieces {P2}", cur.order, scale)
-    return c2, tuple(its)
+    return c2, tuple(its), tuple(failed)
 
 
 def continue_pieces(problem, method, levels, best: Candidate, table: list, cands: list, scale: float,
@@ -253,7 +260,11 @@ def continue_pieces(problem, method, levels, best: Candidate, table: list, cands
         table[-1] = replace(table[-1], pieces=cur.nlp.layout.phases, exact_objective=J_cur)
     while 2 * cur.nlp.layout.phases <= method.max_pieces:
         P2 = 2 * cur.nlp.layout.phases
-        c2, its = double_pieces(problem, levels, cur, scale, min_thrust, candidate)
+        c2, its, failed = double_pieces(problem, levels, cur, scale, min_thrust, candidate)
+        for f in failed:
+            cands.append(f)
+            log(f"continuation to {P2} pieces: the split failed ({f.return_status}, {f.iterations} it); "
+                f"restored from the split control instead")
         c2 = replace(c2, iterations=int(sum(its)))
         nlp2 = c2.nlp
         J2 = exact(nlp2, c2.w) if c2.success else float("nan")
