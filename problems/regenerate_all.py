@@ -6,7 +6,7 @@ into results/atlases/, then drawn).  Not included (their own scripts, listed in 
 motion-planning, dimensional and nonlinear-tail products.  Each step is a separate process; a failing step stops the run
 with its exit status.
 
-Run:    python problems/regenerate_all.py            (about 12 minutes on 2 cores, 9 of them the internal optima)
+Run:    python problems/regenerate_all.py            (about 8.5 minutes on 2 cores, 7 of them the internal optima)
         python problems/regenerate_all.py --skip atlases ocp   (groups: demo paper convergence theory ocp atlases)
         python problems/regenerate_all.py --plot-only          (redraw from stored files where supported)
 Expect: results/ rewritten, one "[regenerate] step ... ok (N s)" line per step on stderr.
