@@ -227,8 +227,9 @@ def _build(args):
         mp = getattr(args, "max_pieces", None)
         if mp is not None:
             physical["max_pieces"] = None if mp == 0 else mp
-        elif args.pieces is not None and (physical.get("max_pieces") or args.pieces) < args.pieces:
-            physical["max_pieces"] = None  # more pieces asked for than the default continuation reaches
+        elif args.pieces is not None and physical.get("max_pieces") is not None:
+            if physical["max_pieces"] < args.pieces:  # more pieces asked for than the default continuation reaches
+                physical["max_pieces"] = None
         iters = args.max_iter or dict(physical.get("ipopt") or {}).get("max_iter", 300)
         physical.update(degree=args.degree, formulation=formulation,
                         ipopt=IpoptOptions(print_level=args.print_level, max_iter=iters))
